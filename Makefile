@@ -1,0 +1,41 @@
+# Set-up and everyday commands. Everything installs into ./.venv on first use.
+#   make dashboard   start the classroom dashboard on http://localhost:5006/main
+#   make test        run the whole test suite (core + real-browser tests)
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+
+.PHONY: dashboard test test-core test-browser figures bench clean-cache browser
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --upgrade pip
+	$(BIN)/python -m pip install -e '.[test]'
+	touch $(STAMP)
+
+browser: $(STAMP)
+	PYTHON=$(BIN)/python sh tools/install-browser.sh
+
+dashboard: $(STAMP)
+	$(BIN)/panel serve app/main.py --port $${PORT:-5006} --address $${ADDRESS:-localhost} --allow-websocket-origin=$${ORIGIN:-localhost:$${PORT:-5006}}
+
+test: $(STAMP) browser
+	$(BIN)/python -m pytest
+
+test-core: $(STAMP)
+	$(BIN)/python -m pytest -m "not browser"
+
+test-browser: $(STAMP) browser
+	$(BIN)/python -m pytest -m browser
+
+figures: $(STAMP)
+	$(BIN)/python -m ftc_core.figures
+
+bench: $(STAMP) browser
+	$(BIN)/python bench/bench_simulate.py
+	$(BIN)/python bench/bench_regions.py
+	$(BIN)/python bench/bench_dashboard.py
+
+clean-cache:   # numba's on-disk cache does not notice edits in other modules
+	find ftc_core -name '*.nbi' -delete -o -name '*.nbc' -delete

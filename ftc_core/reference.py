@@ -1,0 +1,161 @@
+"""Reference trajectories of the flat outputs as piecewise polynomials.
+
+* :func:`bezier_reference`: the rest-to-rest fourth-order Bezier polynomial (9);
+* :func:`quintic_reference`: a C2 transition from any state to rest, used by
+  online replanning (it continues the old reference with continuous
+  ``F, F', F''``, so the nominal inputs (7), (8) do not jump);
+* :meth:`Reference.then`: switch from one reference to another at ``t_r``.
+
+A :class:`Reference` is evaluated with its first and second derivatives, so
+the nominal inputs follow without numerical differentiation; the closed loop
+evaluates it sample by sample in compiled code (:func:`evaluate_at`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+DEG = 5                                         # highest power stored per piece
+BEZIER_SHAPE = np.array([0.0, 0.0, 6.0, -8.0, 3.0, 0.0])   # (9): p(tau) = tau^2 (6 - 8 tau + 3 tau^2)
+
+
+@njit(cache=True, error_model="numpy")
+def _horner3(coeffs, seg, j, s):
+    """Value, first and second derivative of ``sum_k coeffs[seg, j, k] s^k``."""
+    v, d1, d2 = 0.0, 0.0, 0.0
+    for k in range(DEG, -1, -1):
+        d2 = d2 * s + 2.0 * d1
+        d1 = d1 * s + v
+        v = v * s + coeffs[seg, j, k]
+    return v, d1, d2
+
+
+@njit(cache=True, error_model="numpy")
+def evaluate_at(breaks, coeffs, t, seg):
+    """Evaluate a piecewise polynomial at ``t``, searching forward from piece ``seg``.
+
+    Returns ``(seg, F1, F1', F1'', F2, F2', F2'')``; before ``breaks[0]`` and after
+    ``breaks[-1]`` the reference rests at its first / last value.
+    """
+    m = coeffs.shape[0]
+    if t < breaks[0]:
+        return (seg, coeffs[0, 0, 0], 0.0, 0.0, coeffs[0, 1, 0], 0.0, 0.0)
+    while seg < m - 1 and t >= breaks[seg + 1]:
+        seg += 1
+    s = min(t, breaks[seg + 1]) - breaks[seg]
+    a, da, dda = _horner3(coeffs, seg, 0, s)
+    b, db, ddb = _horner3(coeffs, seg, 1, s)
+    if t > breaks[m]:                                         # rest after the last piece
+        return (seg, a, 0.0, 0.0, b, 0.0, 0.0)
+    return (seg, a, da, dda, b, db, ddb)
+
+
+@njit(cache=True, error_model="numpy")
+def _evaluate(breaks, coeffs, t):
+    out = np.empty((t.size, 6))
+    seg = 0
+    for k in range(t.size):
+        if k > 0 and t[k] < t[k - 1]:
+            seg = 0
+        seg, out[k, 0], out[k, 1], out[k, 2], out[k, 3], out[k, 4], out[k, 5] = \
+            evaluate_at(breaks, coeffs, t[k], seg)
+    return out
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Piecewise-polynomial reference ``(F1*, F2*)``.
+
+    Attributes
+    ----------
+    breaks : (m + 1,) array
+        Increasing piece boundaries [s].
+    coeffs : (m, 2, 6) array
+        ``coeffs[i, j]`` are the ascending coefficients of output ``F_{j+1}`` in
+        the local time ``s = t - breaks[i]`` on ``[breaks[i], breaks[i+1]]``.
+    """
+
+    breaks: np.ndarray
+    coeffs: np.ndarray
+
+    def __call__(self, t) -> np.ndarray:
+        """Columns ``F1*, F1*', F1*'', F2*, F2*', F2*''`` at the times ``t``, shape ``(len(t), 6)``."""
+        return _evaluate(self.breaks, self.coeffs, np.atleast_1d(np.asarray(t, dtype=float)))
+
+    @property
+    def start(self) -> np.ndarray:
+        """``(F1*, F2*)`` before the first piece."""
+        return self.coeffs[0, :, 0].copy()
+
+    @property
+    def target(self) -> np.ndarray:
+        """``(F1*, F2*)`` after the last piece (the stationary end point)."""
+        return self(self.breaks[-1])[0, [0, 3]]
+
+    @property
+    def arrival(self) -> float:
+        """Time the reference comes to rest at :attr:`target` [s]."""
+        return float(self.breaks[-1])
+
+    def state(self, t: float) -> np.ndarray:
+        """``[[F1, F1', F1''], [F2, F2', F2'']]`` at ``t``."""
+        return self(t)[0].reshape(2, 3)
+
+    def then(self, t_r: float, other: "Reference") -> "Reference":
+        """This reference until ``t_r``, then ``other``, which must begin at ``t_r``."""
+        if not np.isclose(other.breaks[0], t_r):
+            raise ValueError(f"other must begin at t_r={t_r:g}, begins at {other.breaks[0]:g}")
+        n_keep = int(np.searchsorted(self.breaks, t_r, side="left"))   # breaks before t_r
+        if n_keep == 0:
+            return other
+        m = len(self.coeffs)
+        pieces = [self.coeffs[: min(n_keep, m)]]
+        if n_keep > m:                                # t_r after the arrival: rest until t_r
+            pieces.append(_rest_piece(self.target))
+        return Reference(np.concatenate([self.breaks[:n_keep], other.breaks]),
+                         np.concatenate(pieces + [other.coeffs], axis=0))
+
+
+def _rest_piece(F: np.ndarray) -> np.ndarray:
+    c = np.zeros((1, 2, DEG + 1))
+    c[0, :, 0] = F
+    return c
+
+
+def bezier_reference(t_start: float, Tf: float, start, target) -> Reference:
+    """Rest-to-rest Bezier reference (9) for both flat outputs.
+
+    ``F_i*(t) = F_i(0) + (F_i(Tf) - F_i(0)) tau^2 (6 - 8 tau + 3 tau^2)`` with
+    ``tau = (t - t_start) / Tf``; at rest before ``t_start`` and after ``t_start + Tf``.
+    ``F*''`` jumps at ``t_start`` (``p''(0) = 12``), so ``u2*`` does too.
+    """
+    start, target = np.asarray(start, dtype=float), np.asarray(target, dtype=float)
+    scale = Tf ** -np.arange(DEG + 1.0)                       # tau^k = s^k / Tf^k
+    c = np.zeros((1, 2, DEG + 1))
+    for j in range(2):
+        c[0, j] = (target[j] - start[j]) * BEZIER_SHAPE * scale
+        c[0, j, 0] = start[j]
+    return Reference(np.array([t_start, t_start + Tf], dtype=float), c)
+
+
+def quintic_coefficients(F0: float, dF0: float, ddF0: float, F_end: float, T: float) -> np.ndarray:
+    """Ascending coefficients of the quintic on ``[0, T]`` with ``F(0) = F0, F'(0) = dF0,
+    F''(0) = ddF0`` and ``F(T) = F_end, F'(T) = F''(T) = 0``."""
+    c0, c1, c2 = F0, dF0, 0.5 * ddF0
+    A = np.array([[T**3, T**4, T**5],
+                  [3 * T**2, 4 * T**3, 5 * T**4],
+                  [6 * T, 12 * T**2, 20 * T**3]])
+    b = np.array([F_end - (c0 + c1 * T + c2 * T**2), -(c1 + 2 * c2 * T), -2 * c2])
+    return np.concatenate([[c0, c1, c2], np.linalg.solve(A, b)])
+
+
+def quintic_reference(t0: float, T: float, state0, target) -> Reference:
+    """C2 transition from ``state0 = [[F1, F1', F1''], [F2, F2', F2'']]`` at ``t0`` to
+    rest at ``target = (F1, F2)`` at ``t0 + T``."""
+    state0 = np.asarray(state0, dtype=float)
+    c = np.zeros((1, 2, DEG + 1))
+    for j in range(2):
+        c[0, j] = quintic_coefficients(*state0[j], float(target[j]), T)
+    return Reference(np.array([t0, t0 + T], dtype=float), c)

@@ -1,0 +1,242 @@
+"""Closed-loop simulation: plant (2), estimators (1), (10)-(11), tracking law (15), saturation (5)."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+from numba import njit
+
+from .control import tracking_law
+from .derivative import derivative_weights
+from .fault_estimation import eq10, eq11, input_kernel_weights, state_kernel_weights
+from .flatness import u1_nominal, u2_nominal
+from .plant import rk4_step, step_fault
+from .reference import Reference, bezier_reference, evaluate_at
+from .saturation import sat
+from .scenario import Scenario
+
+OK, DIVERGED = "ok", "diverged"
+X_LIMIT = 1e6
+
+# FIR channels filtered online by running sums
+_Y1, _Y2, _Y3, _P1, _P2, _U1, _U2 = range(7)
+
+
+@dataclass
+class Simulation:
+    """Result of :func:`simulate`; all arrays share the time axis ``t``.
+
+    Attributes
+    ----------
+    t : (n,) sample times [s]
+    x : (n, 3) true states ``x1, x2, x3``
+    y : (n, 3) measured states (with noise)
+    u : (n, 2) applied inputs ``sat(u')``, held over each sample (5)
+    u_free : (n, 2) free inputs ``u'`` of (15)
+    u_nominal : (n, 2) nominal inputs ``u*`` of (7), (8) along the reference
+    fault : (n, 2) true faults ``f_a`` (6)
+    fault_estimate : (n, 2) estimates ``f_hat`` of (10), (11)
+    derivative_estimate : (n, 2) estimates of ``F1'`` and ``F2'`` by eq. (1)
+    reference : (n, 2) reference ``F1*, F2*`` followed by the loop
+    ref : the :class:`~ftc_core.reference.Reference` followed (evaluate it on any grid)
+    status : ``"ok"`` or ``"diverged"``
+    diverged_at : time of divergence [s] or ``None``; arrays stop before it
+    reason : why the run diverged (empty if ok)
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    u_free: np.ndarray
+    u_nominal: np.ndarray
+    fault: np.ndarray
+    fault_estimate: np.ndarray
+    derivative_estimate: np.ndarray
+    reference: np.ndarray
+    ref: Reference
+    status: str = OK
+    diverged_at: float | None = None
+    reason: str = ""
+    params: dict = field(default_factory=dict)
+
+    @property
+    def outputs(self) -> np.ndarray:
+        """True flat outputs ``F1 = x1, F2 = x3`` (n, 2)."""
+        return self.x[:, [0, 2]]
+
+    @property
+    def tracking_error(self) -> np.ndarray:
+        """``e = F - F*`` on the true outputs (n, 2)."""
+        return self.outputs - self.reference
+
+
+def scenario_reference(scenario: Scenario) -> Reference:
+    """The Bezier reference (9) of ``scenario`` from its start to its target."""
+    s = scenario
+    return bezier_reference(s.t_start, s.Tf, (s.F1_start, s.F2_start), (s.F1_target, s.F2_target))
+
+
+def poly_kernel(w: np.ndarray) -> np.ndarray:
+    """Write FIR weights as ``a0 + a1 j + a2 j^2`` plus end corrections.
+
+    Returns ``[a0, a1, a2, c_first, c_last]`` so that ``sum_j w[j] z[k-j]`` is
+    ``a0 S0 + a1 S1 + a2 S2 + c_first z[k] + c_last z[k-L+1]`` with the running
+    moment sums ``S_m = sum_j j^m z[k-j]`` (O(1) per sample).
+    """
+    L = len(w)
+    j = np.arange(L, dtype=float)
+    inner = slice(1, L - 1)
+    a = np.polynomial.polynomial.polyfit(j[inner], w[inner], 2)
+    fit = np.polynomial.polynomial.polyval(j, a)
+    if np.max(np.abs(fit[inner] - w[inner])) > 1e-9 * np.max(np.abs(w)):
+        raise ValueError("kernel is not quadratic in the sample index")
+    return np.array([a[0], a[1], a[2], w[0] - fit[0], w[-1] - fit[-1]])
+
+
+@lru_cache(maxsize=32)
+def _channel_kernels(T_win: float, Ts: float) -> tuple[np.ndarray, np.ndarray]:
+    """Taps and :func:`poly_kernel` coefficients of the seven online FIR channels:
+    eq. (1) on y1, y2, y3; g on y2 y3, y1 y3; exact ZOH g on u1, u2."""
+    w = derivative_weights(T_win, Ts)
+    g, G = state_kernel_weights(T_win, Ts), input_kernel_weights(T_win, Ts)
+    kern = np.array([poly_kernel(w)] * 3 + [poly_kernel(g)] * 2 + [poly_kernel(G)] * 2)
+    taps = np.array([len(w)] * 3 + [len(g)] * 2 + [len(G)] * 2, dtype=np.int64)
+    return taps, kern
+
+
+@njit(cache=True, error_model="numpy")
+def _closed_loop(t, breaks, coeffs, noise, x0, u_rest, Ts, taps, kern, gains, S, faults, ftc, literal):
+    n = len(t)
+    X = np.empty((n, 3)); Y = np.empty((n, 3)); U = np.empty((n, 2)); Uf = np.empty((n, 2))
+    Fh = np.empty((n, 2)); D = np.empty((n, 2)); Ftrue = np.empty((n, 2)); Un = np.empty((n, 2))
+    Rf = np.empty((n, 2))
+    R = 1                                     # ring buffer of the channel histories
+    while R < taps.max() + 1:
+        R *= 2
+    mask = R - 1
+    Z = np.empty((R, 7))
+    M = np.zeros((7, 3))                      # running moment sums S0, S1, S2 per channel
+    pad = np.empty(7)
+    pad[_Y1], pad[_Y2], pad[_Y3] = x0[0] + noise[0, 0], x0[1] + noise[0, 1], x0[2] + noise[0, 2]
+    pad[_P1], pad[_P2] = pad[_Y2] * pad[_Y3], pad[_Y1] * pad[_Y3]
+    pad[_U1], pad[_U2] = u_rest[0], u_rest[1]
+    for c in range(7):                        # window at rest before t = 0
+        Z[:, c] = pad[c]
+        for j in range(taps[c]):
+            M[c, 0] += pad[c]; M[c, 1] += j * pad[c]; M[c, 2] += j * j * pad[c]
+    fir = np.empty(7)
+    z = np.empty(7)
+    K1, K2, K3 = gains[0], gains[1], gains[2]
+    fa1, ta1, fa2, ta2 = faults[0], faults[1], faults[2], faults[3]
+    x1, x2, x3 = x0[0], x0[1], x0[2]
+    u_prev = u_rest.copy()
+    status, k_end, seg = 0, n, 0
+    for k in range(n):
+        y1, y2, y3 = x1 + noise[k, 0], x2 + noise[k, 1], x3 + noise[k, 2]
+        if not (abs(x1) <= X_LIMIT and abs(x2) <= X_LIMIT and abs(x3) <= X_LIMIT):   # NaN too
+            status, k_end = 2, k
+            break
+        if x1 <= 0.0 or y1 <= 0.0:
+            status, k_end = 1, k
+            break
+        z[_Y1], z[_Y2], z[_Y3], z[_P1], z[_P2] = y1, y2, y3, y2 * y3, y1 * y3
+        z[_U1], z[_U2] = u_prev[0], u_prev[1]
+        for c in range(7):
+            L = taps[c]
+            old = Z[(k - L) & mask, c]
+            M[c, 2] += 2.0 * M[c, 1] + M[c, 0] - L * L * old
+            M[c, 1] += M[c, 0] - L * old
+            M[c, 0] += z[c] - old
+            Z[k & mask, c] = z[c]
+            last = Z[(k - L + 1) & mask, c]
+            fir[c] = (kern[c, 0] * M[c, 0] + kern[c, 1] * M[c, 1] + kern[c, 2] * M[c, 2]
+                      + kern[c, 3] * z[c] + kern[c, 4] * last)
+        if literal:                           # (10), (11) as written
+            f1 = eq10(fir[_Y1], z[_P1], u_prev[0])
+            f2 = eq11(fir[_Y2], z[_P2], u_prev[1])
+        else:                                 # (10), (11), every term through one kernel
+            f1 = eq10(fir[_Y1], fir[_P1], fir[_U1])
+            f2 = eq11(fir[_Y2], fir[_P2], fir[_U2])
+        seg, F1r, dF1r, _, F2r, dF2r, ddF2r = evaluate_at(breaks, coeffs, t[k], seg)
+        u1f, u2f = tracking_law(y1, y3, fir[_Y1], fir[_Y3], F1r, dF1r, F2r, dF2r, ddF2r, K1, K2, K3)
+        if ftc:                               # (15): subtract the estimated faults
+            u1f -= f1
+            u2f -= f2
+        u1, u2 = sat(u1f, S[0]), sat(u2f, S[1])   # (5)
+        X[k, 0], X[k, 1], X[k, 2] = x1, x2, x3
+        Y[k, 0], Y[k, 1], Y[k, 2] = y1, y2, y3
+        U[k, 0], U[k, 1] = u1, u2
+        Uf[k, 0], Uf[k, 1] = u1f, u2f
+        Fh[k, 0], Fh[k, 1] = f1, f2
+        D[k, 0], D[k, 1] = fir[_Y1], fir[_Y3]
+        Rf[k, 0], Rf[k, 1] = F1r, F2r
+        Un[k, 0] = u1_nominal(F1r, dF1r, F2r, dF2r)                  # (7)
+        Un[k, 1] = u2_nominal(F1r, dF1r, F2r, dF2r, ddF2r)           # (8)
+        Ftrue[k, 0], Ftrue[k, 1] = step_fault(t[k], fa1, ta1), step_fault(t[k], fa2, ta2)
+        x1, x2, x3 = rk4_step(x1, x2, x3, t[k], Ts, u1, u2, fa1, ta1, fa2, ta2)
+        u_prev[0], u_prev[1] = u1, u2
+    return (X[:k_end], Y[:k_end], U[:k_end], Uf[:k_end], Un[:k_end], Fh[:k_end], D[:k_end],
+            Ftrue[:k_end], Rf[:k_end], status)
+
+
+_REASONS = {1: "F1 reached 0: the parametrization (3) is singular",
+            2: f"a state left |x| <= {X_LIMIT:g}"}
+
+
+def run_closed_loop(scenario: Scenario, ref: Reference) -> Simulation:
+    """Simulate ``scenario`` following the reference ``ref`` (no validation).
+
+    :func:`simulate` calls it with the scenario's Bezier reference; replanning
+    calls it with the adapted one.
+    """
+    s = scenario
+    t = sample_times(s)
+    x0 = np.array([s.F1_start, 0.0, s.F2_start])          # at rest on the reference start
+    u_rest = np.array([0.0, u2_nominal(s.F1_start, 0.0, s.F2_start, 0.0, 0.0)])
+    taps, kern = _channel_kernels(s.T_win, s.Ts)
+    X, Y, U, Uf, Un, Fh, D, Ft, Rf, status = _closed_loop(
+        t, ref.breaks, ref.coeffs, measurement_noise(s, len(t)), x0, u_rest, s.Ts, taps, kern,
+        np.array([s.K1, s.K2, s.K3]), np.array([s.S1, s.S2]), np.array([s.fa1, s.ta1, s.fa2, s.ta2]),
+        s.ftc, s.estimator == "literal")
+    m = len(X)
+    return Simulation(t=t[:m], x=X, y=Y, u=U, u_free=Uf, u_nominal=Un, fault=Ft, fault_estimate=Fh,
+                      derivative_estimate=D, reference=Rf, ref=ref,
+                      status=OK if status == 0 else DIVERGED,
+                      diverged_at=None if status == 0 else float(t[m]),
+                      reason=_REASONS.get(status, ""), params=s.param.values())
+
+
+def measurement_noise(scenario: Scenario, n: int) -> np.ndarray:
+    """Uniform noise in ``[-noise, noise]`` on the three measured states, ``(n, 3)``,
+    deterministic for ``seed``."""
+    return np.random.default_rng(scenario.seed).uniform(-scenario.noise, scenario.noise, (n, 3))
+
+
+def sample_times(scenario: Scenario) -> np.ndarray:
+    """Sample grid ``t_k = k Ts`` covering ``[0, T_end]``."""
+    return np.arange(int(round(scenario.T_end / scenario.Ts)) + 1) * scenario.Ts
+
+
+def simulate(scenario: Scenario) -> Simulation:
+    """Simulate the closed loop of ``scenario``.
+
+    The plant (2) is integrated by one RK4 step per sample under zero-order
+    hold; measurements carry uniform noise (deterministic for ``seed``); the
+    controller (15) runs at ``Ts`` with eq. (1) estimates and the fault
+    estimates (10)-(11) in the form ``scenario.estimator``.
+
+    Raises
+    ------
+    ValueError
+        If the parameters are inconsistent (see :meth:`Scenario.validate`).
+
+    Returns
+    -------
+    Simulation
+        With ``status="diverged"`` and arrays cut before ``diverged_at`` if ``F1``
+        reached 0 or a state blew up; never NaN-filled.
+    """
+    scenario.validate()
+    return run_closed_loop(scenario, scenario_reference(scenario))
