@@ -140,15 +140,17 @@ def bezier_reference(t_start: float, Tf: float, start, target) -> Reference:
     return Reference(np.array([t_start, t_start + Tf], dtype=float), c)
 
 
+@njit(cache=True, error_model="numpy")
 def quintic_coefficients(F0: float, dF0: float, ddF0: float, F_end: float, T: float) -> np.ndarray:
     """Ascending coefficients of the quintic on ``[0, T]`` with ``F(0) = F0, F'(0) = dF0,
-    F''(0) = ddF0`` and ``F(T) = F_end, F'(T) = F''(T) = 0``."""
-    c0, c1, c2 = F0, dF0, 0.5 * ddF0
-    A = np.array([[T**3, T**4, T**5],
-                  [3 * T**2, 4 * T**3, 5 * T**4],
-                  [6 * T, 12 * T**2, 20 * T**3]])
-    b = np.array([F_end - (c0 + c1 * T + c2 * T**2), -(c1 + 2 * c2 * T), -2 * c2])
-    return np.concatenate([[c0, c1, c2], np.linalg.solve(A, b)])
+    F''(0) = ddF0`` and ``F(T) = F_end, F'(T) = F''(T) = 0`` (closed form)."""
+    h = F_end - F0
+    c = np.empty(DEG + 1)
+    c[0], c[1], c[2] = F0, dF0, 0.5 * ddF0
+    c[3] = (20.0 * h - 12.0 * dF0 * T - 3.0 * ddF0 * T * T) / (2.0 * T**3)
+    c[4] = (-30.0 * h + 16.0 * dF0 * T + 3.0 * ddF0 * T * T) / (2.0 * T**4)
+    c[5] = (12.0 * h - 6.0 * dF0 * T - ddF0 * T * T) / (2.0 * T**5)
+    return c
 
 
 def quintic_reference(t0: float, T: float, state0, target) -> Reference:
@@ -157,5 +159,5 @@ def quintic_reference(t0: float, T: float, state0, target) -> Reference:
     state0 = np.asarray(state0, dtype=float)
     c = np.zeros((1, 2, DEG + 1))
     for j in range(2):
-        c[0, j] = quintic_coefficients(*state0[j], float(target[j]), T)
+        c[0, j] = quintic_coefficients(state0[j, 0], state0[j, 1], state0[j, 2], float(target[j]), float(T))
     return Reference(np.array([t0, t0 + T], dtype=float), c)
