@@ -79,7 +79,9 @@ def estimate_faults(y: np.ndarray, u: np.ndarray, T_win: float, Ts: float,
     (n, 2) array
         ``f_hat[k]``, computed only from data up to sample ``k`` and the inputs
         applied before it. Before the first sample the record is taken at rest
-        (first sample repeated). Identical to what :func:`ftc_core.simulate` computes online.
+        (first sample repeated). Identical to what :func:`ftc_core.simulate` computes online
+        from sample ``T_win / Ts`` on; inside the first window they differ, because the
+        loop pads the input history with the rest input instead of ``u[0]``.
     """
     if estimator not in ESTIMATORS:
         raise ValueError(f"estimator must be one of {ESTIMATORS}, got {estimator!r}")
