@@ -1,0 +1,157 @@
+"""Closed loop: plant (2), eq. (1), fault estimation (10)-(11), tracking law (15) under saturation (5)."""
+import numpy as np
+import pytest
+
+from ftc_core import Scenario, simulate
+
+
+@pytest.fixture(scope="module")
+def default():
+    s = Scenario()
+    return s, simulate(s)
+
+
+def _window(sim, a, b):
+    return (sim.t >= a) & (sim.t <= b)
+
+
+def test_default_run_is_ok(default):
+    s, sim = default
+    n = int(round(s.T_end / s.Ts)) + 1
+    assert sim.status == "ok" and sim.diverged_at is None and sim.reason == ""
+    assert len(sim.t) == n and sim.t[-1] == pytest.approx(s.T_end)
+    for a in (sim.x, sim.y, sim.u, sim.u_free, sim.u_nominal, sim.fault, sim.fault_estimate,
+              sim.derivative_estimate, sim.reference):
+        assert len(a) == n and np.all(np.isfinite(a))
+
+
+def test_true_faults_are_the_steps(default):
+    # (6): f_a,i = F_a,i sigma(t - T_a,i)
+    s, sim = default
+    assert sim.fault[:, 0] == pytest.approx(np.where(sim.t >= s.ta1, s.fa1, 0.0))
+    assert sim.fault[:, 1] == pytest.approx(np.where(sim.t >= s.ta2, s.fa2, 0.0))
+
+
+def test_applied_input_is_the_saturated_free_input(default):
+    # (5): u = sat_S(u')
+    s, sim = default
+    assert sim.u == pytest.approx(np.clip(sim.u_free, [-s.S1, -s.S2], [s.S1, s.S2]), abs=0)
+
+
+def test_measurement_noise_is_uniform_with_the_set_half_width(default):
+    s, sim = default
+    n = sim.y - sim.x
+    assert np.max(np.abs(n)) <= s.noise
+    assert n.std() == pytest.approx(s.noise / np.sqrt(3), rel=0.01)     # uniform on [-a, a]: std a/sqrt(3)
+
+
+def test_fault_estimates_within_5_percent_two_windows_after_each_step(default):
+    # mean over [ta + 2 T_win, ta + 3 T_win]: single samples carry noise of ~0.01
+    s, sim = default
+    for i, (ta, fa) in enumerate([(s.ta1, s.fa1), (s.ta2, s.fa2)]):
+        m = _window(sim, ta + 2 * s.T_win, ta + 3 * s.T_win)
+        assert sim.fault_estimate[m, i].mean() == pytest.approx(fa, rel=0.05)
+        assert np.abs(sim.fault_estimate[_window(sim, ta - 1.0, ta - s.T_win), i]).mean() < 0.01
+
+
+def test_derivative_estimates_are_unbiased_half_a_window_back(default):
+    # eq. (1) gives F'(t - T_win/2) plus filtered noise of std 0.0198 (test_derivative); F2' = x3' is smooth, so
+    # its error has about that rms; x1' itself carries the noise fed back through u1, so only its mean is checked
+    s, sim = default
+    dx = np.gradient(sim.x, s.Ts, axis=0)
+    L, h = int(round(s.T_win / s.Ts)), int(round(s.T_win / s.Ts / 2))
+    err = sim.derivative_estimate[L:] - dx[L - h:len(dx) - h][:, [0, 2]]
+    assert np.abs(err.mean(axis=0)) == pytest.approx([0, 0], abs=2e-3)
+    assert np.sqrt(np.mean(err[:, 1] ** 2)) == pytest.approx(0.0198, rel=0.15)
+
+
+def test_tracking_error_small_after_each_fault_transient(default):
+    # the run data: |e1| peaks at 0.033 right after ta1 = 4 s and at 0.013 at t = 6.1 s while the transfer
+    # goes on (noise alone gives up to 0.02 in the fault-free transfer start); after the arrival t = 7 s it
+    # stays below 0.008 up to ta2 = 10 s and below 0.007 from ta2 + 1.5 s on
+    s, sim = default
+    e = np.abs(sim.tracking_error)
+    arrival = s.t_start + s.Tf
+    assert np.max(e[_window(sim, arrival, s.ta2)]) < 0.01
+    assert np.max(e[_window(sim, s.ta2 + 1.5, s.T_end)]) < 0.01
+    assert np.sqrt(np.mean(e[_window(sim, s.ta1 + 1.5, s.ta2)] ** 2)) < 0.01    # rms, transfer included
+
+
+def test_without_ftc_the_error_is_the_uncompensated_steady_state(default):
+    # without compensation: 0.5 e1' = -0.5 K1 e1 + fa1, so e1 -> 2 fa1/K1 = 0.3; the F2 loop gets
+    # e2'' + K2 e2' + K3 e2 = F1 fa2 / 2.2, so e2 -> (1.5 + 0.3) * (-0.2) / (2.2 * 4) = -0.0409
+    s, sim = default
+    s_off = Scenario(ftc=False)
+    off = simulate(s_off)
+    assert off.status == "ok"
+    e_ftc, e_off = np.abs(sim.tracking_error), np.abs(off.tracking_error)
+    m1, m2 = _window(off, s.t_start + s.Tf, s.ta2), _window(off, s.ta2 + 1.5, s.T_end)
+    assert off.tracking_error[m1, 0].mean() == pytest.approx(2 * s.fa1 / s.K1, rel=0.02)
+    assert off.tracking_error[m2, 1].mean() == pytest.approx(
+        (s.F1_target + 2 * s.fa1 / s.K1) * s.fa2 / (2.2 * s.K3), rel=0.05)
+    assert np.max(e_off[m1], axis=0)[0] > 10 * np.max(e_ftc[m1], axis=0)[0]
+    assert np.max(e_off[m2]) > 10 * np.max(e_ftc[m2])
+
+
+def _saturated(s, sim):
+    """Fraction of samples where a free input reaches its saturation limit."""
+    return np.mean(np.any(np.abs(sim.u_free) >= [s.S1, s.S2], axis=1))
+
+
+def test_literal_estimator_chatters_on_the_saturation(default):
+    # the literal form closes a loop through u_k - u_{k-1}: the free inputs hit the limits most of the time
+    # (about 97% of samples, 80% per input); the kernel form only touches S2 = 0.6 on noise peaks
+    # (3% of samples: u2' has noise of std ~0.12 and u2* itself reaches 0.633 at t_start)
+    s, sim = default
+    s_lit = Scenario(estimator="literal")
+    lit = simulate(s_lit)
+    assert _saturated(s_lit, lit) > 0.5
+    assert np.mean(np.abs(lit.u_free[:, 0]) >= s.S1) > 0.5
+    assert _saturated(s, sim) < 0.05
+    assert np.all(np.abs(sim.u_free[:, 0]) < s.S1)
+
+
+def test_deterministic_for_a_seed_different_for_another(default):
+    s, sim = default
+    again = simulate(Scenario())
+    other = simulate(Scenario(seed=1))
+    assert np.array_equal(again.y, sim.y) and np.array_equal(again.u, sim.u)
+    assert not np.allclose(other.y, sim.y)
+    assert np.max(np.abs(other.x - sim.x)) > 1e-4
+
+
+def test_noise_free_run_before_the_first_fault():
+    # no noise, no fault yet, initial state on the reference: at rest u' = u* and e = 0 exactly; the fault
+    # estimates stay at the O(Ts^2) quadrature error; during the transfer the T_win/2 lag of the F' estimates
+    # alone moves u2' off u2* (measured 0.067, just after t_start where F2*'' = 12/Tf^2 = 0.33 is largest) and
+    # causes |e| up to ~0.008
+    s = Scenario(noise=0.0)
+    sim = simulate(s)
+    rest, transfer = sim.t < s.t_start, (sim.t >= s.t_start) & (sim.t < s.ta1)
+    assert np.max(np.abs(sim.u_free[rest] - sim.u_nominal[rest])) < 1e-9
+    assert np.max(np.abs(sim.tracking_error[rest])) < 1e-9
+    assert np.max(np.abs(sim.fault_estimate[sim.t < s.ta1])) < 1e-5
+    assert 0.03 < np.max(np.abs(sim.u_free[transfer, 1] - sim.u_nominal[transfer, 1])) < 0.1
+    assert np.max(np.abs(sim.tracking_error[transfer])) < 0.01
+
+
+def test_F1_driven_to_zero_diverges_cleanly():
+    # fa1 = -2 with S1 = 1: u1 <= 1 cannot compensate, 0.5 x1' <= 1 - 2 - 0.15 x2 x3 < 0, F1 hits 0 after ta1
+    s = Scenario(fa1=-2.0, S1=1.0)
+    sim = simulate(s)
+    assert sim.status == "diverged" and "F1" in sim.reason
+    assert s.ta1 < sim.diverged_at < s.ta1 + 2.0
+    n = len(sim.t)
+    assert n < int(round(s.T_end / s.Ts)) + 1 and sim.t[-1] < sim.diverged_at
+    for a in (sim.x, sim.y, sim.u, sim.u_free, sim.fault_estimate, sim.reference):
+        assert len(a) == n and np.all(np.isfinite(a))
+    assert np.all(sim.x[:, 0] > 0)
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(eps1=1.0), "eps1"), (dict(eps1=1.5), "eps1"), (dict(T_win=0.0015), "T_win"), (dict(Tf=0.0), "Tf"),
+    (dict(F1_start=0.0), "F1_start"), (dict(F1_start=-1.0), "F1_start"), (dict(F1_target=0.0), "F1_target"),
+    (dict(t_start=15.0), r"t_start \+ Tf"), (dict(Tf=16.0, T_end=30.0), "Tf_max")])
+def test_bad_inputs_raise_naming_the_parameter(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        simulate(Scenario(**kwargs))
