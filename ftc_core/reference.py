@@ -103,6 +103,37 @@ class Reference:
         """``[[F1, F1', F1''], [F2, F2', F2'']]`` at ``t``."""
         return self(t)[0].reshape(2, 3)
 
+    def slowed(self, t_r: float, kappa: float, delta: float) -> "Reference":
+        """This reference with its remainder after ``t_r`` run ``kappa`` times as fast.
+
+        The same path is kept (same target) and the arrival is postponed: on
+        ``[t_r, t_r + delta]`` a quintic Hermite piece blends C2 from the state at
+        ``t_r`` into the slowed reference (``F' -> kappa F'``, ``F'' -> kappa^2 F''``),
+        which then continues the remaining pieces in the time ``t' = t_r + delta +
+        (t - t1) / kappa`` with ``t1 = t_r + delta (1 + kappa) / 2``. Since ``u1*`` is
+        linear in the derivatives, slowing down scales it by ``kappa``.
+        """
+        if not 0.0 < kappa <= 1.0 or not delta > 0.0:
+            raise ValueError(f"kappa must be in (0, 1] and delta > 0, got kappa={kappa}, delta={delta}")
+        t1 = t_r + 0.5 * delta * (1.0 + kappa)
+        S0, S1 = self.state(t_r), self.state(t1) * np.array([1.0, kappa, kappa**2])
+        blend = np.empty((1, 2, DEG + 1))
+        for j in range(2):
+            blend[0, j] = quintic_coefficients(S0[j, 0], S0[j, 1], S0[j, 2], S1[j, 0], delta, S1[j, 1], S1[j, 2])
+        breaks, pieces = [t_r, t_r + delta], [blend]
+        for i in range(len(self.coeffs)):
+            b0, b1 = self.breaks[i], self.breaks[i + 1]
+            if b1 <= t1:
+                continue
+            a = max(b0, t1)
+            local = np.zeros((1, 2, DEG + 1))
+            for j in range(2):                     # P(a - b0 + kappa s) in the new local time s
+                q = np.polynomial.Polynomial(self.coeffs[i, j])(np.polynomial.Polynomial([a - b0, kappa]))
+                local[0, j, : len(q.coef)] = q.coef
+            breaks.append(t_r + delta + (b1 - t1) / kappa)
+            pieces.append(local)
+        return self.then(t_r, Reference(np.array(breaks), np.concatenate(pieces, axis=0)))
+
     def then(self, t_r: float, other: "Reference") -> "Reference":
         """This reference until ``t_r``, then ``other``, which must begin at ``t_r``."""
         if not np.isclose(other.breaks[0], t_r):
@@ -141,15 +172,17 @@ def bezier_reference(t_start: float, Tf: float, start, target) -> Reference:
 
 
 @njit(cache=True, error_model="numpy")
-def quintic_coefficients(F0: float, dF0: float, ddF0: float, F_end: float, T: float) -> np.ndarray:
-    """Ascending coefficients of the quintic on ``[0, T]`` with ``F(0) = F0, F'(0) = dF0,
-    F''(0) = ddF0`` and ``F(T) = F_end, F'(T) = F''(T) = 0`` (closed form)."""
-    h = F_end - F0
+def quintic_coefficients(F0: float, dF0: float, ddF0: float, F_end: float, T: float,
+                         dF_end: float = 0.0, ddF_end: float = 0.0) -> np.ndarray:
+    """Ascending coefficients of the quintic Hermite polynomial on ``[0, T]`` with
+    ``F, F', F''`` equal to ``(F0, dF0, ddF0)`` at 0 and ``(F_end, dF_end, ddF_end)``
+    at ``T`` (default: rest at the end)."""
+    h, v0, v1, a0, a1 = F_end - F0, dF0, dF_end, ddF0, ddF_end
     c = np.empty(DEG + 1)
-    c[0], c[1], c[2] = F0, dF0, 0.5 * ddF0
-    c[3] = (20.0 * h - 12.0 * dF0 * T - 3.0 * ddF0 * T * T) / (2.0 * T**3)
-    c[4] = (-30.0 * h + 16.0 * dF0 * T + 3.0 * ddF0 * T * T) / (2.0 * T**4)
-    c[5] = (12.0 * h - 6.0 * dF0 * T - ddF0 * T * T) / (2.0 * T**5)
+    c[0], c[1], c[2] = F0, v0, 0.5 * a0
+    c[3] = (20.0 * h - (8.0 * v1 + 12.0 * v0) * T - (3.0 * a0 - a1) * T * T) / (2.0 * T**3)
+    c[4] = (-30.0 * h + (14.0 * v1 + 16.0 * v0) * T + (3.0 * a0 - 2.0 * a1) * T * T) / (2.0 * T**4)
+    c[5] = (12.0 * h - 6.0 * (v1 + v0) * T + (a1 - a0) * T * T) / (2.0 * T**5)
     return c
 
 

@@ -29,9 +29,9 @@ class Scenario(param.Parameterized):
     F1_start = _num(1.0, 0.0, 10.0, "F1 = x1 at rest before the transfer (must be > 0).",
                     soft=(0.2, 4.0), incl=(False, True), step=0.05)
     F2_start = _num(2.0, -10.0, 10.0, "F2 = x3 at rest before the transfer.", soft=(-1.0, 5.0), step=0.05)
-    F1_target = _num(1.5, 0.0, 10.0, "F1 at rest after the transfer (must be > 0).",
+    F1_target = _num(2.0, 0.0, 10.0, "F1 at rest after the transfer (must be > 0).",
                      soft=(0.2, 4.0), incl=(False, True), step=0.05)
-    F2_target = _num(3.0, -10.0, 10.0, "F2 at rest after the transfer.", soft=(-1.0, 5.0), step=0.05)
+    F2_target = _num(2.5, -10.0, 10.0, "F2 at rest after the transfer.", soft=(-1.0, 5.0), step=0.05)
     t_start = _num(1.0, 0.0, 100.0, "Time the transfer starts [s].", soft=(0.0, 10.0), step=0.1)
     Tf = _num(6.0, 0.0, 100.0, "Desired transfer time T_f,des [s].", soft=(0.5, 20.0),
               incl=(False, True), step=0.1)
@@ -60,6 +60,8 @@ class Scenario(param.Parameterized):
     noise = _num(0.01, 0.0, 1.0, "Half-width of the uniform measurement noise on x1, x2, x3.",
                  soft=(0.0, 0.05), step=0.001)
     seed = param.Integer(0, bounds=(0, 2**32 - 1), doc="Seed of the measurement noise.")
+    replan = param.Boolean(False, doc="Classify detected faults online and switch to the adapted "
+                                      "reference at the replanning instant t_r (Section 6).")
     ftc = param.Boolean(True, doc="Compensate the estimated faults in (15); False runs the same loop without.")
     estimator = param.Selector(default="kernel", objects=list(ESTIMATORS),
                                doc="Discrete form of (10)-(11): 'kernel' (one kernel for every term) "

@@ -40,6 +40,9 @@ class Simulation:
     derivative_estimate : (n, 2) estimates of ``F1'`` and ``F2'`` by eq. (1)
     reference : (n, 2) reference ``F1*, F2*`` followed by the loop
     ref : the :class:`~ftc_core.reference.Reference` followed (evaluate it on any grid)
+    ref_original : the scenario's Bezier reference (9); ``reference_original`` on ``t``
+    classification : with ``scenario.replan``, the online
+        :class:`~ftc_core.classification.Classification` that adapted the reference
     status : ``"ok"`` or ``"diverged"``
     diverged_at : time of divergence [s] or ``None``; arrays stop before it
     reason : why the run diverged (empty if ok)
@@ -60,6 +63,23 @@ class Simulation:
     diverged_at: float | None = None
     reason: str = ""
     params: dict = field(default_factory=dict)
+    ref_original: Reference | None = None
+    classification: "Classification | None" = None
+
+    def __post_init__(self):
+        if self.ref_original is None:
+            self.ref_original = self.ref
+
+    @property
+    def reference_original(self) -> np.ndarray:
+        """(n, 2) the scenario's original Bezier reference (9) on ``t`` (equal to
+        ``reference`` unless the run was replanned)."""
+        return self.ref_original(self.t)[:, [0, 3]]
+
+    @property
+    def replanned(self) -> bool:
+        """Whether the loop switched to an adapted reference."""
+        return self.ref is not self.ref_original
 
     @property
     def outputs(self) -> np.ndarray:
@@ -118,14 +138,17 @@ def _closed_loop(t, breaks, coeffs, noise, x0, u_rest, Ts, taps, kern, gains, S,
     mask = R - 1
     Z = np.empty((R, 7))
     M = np.zeros((7, 3))                      # running moment sums S0, S1, S2 per channel
-    pad = np.empty(7)
-    pad[_Y1], pad[_Y2], pad[_Y3] = x0[0] + noise[0, 0], x0[1] + noise[0, 1], x0[2] + noise[0, 2]
-    pad[_P1], pad[_P2] = pad[_Y2] * pad[_Y3], pad[_Y1] * pad[_Y3]
-    pad[_U1], pad[_U2] = u_rest[0], u_rest[1]
-    for c in range(7):                        # window at rest before t = 0
-        Z[:, c] = pad[c]
+    P = noise.shape[0] - n                    # pre-roll: the loop rested at x0 before t = 0,
+    for i in range(1, P + 1):                 # measured with noise of its own, input u_rest
+        e = noise[P - i]
+        y1, y2, y3 = x0[0] + e[0], x0[1] + e[1], x0[2] + e[2]
+        Z[(-i) & mask, _Y1], Z[(-i) & mask, _Y2], Z[(-i) & mask, _Y3] = y1, y2, y3
+        Z[(-i) & mask, _P1], Z[(-i) & mask, _P2] = y2 * y3, y1 * y3
+        Z[(-i) & mask, _U1], Z[(-i) & mask, _U2] = u_rest[0], u_rest[1]
+    for c in range(7):                        # moment sums of the window ending at k = -1
         for j in range(taps[c]):
-            M[c, 0] += pad[c]; M[c, 1] += j * pad[c]; M[c, 2] += j * j * pad[c]
+            z = Z[(-1 - j) & mask, c]
+            M[c, 0] += z; M[c, 1] += j * z; M[c, 2] += j * j * z
     fir = np.empty(7)
     z = np.empty(7)
     K1, K2, K3 = gains[0], gains[1], gains[2]
@@ -134,7 +157,7 @@ def _closed_loop(t, breaks, coeffs, noise, x0, u_rest, Ts, taps, kern, gains, S,
     u_prev = u_rest.copy()
     status, k_end, seg = 0, n, 0
     for k in range(n):
-        y1, y2, y3 = x1 + noise[k, 0], x2 + noise[k, 1], x3 + noise[k, 2]
+        y1, y2, y3 = x1 + noise[P + k, 0], x2 + noise[P + k, 1], x3 + noise[P + k, 2]
         if not (abs(x1) <= X_LIMIT and abs(x2) <= X_LIMIT and abs(x3) <= X_LIMIT):   # NaN too
             status, k_end = 2, k
             break
@@ -197,7 +220,7 @@ def run_closed_loop(scenario: Scenario, ref: Reference) -> Simulation:
     u_rest = np.array([0.0, u2_nominal(s.F1_start, 0.0, s.F2_start, 0.0, 0.0)])
     taps, kern = _channel_kernels(s.T_win, s.Ts)
     X, Y, U, Uf, Un, Fh, D, Ft, Rf, status = _closed_loop(
-        t, ref.breaks, ref.coeffs, measurement_noise(s, len(t)), x0, u_rest, s.Ts, taps, kern,
+        t, ref.breaks, ref.coeffs, measurement_noise(s, len(t) + int(taps.max())), x0, u_rest, s.Ts, taps, kern,
         np.array([s.K1, s.K2, s.K3]), np.array([s.S1, s.S2]), np.array([s.fa1, s.ta1, s.fa2, s.ta2]),
         s.ftc, s.estimator == "literal")
     m = len(X)
@@ -210,7 +233,8 @@ def run_closed_loop(scenario: Scenario, ref: Reference) -> Simulation:
 
 def measurement_noise(scenario: Scenario, n: int) -> np.ndarray:
     """Uniform noise in ``[-noise, noise]`` on the three measured states, ``(n, 3)``,
-    deterministic for ``seed``."""
+    deterministic for ``seed``. The first rows belong to the pre-roll: one window
+    of samples before ``t = 0``, where the loop rests at the start point."""
     return np.random.default_rng(scenario.seed).uniform(-scenario.noise, scenario.noise, (n, 3))
 
 
@@ -227,6 +251,11 @@ def simulate(scenario: Scenario) -> Simulation:
     controller (15) runs at ``Ts`` with eq. (1) estimates and the fault
     estimates (10)-(11) in the form ``scenario.estimator``.
 
+    With ``scenario.replan`` the faults are detected and classified online and
+    the loop switches to the adapted reference at each replanning instant
+    ``t_r`` (Section 6): the run is repeated from the start with the new
+    reference, which is identical up to ``t_r`` because everything is causal.
+
     Raises
     ------
     ValueError
@@ -239,4 +268,13 @@ def simulate(scenario: Scenario) -> Simulation:
         reached 0 or a state blew up; never NaN-filled.
     """
     scenario.validate()
-    return run_closed_loop(scenario, scenario_reference(scenario))
+    ref = scenario_reference(scenario)
+    sim = run_closed_loop(scenario, ref)
+    if not scenario.replan:
+        return sim
+    from .classification import online_events, summarize      # classification imports this module
+    events, sim, _ = online_events(scenario, sim, adapt=True,
+                                   rerun=lambda r: run_closed_loop(scenario, r))
+    sim.ref_original = ref
+    sim.classification = summarize(scenario, events, ref)
+    return sim
