@@ -81,7 +81,7 @@ def estimate_faults(y: np.ndarray, u: np.ndarray, T_win: float, Ts: float,
         applied before it. Before the first sample the record is taken at rest
         (first sample repeated). Identical to what :func:`ftc_core.simulate` computes online
         from sample ``T_win / Ts`` on; inside the first window they differ, because the
-        loop pads the input history with the rest input instead of ``u[0]``.
+        loop starts from a pre-roll window of rest measurements and the rest input.
     """
     if estimator not in ESTIMATORS:
         raise ValueError(f"estimator must be one of {ESTIMATORS}, got {estimator!r}")

@@ -97,8 +97,8 @@ def test_unknown_estimator_rejected():
 
 @pytest.mark.parametrize("estimator", ["kernel", "literal"])
 def test_offline_equals_closed_loop_after_the_first_window(estimator):
-    # the loop pads the input history with the rest input u*, estimate_faults with u[0]: they differ only
-    # inside the first window
+    # the loop starts from a pre-roll window of rest measurements and the rest input, estimate_faults repeats
+    # the first sample: they differ only inside the first window
     s = Scenario(estimator=estimator)
     sim = simulate(s)
     fh = estimate_faults(sim.y, sim.u, s.T_win, s.Ts, estimator)

@@ -51,7 +51,7 @@ def test_fault_estimates_within_5_percent_two_windows_after_each_step(default):
     for i, (ta, fa) in enumerate([(s.ta1, s.fa1), (s.ta2, s.fa2)]):
         m = _window(sim, ta + 2 * s.T_win, ta + 3 * s.T_win)
         assert sim.fault_estimate[m, i].mean() == pytest.approx(fa, rel=0.05)
-        assert np.abs(sim.fault_estimate[_window(sim, ta - 1.0, ta - s.T_win), i]).mean() < 0.01
+        assert abs(sim.fault_estimate[_window(sim, ta - 1.0, ta - s.T_win), i].mean()) < 0.005   # unbiased before
 
 
 def test_derivative_estimates_are_unbiased_half_a_window_back(default):
@@ -66,15 +66,15 @@ def test_derivative_estimates_are_unbiased_half_a_window_back(default):
 
 
 def test_tracking_error_small_after_each_fault_transient(default):
-    # the run data: |e1| peaks at 0.033 right after ta1 = 4 s and at 0.013 at t = 6.1 s while the transfer
-    # goes on (noise alone gives up to 0.02 in the fault-free transfer start); after the arrival t = 7 s it
-    # stays below 0.008 up to ta2 = 10 s and below 0.007 from ta2 + 1.5 s on
+    # the run data: |e1| peaks at 0.027 at 4.08 s, right after ta1 = 4 s (0.012 from noise alone in the
+    # fault-free transfer); from ta1 + 1.5 s to ta2 it stays below 0.0067, from ta2 + 1.5 s on below 0.0050
+    # (seeds 1-5: below 0.0082 and 0.0051)
     s, sim = default
     e = np.abs(sim.tracking_error)
-    arrival = s.t_start + s.Tf
-    assert np.max(e[_window(sim, arrival, s.ta2)]) < 0.01
+    assert np.max(e[_window(sim, s.ta1, s.ta1 + 1.5)]) > 0.01                  # the transient is there
+    assert np.max(e[_window(sim, s.ta1 + 1.5, s.ta2)]) < 0.01
     assert np.max(e[_window(sim, s.ta2 + 1.5, s.T_end)]) < 0.01
-    assert np.sqrt(np.mean(e[_window(sim, s.ta1 + 1.5, s.ta2)] ** 2)) < 0.01    # rms, transfer included
+    assert np.sqrt(np.mean(e[_window(sim, s.ta1 + 1.5, s.T_end)] ** 2)) < 0.003   # rms 0.002
 
 
 def test_without_ftc_the_error_is_the_uncompensated_steady_state(default):
@@ -100,14 +100,14 @@ def _saturated(s, sim):
 
 def test_literal_estimator_chatters_on_the_saturation(default):
     # the literal form closes a loop through u_k - u_{k-1}: the free inputs hit the limits most of the time
-    # (about 97% of samples, 80% per input); the kernel form only touches S2 = 0.6 on noise peaks
-    # (3% of samples: u2' has noise of std ~0.12 and u2* itself reaches 0.633 at t_start)
+    # (96% of samples, 79% / 78% per input); the kernel form touches S2 = 0.6 on rare noise peaks only
+    # (0.1% of samples: u2' carries noise of std ~0.12 through K2 times the F2' estimate)
     s, sim = default
     s_lit = Scenario(estimator="literal")
     lit = simulate(s_lit)
     assert _saturated(s_lit, lit) > 0.5
     assert np.mean(np.abs(lit.u_free[:, 0]) >= s.S1) > 0.5
-    assert _saturated(s, sim) < 0.05
+    assert _saturated(s, sim) < 0.01
     assert np.all(np.abs(sim.u_free[:, 0]) < s.S1)
 
 
