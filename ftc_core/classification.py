@@ -16,9 +16,12 @@ With the desired transfer time ``T_f,des = Tf`` and the largest acceptable one
 
 For a severe fault a new target is proposed: the nearest point (Euclidean in
 ``(F1, F2)`` by default, or a weighted metric) reachable in the allowed time --
-offline by the Bezier (9) within ``Tf_max``; online by a C2 quintic from the
-reference state at ``t_r`` to rest at the new target, within ``Tf_max`` of
-``t_r`` (``t_start + Tf_max`` during the planned transfer).
+offline by the Bezier (9) within ``Tf_max``; online during the transfer by the
+reference re-aimed at the new target (:meth:`Reference.retargeted`, C2 at
+``t_r``), at its own pace or slowed down to arrive by ``t_start + Tf_max``;
+online after the planned arrival by a C2 quintic from rest within ``Tf_max``.
+The proposed target lies ``REPLAN_MARGIN`` beyond the boundary of what is
+reachable, on the ray from the designated target.
 Adapted transfer times carry a margin of ``REPLAN_MARGIN`` over the smallest
 feasible one, so a small error of the estimated amplitude does not put the free
 inputs on the saturation.
@@ -217,6 +220,61 @@ def _fits(ref: Reference, t_from: float, u_min, u_max, n: int = 400) -> bool:
     return bool(np.all((u1 >= u_min[0]) & (u1 <= u_max[0]) & (u2 >= u_min[1]) & (u2 <= u_max[1])))
 
 
+def slowest(ref: Reference, t_r: float, delta: float, deadline: float) -> float:
+    """Slow-down factor with which :meth:`Reference.slowed` arrives exactly at ``deadline``:
+    ``t_r + delta + (t_a - t_r - delta (1 + k) / 2) / k = deadline``."""
+    k = (ref.arrival - t_r - 0.5 * delta) / max(deadline - t_r - 0.5 * delta, 1e-9)
+    return float(min(1.0, max(1e-3, k)))
+
+
+def _linear_family(ref: Reference, t_r: float, variant, n: int = 400):
+    """Samples of ``variant(ref re-aimed at target + D)`` as ``Ra + D * Rb`` (the family
+    is linear in the offset ``D``), on a grid from ``t_r`` to the arrival plus rest."""
+    base = variant(ref)
+    unit = variant(ref.retargeted(t_r, ref.target + 1.0))
+    t = np.append(np.linspace(t_r, base.arrival, n), base.arrival + 1.0)
+    Ra = base(t)
+    return Ra, unit(t) - Ra
+
+
+def retarget(ref: Reference, t_r: float, u_min, u_max, deadline: float, metric=(1.0, 1.0)):
+    """Nearest target to which ``ref`` can be re-aimed at ``t_r`` and arrive by ``deadline``
+    with ``u*`` inside the limits: at its own pace, or slowed to arrive at the deadline.
+    Returns the re-aimed (and, if needed, postponed) reference, or ``None``."""
+    delta = min(BLEND_TIMES[1], 0.5 * (ref.arrival - t_r))
+    k_min = slowest(ref, t_r, delta, deadline)
+    families = [_linear_family(ref, t_r, lambda r: r)]
+    if k_min < 1.0:
+        families.append(_linear_family(ref, t_r, lambda r: r.slowed(t_r, k_min, delta)))
+    target = ref.target
+
+    def reachable(F1, F2):
+        D1 = (np.asarray(F1) - target[0])[..., None]
+        D2 = (np.asarray(F2) - target[1])[..., None]
+        ok = np.zeros(np.shape(F1), dtype=bool)
+        for Ra, Rb in families:
+            F1t, dF1 = Ra[:, 0] + D1 * Rb[:, 0], Ra[:, 1] + D1 * Rb[:, 1]
+            F2t, dF2, ddF2 = Ra[:, 3] + D2 * Rb[:, 3], Ra[:, 4] + D2 * Rb[:, 4], Ra[:, 5] + D2 * Rb[:, 5]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                u1, u2 = u1_nominal(F1t, dF1, F2t, dF2), u2_nominal(F1t, dF1, F2t, dF2, ddF2)
+            inside = ((F1t > 0) & (u1 >= u_min[0]) & (u1 <= u_max[0])
+                      & (u2 >= u_min[1]) & (u2 <= u_max[1]))
+            ok |= inside.all(axis=-1)
+        return ok
+
+    found = nearest_reachable(target, reachable, radius=np.hypot(*(target - ref.start)) + 1.0, weights=metric)
+    if found is None:
+        return None
+    goal = target + (1 + REPLAN_MARGIN) * (found - target)     # a margin inside the reachable set
+    if not reachable(np.array([goal[0]]), np.array([goal[1]]))[0]:
+        goal = found
+    aimed = ref.retargeted(t_r, goal)
+    if _fits(aimed, t_r, u_min, u_max):
+        return aimed
+    slowed = postpone(aimed, t_r, u_min, u_max, deadline)
+    return aimed.slowed(t_r, k_min, delta) if slowed is None else slowed[2]
+
+
 def postpone(ref: Reference, t_r: float, u_min, u_max, deadline: float):
     """Earliest arrival, by ``deadline``, of ``ref`` slowed down after ``t_r`` that fits the limits.
 
@@ -229,10 +287,9 @@ def postpone(ref: Reference, t_r: float, u_min, u_max, deadline: float):
     best = None
     for delta in BLEND_TIMES:
         delta = min(delta, 0.5 * (ref.arrival - t_r))
-        rest = ref.arrival - t_r - delta                    # original time left after the blend ~
         if deadline - t_r - delta <= 0:
             continue
-        k_min = min(1.0, max(1e-3, rest / (deadline - t_r - delta)))
+        k_min = slowest(ref, t_r, delta, deadline)
         fits = lambda k: _fits(ref.slowed(t_r, k, delta), t_r, u_min, u_max)  # noqa: E731
         prev = None
         for k in np.linspace(1.0, k_min, N_KAPPA):
@@ -298,6 +355,12 @@ def classify_event(scenario, ref: Reference, t_r: float, Fa_hat, metric=(1.0, 1.
         with_margin = ref.slowed(t_r, kappa / (1 + REPLAN_MARGIN), delta)   # 5 % slower than the fastest fit
         if with_margin.arrival <= t_r + T_allow and _fits(with_margin, t_r, u_min, u_max):
             new_ref = with_margin
+    elif code == 2 and during:
+        aimed = retarget(ref, t_r, u_min, u_max, t_r + T_allow, metric)
+        if aimed is None:
+            note = _no_target_note(st, u_min, u_max)
+        else:
+            new_ref, new_target = aimed, aimed.target
     elif code == 2:
         limit = T_allow / (1 + REPLAN_MARGIN)
         new_target = nearest_reachable(

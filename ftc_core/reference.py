@@ -134,6 +134,38 @@ class Reference:
             pieces.append(local)
         return self.then(t_r, Reference(np.array(breaks), np.concatenate(pieces, axis=0)))
 
+    def retargeted(self, t_r: float, target) -> "Reference":
+        """This reference re-aimed at ``target`` from ``t_r`` on, arrival unchanged.
+
+        ``F(t) + (target - F(t_a)) * s((t - t_r) / (t_a - t_r))`` with the
+        smootherstep ``s(x) = 10 x^3 - 15 x^4 + 6 x^5`` (``s, s', s''`` vanish at
+        0, so ``F, F', F''`` stay continuous at ``t_r``; rest at the new target
+        at the arrival ``t_a``). Pieces stay of degree 5. Requires ``t_r < t_a``.
+        """
+        t_a = self.arrival
+        if not t_r < t_a:
+            raise ValueError(f"t_r must be before the arrival {t_a:g}, got {t_r:g}")
+        offset = np.asarray(target, dtype=float) - self.target
+        step = np.polynomial.Polynomial([0.0, 0.0, 0.0, 10.0, -15.0, 6.0])
+        tail = self.after(t_r)
+        coeffs = tail.coeffs.copy()
+        for i, b0 in enumerate(tail.breaks[:-1]):
+            sx = step(np.polynomial.Polynomial([(b0 - t_r) / (t_a - t_r), 1.0 / (t_a - t_r)]))
+            for j in range(2):
+                coeffs[i, j, : len(sx.coef)] += offset[j] * sx.coef
+        return self.then(t_r, Reference(tail.breaks, coeffs))
+
+    def after(self, t_r: float) -> "Reference":
+        """The pieces of this reference from ``t_r`` on, the first one starting at ``t_r``
+        (``t_r`` before the arrival)."""
+        i = max(0, int(np.searchsorted(self.breaks, t_r, side="right")) - 1)
+        first = np.zeros((1, 2, DEG + 1))
+        for j in range(2):                          # P(s + t_r - b_i) in the local time from t_r
+            q = np.polynomial.Polynomial(self.coeffs[i, j])(np.polynomial.Polynomial([t_r - self.breaks[i], 1.0]))
+            first[0, j, : len(q.coef)] = q.coef
+        return Reference(np.concatenate([[t_r], self.breaks[i + 1:]]),
+                         np.concatenate([first, self.coeffs[i + 1:]], axis=0))
+
     def then(self, t_r: float, other: "Reference") -> "Reference":
         """This reference until ``t_r``, then ``other``, which must begin at ``t_r``."""
         if not np.isclose(other.breaks[0], t_r):

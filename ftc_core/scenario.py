@@ -44,8 +44,8 @@ class Scenario(param.Parameterized):
                  soft=(0.01, 0.5), incl=(False, True), step=0.005)
     # tracking law (13)-(14)
     K1 = _num(2.0, 0.0, 100.0, "Gain of (13): e1' = -K1 e1.", soft=(0.0, 20.0), step=0.1)
-    K2 = _num(4.0, 0.0, 100.0, "Damping gain of (14): e2'' + K2 e2' + K3 e2 = 0.", soft=(0.0, 20.0), step=0.1)
-    K3 = _num(4.0, 0.0, 1000.0, "Stiffness gain of (14).", soft=(0.0, 50.0), step=0.1)
+    K2 = _num(3.0, 0.0, 100.0, "Damping gain of (14): e2'' + K2 e2' + K3 e2 = 0.", soft=(0.0, 20.0), step=0.1)
+    K3 = _num(2.25, 0.0, 1000.0, "Stiffness gain of (14).", soft=(0.0, 50.0), step=0.1)
     # saturation (4)-(5) and security margins
     S1 = _num(1.0, 0.0, 10.0, "Saturation limit of u1, (4).", soft=(0.1, 3.0), incl=(False, True), step=0.05)
     S2 = _num(0.6, 0.0, 10.0, "Saturation limit of u2, (4).", soft=(0.1, 3.0), incl=(False, True), step=0.05)

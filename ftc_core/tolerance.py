@@ -1,0 +1,113 @@
+"""Fault tolerance of a planned transfer (beyond the paper).
+
+For the scenario's target and times, which step faults ``(F_a1, F_a2)``, known
+from the start, keep the transfer accommodable (``T_min <= Tf``), dynamically
+severe (``T_min <= Tf_max``) or make it severe -- one :func:`min_transfer_time`
+evaluation per cell with the limits shifted by the fault (Section 5) -- and the
+fault-tolerance margins: the largest fault on each actuator, of each sign and
+with the other actuator healthy, for which the target stays accommodable, and
+for which it stays reachable within ``Tf_max``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .classification import class_of
+from .flatness import u1_nominal, u2_nominal
+from .regions import min_transfer_time, nominal_limits
+
+
+@dataclass
+class FaultToleranceMap:
+    """Class per fault amplitude pair.
+
+    Attributes
+    ----------
+    Fa1, Fa2 : (m,), (p,) amplitude grids of the faults on actuators 1 and 2
+    T_min : (p, m) smallest feasible transfer time with the fault known from the start
+    classes : (p, m) class codes: 0 accommodable, 1 dynamically severe, 2 severe
+    """
+
+    Fa1: np.ndarray
+    Fa2: np.ndarray
+    T_min: np.ndarray
+    classes: np.ndarray
+
+
+@dataclass
+class FaultToleranceMargins:
+    """Largest tolerated step faults, per actuator (rows) and sign (columns: negative, positive).
+
+    ``accommodable[i]`` is the interval of ``F_a,i`` for which ``T_min <= Tf``;
+    ``reachable[i]`` the one for which ``T_min <= Tf_max`` (the other actuator
+    healthy). NaN where even the fault-free transfer does not qualify.
+    """
+
+    accommodable: np.ndarray
+    reachable: np.ndarray
+
+
+def fault_tolerance_map(scenario, Fa1=None, Fa2=None) -> FaultToleranceMap:
+    """Fault class of the scenario's transfer over a grid of fault amplitudes.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    Fa1, Fa2 : array_like, optional
+        Amplitude grids; default 81 points over ``[-S_i, S_i]``.
+    """
+    s = scenario
+    Fa1 = np.linspace(-s.S1, s.S1, 81) if Fa1 is None else np.asarray(Fa1, dtype=float)
+    Fa2 = np.linspace(-s.S2, s.S2, 81) if Fa2 is None else np.asarray(Fa2, dtype=float)
+    A1, A2 = np.meshgrid(Fa1, Fa2)
+    u_min, u_max = nominal_limits(s)
+    T = min_transfer_time((s.F1_start, s.F2_start), s.F1_target, s.F2_target,
+                          (u_min[0] + A1, u_min[1] + A2), (u_max[0] + A1, u_max[1] + A2))
+    return FaultToleranceMap(Fa1, Fa2, T, class_of(T, s.Tf, s.Tf_max))
+
+
+def _nominal_range(scenario, n: int = 4001) -> tuple[np.ndarray, np.ndarray]:
+    """Extremes of ``u1*, u2*`` along the planned Bezier, rest before and after included."""
+    from .simulation import scenario_reference
+    ref = scenario_reference(scenario)
+    t = np.concatenate([[ref.breaks[0] - 1.0], np.linspace(ref.breaks[0], ref.arrival, n)])
+    R = ref(t)
+    u = np.stack([u1_nominal(R[:, 0], R[:, 1], R[:, 3], R[:, 4]),
+                  u2_nominal(R[:, 0], R[:, 1], R[:, 3], R[:, 4], R[:, 5])])
+    return u.min(axis=1), u.max(axis=1)
+
+
+def fault_tolerance_margins(scenario) -> FaultToleranceMargins:
+    """Fault-tolerance margins of the scenario's transfer.
+
+    Accommodable: ``u_i* - F_a,i`` must stay in ``[-S_i + eps_i, S_i - eps_i]``
+    along the planned reference, so ``F_a,i`` lies in
+    ``[max u_i* - S_i + eps_i, min u_i* + S_i - eps_i]`` (exact for the sampled
+    reference). Reachable within ``Tf_max``: bisection on ``T_min(F_a,i) <= Tf_max``
+    along each sign, from the healthy case.
+    """
+    s = scenario
+    S, eps = np.array([s.S1, s.S2]), np.array([s.eps1, s.eps2])
+    lo, hi = _nominal_range(s)
+    acc = np.column_stack([hi - S + eps, lo + S - eps])
+    if np.any(acc[:, 0] > acc[:, 1]) or np.any(acc[:, 0] > 0) or np.any(acc[:, 1] < 0):
+        acc[:] = np.nan                                  # not accommodable even without a fault
+
+    def ok(i, a):
+        Fa = np.zeros(2)
+        Fa[i] = a
+        u_min, u_max = nominal_limits(s, Fa)
+        return min_transfer_time((s.F1_start, s.F2_start), s.F1_target, s.F2_target, u_min, u_max) <= s.Tf_max
+
+    reach = np.full((2, 2), np.nan)
+    if ok(0, 0.0):
+        for i in (0, 1):
+            for side, sign in enumerate((-1.0, 1.0)):
+                a, b = 0.0, sign * (2.0 * S[i] + np.max(np.abs(np.concatenate([lo, hi]))))
+                for _ in range(50):
+                    mid = 0.5 * (a + b)
+                    a, b = (mid, b) if ok(i, mid) else (a, mid)
+                reach[i, side] = a
+    return FaultToleranceMargins(acc, reach)
