@@ -1,0 +1,35 @@
+"""Static figures: every registered figure renders a non-trivial PNG; drawing functions reuse given axes."""
+import pytest
+from matplotlib.figure import Figure
+
+from ftc_core import Scenario, simulate
+from ftc_core.figures import FIGURES, fig_controls, fig_faults, fig_outputs, main
+
+
+def test_every_figure_renders_a_png(tmp_path):
+    paths = main(["--out", str(tmp_path)])
+    assert sorted(p.name for p in paths) == sorted(f"{name}.png" for name in FIGURES)
+    for p in paths:
+        data = p.read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+
+
+def test_named_figure_only(tmp_path):
+    (path,) = main(["fig2_controls", "--out", str(tmp_path / "sub")])
+    assert path.exists() and list((tmp_path / "sub").iterdir()) == [path]
+
+
+def test_unknown_name_is_an_error(tmp_path):
+    with pytest.raises(SystemExit):
+        main(["fig99", "--out", str(tmp_path)])
+
+
+def test_drawing_functions_use_given_axes():
+    sim = simulate(Scenario(T_end=8.0, ta2=6.0))
+    fig = Figure()
+    axes = fig.subplots(3, 1)
+    assert fig_faults(sim, ax=axes[0]) is fig
+    assert fig_controls(sim, ax=axes[1:]) is fig
+    with pytest.raises(ValueError, match="3 axes"):
+        fig_outputs(sim, ax=axes[:2])
+    assert fig_outputs(sim, ax=Figure().subplots(3, 1)) is not fig
