@@ -67,8 +67,8 @@ def test_derivative_estimates_are_unbiased_half_a_window_back(default):
 
 def test_tracking_error_small_after_each_fault_transient(default):
     # the run data: |e1| peaks at 0.027 at 4.08 s, right after ta1 = 4 s (0.012 from noise alone in the
-    # fault-free transfer); from ta1 + 1.5 s to ta2 it stays below 0.0067, from ta2 + 1.5 s on below 0.0050
-    # (seeds 1-5: below 0.0082 and 0.0051)
+    # fault-free transfer); from ta1 + 1.5 s to ta2 it stays below 0.0066, from ta2 + 1.5 s on below 0.0050
+    # (seeds 1-5: below 0.0081 and 0.0049)
     s, sim = default
     e = np.abs(sim.tracking_error)
     assert np.max(e[_window(sim, s.ta1, s.ta1 + 1.5)]) > 0.01                  # the transient is there
@@ -79,13 +79,14 @@ def test_tracking_error_small_after_each_fault_transient(default):
 
 def test_without_ftc_the_error_is_the_uncompensated_steady_state(default):
     # without compensation: 0.5 e1' = -0.5 K1 e1 + fa1, so e1 -> 2 fa1/K1 = 0.3; the F2 loop gets
-    # e2'' + K2 e2' + K3 e2 = F1 fa2 / 2.2, so e2 -> (1.5 + 0.3) * (-0.2) / (2.2 * 4) = -0.0409
+    # e2'' + K2 e2' + K3 e2 = F1 fa2 / 2.2 (x2' gains fa2/0.4 and F2'' = (x1' x2 + x1 x2')/5.5), so
+    # e2 -> (F1* + 0.3) fa2 / (2.2 K3) = 2.3 * (-0.2) / (2.2 * 2.25) = -0.093 with the defaults
     s, sim = default
     s_off = Scenario(ftc=False)
     off = simulate(s_off)
     assert off.status == "ok"
     e_ftc, e_off = np.abs(sim.tracking_error), np.abs(off.tracking_error)
-    m1, m2 = _window(off, s.t_start + s.Tf, s.ta2), _window(off, s.ta2 + 1.5, s.T_end)
+    m1, m2 = _window(off, s.t_start + s.Tf, s.ta2), _window(off, s.ta2 + 5.0, s.T_end)   # settled
     assert off.tracking_error[m1, 0].mean() == pytest.approx(2 * s.fa1 / s.K1, rel=0.02)
     assert off.tracking_error[m2, 1].mean() == pytest.approx(
         (s.F1_target + 2 * s.fa1 / s.K1) * s.fa2 / (2.2 * s.K3), rel=0.05)
@@ -100,8 +101,8 @@ def _saturated(s, sim):
 
 def test_literal_estimator_chatters_on_the_saturation(default):
     # the literal form closes a loop through u_k - u_{k-1}: the free inputs hit the limits most of the time
-    # (96% of samples, 79% / 78% per input); the kernel form touches S2 = 0.6 on rare noise peaks only
-    # (0.1% of samples: u2' carries noise of std ~0.12 through K2 times the F2' estimate)
+    # (95% of samples, 79% per input); the kernel form touches S2 = 0.6 on rare noise peaks only
+    # (1 sample of 20001: u2' carries noise of std ~0.07 through K2 times the F2' estimate)
     s, sim = default
     s_lit = Scenario(estimator="literal")
     lit = simulate(s_lit)
@@ -123,7 +124,7 @@ def test_deterministic_for_a_seed_different_for_another(default):
 def test_noise_free_run_before_the_first_fault():
     # no noise, no fault yet, initial state on the reference: at rest u' = u* and e = 0 exactly; the fault
     # estimates stay at the O(Ts^2) quadrature error; during the transfer the T_win/2 lag of the F' estimates
-    # alone moves u2' off u2* (measured 0.067, just after t_start where F2*'' = 12/Tf^2 = 0.33 is largest) and
+    # alone moves u2' off u2* (measured 0.05, just after t_start where F2*'' = 12 dF2/Tf^2 is largest) and
     # causes |e| up to ~0.008
     s = Scenario(noise=0.0)
     sim = simulate(s)
