@@ -1,0 +1,85 @@
+"""The page: sidebar controls, status, time series, regions, tolerance map, comparison."""
+from __future__ import annotations
+
+import panel as pn
+import param
+from bokeh.models import Range1d
+
+from app.controls import Controls
+from app.state import DashboardState
+from app.views.regions import RegionsView
+from app.views.status import StatusView
+from app.views.timeseries import ComparisonView, FaultsView, InputsView, OutputsView
+from app.views.tolerance import ToleranceView
+
+TITLE = "Flatness-based fault-tolerant control"
+INTRO = ("A rigid body (2) is steered from a start to a target along the Bézier reference (9) while "
+         "actuator faults strike. Algebraic derivative estimation (1) estimates the faults, the "
+         "controller (15) compensates them, and the reachable regions tell whether the saturated "
+         "inputs still allow the plan: the fault is **accommodable**, **dynamically severe** (arrive "
+         "later) or **severe** (choose a new target).")
+URL_EXCLUDE = frozenset({"name"})
+HEADER = "#0b3d62"
+
+
+def theme_switch() -> pn.widgets.Button:
+    """A header button that reloads the page in the other theme (``?theme=dark``), URL state kept."""
+    dark = pn.config.theme == "dark"
+    button = pn.widgets.Button(name="\u2600 Light theme" if dark else "\u263E Dark theme", button_type="light",
+                               width=150, margin=(5, 10), css_classes=["ftc-theme"])
+    other = "default" if dark else "dark"
+    button.js_on_click(code=f"""
+        const url = new URL(window.location.href);
+        url.searchParams.set('theme', '{other}');
+        window.location.href = url.href;""")
+    return button
+
+
+class Dashboard(pn.viewable.Viewer):
+    """All views of one session's :class:`DashboardState`."""
+
+    state = param.ClassSelector(class_=DashboardState)
+
+    def __init__(self, **params):
+        if "state" not in params:
+            params["state"] = DashboardState()
+        super().__init__(**params)
+        time_range = Range1d(0, self.state.scenario.T_end, name="time_range")
+        s = self.state
+        self.controls = Controls(state=s)
+        self.status = StatusView(state=s)
+        self.outputs = OutputsView(state=s, x_range=time_range)
+        self.inputs = InputsView(state=s, x_range=time_range)
+        self.faults = FaultsView(state=s, x_range=time_range)
+        self.compare = ComparisonView(state=s, x_range=time_range)
+        self.regions = RegionsView(state=s)
+        self.tolerance = ToleranceView(state=s)
+
+    def main_area(self) -> pn.Column:
+        """Status on top; time series left; regions and tolerance map right; comparison below."""
+        left = pn.Column(self.outputs, self.inputs, self.faults, sizing_mode="stretch_width")
+        right = pn.Column(self.regions, self.tolerance, sizing_mode="stretch_width")
+        return pn.Column(self.status, pn.Row(left, right, sizing_mode="stretch_width"), self.compare,
+                         sizing_mode="stretch_width")
+
+    def template(self) -> pn.template.BootstrapTemplate:
+        """The servable page, with a light/dark switch in the header (no external resources)."""
+        return pn.template.BootstrapTemplate(
+            title=TITLE, sidebar=[pn.pane.Markdown(INTRO), self.controls], main=[self.main_area()],
+            header=[pn.layout.HSpacer(), theme_switch()], sidebar_width=370, header_background=HEADER)
+
+    def sync_url(self) -> None:
+        """Mirror the scenario and the replanning mode in the page's URL (shareable link).
+
+        Values in a shared URL that the scenario rejects are skipped one by one
+        and reported in the page.
+        """
+        location = pn.state.location
+        if location is None:
+            return
+        names = [p for p in self.state.scenario.param if p not in URL_EXCLUDE]
+        location.sync(self.state.scenario, names, on_error=self.state.apply_each)
+        location.sync(self.state, ["auto_replan"])
+
+    def __panel__(self):
+        return self.main_area()

@@ -1,0 +1,58 @@
+"""Classroom presets: named scenarios, each a set of parameter values over the defaults."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A named scenario.
+
+    Attributes
+    ----------
+    label : str
+        Button text.
+    description : str
+        What to look at (button tooltip and the note above the plots).
+    values : dict
+        Scenario parameters that differ from :class:`ftc_core.Scenario`'s defaults.
+    """
+
+    label: str
+    description: str
+    values: dict = field(default_factory=dict)
+
+
+PRESETS: dict[str, Preset] = {
+    "figs_1_3": Preset(
+        "Figs. 1–3",
+        "The paper's first example: two step faults, estimated within one window and "
+        "compensated; the outputs track the reference and no input saturates.",
+        {}),
+    "accommodable": Preset(
+        "Accommodable",
+        "A fault on actuator 1 before the transfer starts: the limits of u1 shift down, but "
+        "the planned u1* still fits, so compensation alone keeps the original plan.",
+        {"fa1": -0.5, "ta1": 0.5, "fa2": 0.0}),
+    "dynamically_severe": Preset(
+        "Dynamically severe",
+        "A larger fault on actuator 1: the target stays reachable, but only with a longer "
+        "transfer time than T_f (between T_f and T_f,max). Try Apply replanning.",
+        {"fa1": -0.7, "ta1": 0.5, "fa2": 0.0}),
+    "severe": Preset(
+        "Severe",
+        "A fault so large that the target cannot be reached within T_f,max without "
+        "saturating: a new target is proposed (star). Try Apply replanning.",
+        {"fa1": -0.86, "ta1": 0.5, "fa2": 0.0}),
+    "figs_6_7": Preset(
+        "Figs. 6–7",
+        "Replanning after a dynamically severe fault during the transfer: the arrival is "
+        "postponed and the free input u1 stays off the saturation, unlike the original "
+        "plan (dashed, bottom).",
+        {"fa1": -0.7, "ta1": 1.5, "fa2": 0.0, "replan": True}),
+    "no_fault": Preset(
+        "No fault",
+        "The fault-free transfer: the reference (9) is tracked; the reachable region is the "
+        "fault-free one.",
+        {"fa1": 0.0, "fa2": 0.0}),
+}

@@ -1,0 +1,100 @@
+"""Colours, fonts and the figure factory shared by the views (readable on a projector)."""
+from __future__ import annotations
+
+import math
+
+from bokeh.models import HoverTool, Range1d
+from bokeh.plotting import figure
+
+import ftc_core
+
+# Okabe-Ito colours, distinguishable with the common colour-vision deficiencies
+ACTUATOR_COLORS = ("#0072B2", "#D55E00")          # actuator / output 1, 2
+ESTIMATE_COLORS = ("#56B4E9", "#E69F00")          # estimates of the faults 1, 2
+NEUTRAL = "#7f7f7f"
+
+CLASS_NAMES = (ftc_core.ACCOMMODABLE, ftc_core.DYNAMICALLY_SEVERE, ftc_core.SEVERE)
+CLASS_COLORS = {ftc_core.ACCOMMODABLE: "#1a9850",
+                ftc_core.DYNAMICALLY_SEVERE: "#f0a000",
+                ftc_core.SEVERE: "#d7301f"}
+CLASS_MARKERS = {ftc_core.ACCOMMODABLE: "circle",
+                 ftc_core.DYNAMICALLY_SEVERE: "triangle",
+                 ftc_core.SEVERE: "square_x"}
+CLASS_SYMBOLS = {ftc_core.ACCOMMODABLE: "\u2714",              # check mark
+                 ftc_core.DYNAMICALLY_SEVERE: "\u25B2",        # triangle
+                 ftc_core.SEVERE: "\u2716"}                    # heavy cross
+
+TITLE_SIZE, LABEL_SIZE, TICK_SIZE, LEGEND_SIZE = "15pt", "13pt", "12pt", "11pt"
+TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
+
+
+def make_figure(name: str, title: str, x_label: str, y_label: str, *, x_range=None, y_range=None,
+                height: int = 280, tooltips=None, tools: str = TOOLS, **kwargs):
+    """A Bokeh figure with the dashboard's fonts and tools.
+
+    Parameters
+    ----------
+    name : str
+        Model name, to find the figure in the page's Bokeh document.
+    title, x_label, y_label : str
+    x_range, y_range : bokeh Range, optional
+        Shared ranges link axes between figures; default ``Range1d(0, 1)``.
+    height : int
+        Height in pixels; the width stretches.
+    tooltips : list of (str, str), optional
+        Hover tooltips; they attach to the renderers passed to :func:`add_hover`.
+    """
+    p = figure(name=name, title=title, x_axis_label=x_label, y_axis_label=y_label,
+               x_range=x_range if x_range is not None else Range1d(0, 1),
+               y_range=y_range if y_range is not None else Range1d(0, 1),
+               height=height, sizing_mode="stretch_width", tools=tools,
+               active_scroll=None, toolbar_location="right", **kwargs)
+    p.title.text_font_size = TITLE_SIZE
+    for ax in (p.xaxis, p.yaxis):
+        ax.axis_label_text_font_size = LABEL_SIZE
+        ax.major_label_text_font_size = TICK_SIZE
+    p.min_border_left = 70
+    return p
+
+
+def add_hover(p, renderers, tooltips, mode: str = "vline") -> None:
+    """One hover tool on ``renderers`` of ``p`` showing ``tooltips``."""
+    p.add_tools(HoverTool(renderers=list(renderers), tooltips=tooltips, mode=mode))
+
+
+def style_legend(p, place: str = "right", ncols: int = 1) -> None:
+    """Move the legend of ``p`` outside the data (``place``: right or below); readable and
+    clickable (a click hides or shows a series)."""
+    legend = p.legend[0]
+    p.center = [r for r in p.center if r is not legend]
+    p.add_layout(legend, place)
+    legend.click_policy = "hide"
+    legend.label_text_font_size = LEGEND_SIZE
+    legend.spacing = 0
+    legend.padding = 4
+    legend.ncols = ncols
+    legend.glyph_width = 30
+
+
+def nice_bounds(lo: float, hi: float, pad: float = 0.08) -> tuple[float, float]:
+    """``[lo, hi]`` padded by ``pad`` of its span (a unit span if degenerate)."""
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return -1.0, 1.0
+    span = hi - lo
+    if span < 1e-9:
+        span = max(abs(hi), 1.0) * 0.5
+    return lo - pad * span, hi + pad * span
+
+
+def update_range(rng: Range1d, lo: float, hi: float, shrink: float = 0.35) -> None:
+    """Keep ``rng`` while ``[lo, hi]`` fits in it and fills at least ``shrink`` of it.
+
+    Axes then stay still for small changes instead of jumping on every run.
+    """
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return
+    start, end = rng.start, rng.end
+    fits = start <= lo and hi <= end
+    if fits and (hi - lo) >= shrink * (end - start):
+        return
+    rng.start, rng.end = nice_bounds(lo, hi)

@@ -1,0 +1,146 @@
+"""Reachable regions in the plane of targets (paper, Figs. 4, 5); a click moves the target."""
+from __future__ import annotations
+
+import contourpy
+import numpy as np
+import panel as pn
+import param
+from bokeh.events import Tap
+from bokeh.models import Arrow, ColumnDataSource, Label, LegendItem, LinearColorMapper, Range1d, VeeHead
+from bokeh.palettes import Blues256
+
+from app.state import DashboardState, RegionMap, Result
+from app.style import CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, NEUTRAL, add_hover, make_figure, style_legend
+
+# T_f ... T_f,max: hues apart from the class colours, visible on light and dark backgrounds
+LEVEL_PALETTE = ("#2c7fb8", "#7b61ff", "#b15fc9", "#e377c2")
+BACKGROUND = Blues256[40:230]                                      # T_min shading, short = dark
+MOVE_COLOR = "#CC79A7"                                             # arrow to the proposed target
+
+
+def level_lines(F1: np.ndarray, F2: np.ndarray, T_min: np.ndarray, levels) -> dict[str, list]:
+    """Boundaries ``T_min = level`` as multi-line data (one row per piece).
+
+    ``inf`` (unreachable) is replaced by a value above every level, so the
+    boundary of the unreachable set is drawn where it meets the region.
+    """
+    top = 2.0 * max(levels) + 1.0
+    Z = np.where(np.isfinite(T_min), np.minimum(T_min, top), top)
+    gen = contourpy.contour_generator(F1, F2, Z, line_type="Separate")
+    xs, ys, labels, colors, widths = [], [], [], [], []
+    for k, level in enumerate(levels):
+        if k == 0:
+            label = f"T_f = {level:g} s (desired)"
+        elif k == len(levels) - 1:
+            label = f"T_f = {level:g} s (maximum)"
+        else:
+            label = f"T_f = {level:g} s"
+        for piece in gen.lines(level):
+            xs.append(piece[:, 0])
+            ys.append(piece[:, 1])
+            labels.append(label)
+            colors.append(LEVEL_PALETTE[round(k * (len(LEVEL_PALETTE) - 1) / max(len(levels) - 1, 1))])
+            widths.append(3.5 if k == 0 else 2.0)
+    return {"xs": xs, "ys": ys, "label": labels, "color": colors, "width": widths}
+
+
+class RegionsView(pn.viewable.Viewer):
+    """``T_min`` contours at ``Tf`` up to ``Tf_max`` with the limits shifted by the estimated
+    fault; the start, the target in its class colour and marker, the proposed new target."""
+
+    state = param.ClassSelector(class_=DashboardState)
+
+    explanation = ("**Reachable regions** (Fig. 5). Each curve encloses the targets that the Bézier "
+                   "transfer (9) reaches in that time without saturating, with the limits shifted "
+                   "by the *estimated* fault. Grey dashed: the fault-free region at *T_f*. Shading: "
+                   "minimal transfer time *T_min*. **Click in the plane to move the target.**")
+
+    def __init__(self, **params):
+        super().__init__(**params)
+        p = make_figure("regions_fig", "Reachable regions from the start point", "target F1(T_f)",
+                        "target F2(T_f)", height=560, tools="pan,wheel_zoom,box_zoom,reset,save,tap",
+                        x_range=Range1d(0, 1), y_range=Range1d(0, 1))
+        self.figure = p
+        self.shading = ColumnDataSource(data={"image": [], "x": [], "y": [], "dw": [], "dh": []},
+                                        name="regions_shading")
+        self.mapper = LinearColorMapper(palette=BACKGROUND, low=0, high=1, nan_color=(0, 0, 0, 0))
+        img = p.image("image", x="x", y="y", dw="dw", dh="dh", source=self.shading,
+                      color_mapper=self.mapper, alpha=0.35)
+        add_hover(p, [img], [("target", "($x{0.00}, $y{0.00})"), ("T_min", "@image{0.0} s")], mode="mouse")
+        self.contours = ColumnDataSource(data={"xs": [], "ys": [], "label": [], "color": [], "width": []},
+                                         name="regions_contours")
+        p.multi_line("xs", "ys", source=self.contours, line_color="color", line_width="width",
+                     legend_field="label")
+        self.fault_free = ColumnDataSource(data={"xs": [], "ys": []}, name="regions_fault_free")
+        p.multi_line("xs", "ys", source=self.fault_free, line_color=NEUTRAL, line_width=2,
+                     line_dash="dashed", legend_label="fault-free, T_f desired")
+        self.start = ColumnDataSource(data={"x": [], "y": []}, name="regions_start")
+        p.scatter("x", "y", source=self.start, size=16, marker="square", fill_color="white",
+                  line_color="black", line_width=2.5, legend_label="start point")
+        self.new_target = ColumnDataSource(data={"x": [], "y": []}, name="regions_new_target")
+        p.scatter("x", "y", source=self.new_target, size=24, marker="star", fill_color="white",
+                  line_color="black", line_width=2.5, legend_label="proposed new target")
+        self.arrow = Arrow(end=VeeHead(size=16, fill_color=MOVE_COLOR, line_color=MOVE_COLOR),
+                           line_color=MOVE_COLOR, line_width=3, visible=False,
+                           x_start=0, y_start=0, x_end=0, y_end=0, name="regions_arrow")
+        p.add_layout(self.arrow)
+        self.target = ColumnDataSource(data={"x": [], "y": [], "color": [], "marker": [], "label": []},
+                                       name="regions_target")
+        p.scatter("x", "y", source=self.target, size=22, marker="marker", fill_color="color",
+                  line_color="black", line_width=2)
+        self.target_label = Label(x=0, y=0, text="", text_font_size="14pt", text_font_style="bold",
+                                  x_offset=14, y_offset=8, background_fill_color="white",
+                                  background_fill_alpha=0.75, name="regions_target_label")
+        p.add_layout(self.target_label)
+        keys = [p.scatter([np.nan], [np.nan], marker=CLASS_MARKERS[c], size=16, fill_color=CLASS_COLORS[c],
+                          line_color="black") for c in CLASS_NAMES]
+        p.legend[0].items.extend(LegendItem(label=f"target {c}", renderers=[r])
+                                 for c, r in zip(CLASS_NAMES, keys))
+        style_legend(p, place="below", ncols=3)
+        p.on_event(Tap, self._on_tap)
+        self._layout = pn.Column(pn.pane.Markdown(self.explanation, margin=(0, 10)),
+                                 pn.pane.Bokeh(p, sizing_mode="stretch_width"), sizing_mode="stretch_width")
+        if self.state.result is not None:
+            self.refresh()
+
+    def _on_tap(self, event: Tap) -> None:
+        self.state.set_target(event.x, event.y)
+
+    @param.depends("state.result", watch=True)
+    def refresh(self) -> None:
+        """Redraw the region map, the points and the labels of the current result, in place."""
+        result: Result = self.state.result
+        region: RegionMap = result.region
+        v, c = result.values, result.classification
+        F1, F2 = region.F1, region.F2
+        p = self.figure
+        p.x_range.start, p.x_range.end = float(F1[0]), float(F1[-1])
+        p.y_range.start, p.y_range.end = float(F2[0]), float(F2[-1])
+        top = max(region.levels)
+        shade = np.where(region.T_min <= top, region.T_min, np.nan).astype(np.float32)
+        self.mapper.low, self.mapper.high = 0.0, top
+        self.shading.data = {"image": [shade], "x": [F1[0]], "y": [F2[0]],
+                             "dw": [F1[-1] - F1[0]], "dh": [F2[-1] - F2[0]]}
+        self.contours.data = level_lines(F1, F2, region.T_min, region.levels)
+        free = level_lines(F1, F2, region.T_min_fault_free, region.levels[:1])
+        self.fault_free.data = {"xs": free["xs"], "ys": free["ys"]}
+        self.start.data = {"x": [v["F1_start"]], "y": [v["F2_start"]]}
+        cls = c.fault_class
+        self.target.data = {"x": [v["F1_target"]], "y": [v["F2_target"]], "color": [CLASS_COLORS[cls]],
+                            "marker": [CLASS_MARKERS[cls]], "label": [cls]}
+        self.target_label.x, self.target_label.y = v["F1_target"], v["F2_target"]
+        self.target_label.text = cls
+        if c.new_target is not None:
+            nx, ny = (float(a) for a in c.new_target)
+            self.new_target.data = {"x": [nx], "y": [ny]}
+            self.arrow.x_start, self.arrow.y_start = v["F1_target"], v["F2_target"]
+            self.arrow.x_end, self.arrow.y_end = nx, ny
+            self.arrow.visible = True
+        else:
+            self.new_target.data = {"x": [], "y": []}
+            self.arrow.visible = False
+        Fa = region.Fa_hat
+        p.title.text = f"Reachable regions for F̂a = ({Fa[0]:+.2f}, {Fa[1]:+.2f})"
+
+    def __panel__(self):
+        return self._layout

@@ -1,0 +1,269 @@
+"""Time-series views: outputs, inputs, faults, and the replanning comparison (paper, Figs. 1-3, 6, 7).
+
+All share one time range (zoom one, zoom all). Each owns one named
+``ColumnDataSource`` whose ``data`` is replaced in place on every result,
+decimated by :func:`app.downsample.minmax_decimate`.
+"""
+from __future__ import annotations
+
+import numpy as np
+import panel as pn
+import param
+from bokeh.models import ColumnDataSource, Label, Range1d, Span
+
+from app.downsample import minmax_decimate
+from app.state import DashboardState, Result
+from app.style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, add_hover, make_figure,
+                       style_legend, update_range)
+
+
+def padded(a: np.ndarray, n: int) -> np.ndarray:
+    """``a`` extended with NaN to length ``n`` (a run cut at divergence)."""
+    out = np.full(n, np.nan)
+    out[: len(a)] = a
+    return out
+
+
+class TimeSeriesView(pn.viewable.Viewer):
+    """A figure over time fed from one named source; subclasses say what to plot."""
+
+    state = param.ClassSelector(class_=DashboardState)
+    x_range = param.ClassSelector(class_=Range1d, doc="Time range shared by all time-series views.")
+
+    name_prefix = ""             # model names: f"{name_prefix}_fig", f"{name_prefix}_source"
+    title = ""
+    y_label = ""
+    explanation = ""
+
+    def __init__(self, **params):
+        super().__init__(**params)
+        self.source = ColumnDataSource(data={k: np.array([]) for k in ["t", *self.columns()]},
+                                       name=f"{self.name_prefix}_source")
+        self.figure = make_figure(f"{self.name_prefix}_fig", self.title, "time t [s]", self.y_label,
+                                  x_range=self.x_range, y_range=Range1d(-1, 1))
+        self.draw(self.figure)
+        style_legend(self.figure)
+        self._pane = pn.pane.Bokeh(self.figure, sizing_mode="stretch_width")
+        self._layout = pn.Column(pn.pane.Markdown(self.explanation, margin=(0, 10)), self._pane,
+                                 sizing_mode="stretch_width")
+        if self.state.result is not None:
+            self.refresh()
+
+    def columns(self) -> list[str]:
+        """Names of the plotted series (besides ``t``)."""
+        raise NotImplementedError
+
+    def draw(self, p) -> None:
+        """Add glyphs, annotations and hover to ``p``."""
+        raise NotImplementedError
+
+    def series(self, result: Result) -> dict[str, np.ndarray]:
+        """Full-resolution series of ``result`` for :meth:`columns`."""
+        raise NotImplementedError
+
+    def annotate(self, result: Result) -> None:
+        """Update annotations and ranges after the data (optional)."""
+
+    @param.depends("state.result", watch=True)
+    def refresh(self) -> None:
+        """Replace the source's data from the current result, in place."""
+        result = self.state.result
+        t, cols = minmax_decimate(result.sim.t, self.series(result))
+        self.source.data = {"t": t, **cols}
+        self.annotate(result)
+
+    def __panel__(self):
+        return self._layout
+
+
+def _line(p, source, y, color, label, width=2.0, dash="solid", alpha=1.0):
+    return p.line("t", y, source=source, color=color, line_width=width, line_dash=dash, alpha=alpha,
+                  legend_label=label)
+
+
+def _finite_bounds(*arrays) -> tuple[float, float]:
+    stacked = np.concatenate([np.ravel(a) for a in arrays])
+    stacked = stacked[np.isfinite(stacked)]
+    if stacked.size == 0:
+        return -1.0, 1.0
+    return float(stacked.min()), float(stacked.max())
+
+
+class OutputsView(TimeSeriesView):
+    """Flat outputs ``F1, F2`` and their references (Figs. 3 and 6)."""
+
+    name_prefix = "outputs"
+    title = "Outputs F1, F2 and references F1*, F2*"
+    y_label = "F1 = x1, F2 = x3"
+    explanation = ("**Outputs.** Thick lines: the angular velocities *F1*, *F2*. Thin solid: the "
+                   "reference they follow; dashed: the original reference, shown once replanning "
+                   "has changed it. Vertical lines: replanning instant *t_r* and planned arrival.")
+
+    def columns(self):
+        return ["F1", "F2", "F1_ref", "F2_ref", "F1_orig", "F2_orig"]
+
+    def draw(self, p):
+        s = self.source
+        outs = [_line(p, s, f"F{i}", c, f"F{i}", width=4, alpha=0.55)
+                for i, c in zip((1, 2), ACTUATOR_COLORS)]
+        for i, c in zip((1, 2), ACTUATOR_COLORS):
+            _line(p, s, f"F{i}_ref", c, f"F{i}* followed", width=1.6)
+        self.original = [_line(p, s, f"F{i}_orig", c, f"F{i}* original", width=1.6, dash="dashed")
+                         for i, c in zip((1, 2), ACTUATOR_COLORS)]
+        add_hover(p, outs[:1], [("t", "@t{0.00} s"), ("F1", "@F1{0.000}"), ("F1*", "@F1_ref{0.000}"),
+                                ("F2", "@F2{0.000}"), ("F2*", "@F2_ref{0.000}")])
+        self.t_r = Span(dimension="height", line_color=NEUTRAL, line_dash="dotdash", line_width=2,
+                        location=0, visible=False, name="outputs_t_r")
+        self.arrival = Span(dimension="height", line_color=NEUTRAL, line_dash="dashed", line_width=2,
+                            location=0, visible=False, name="outputs_arrival")
+        self.t_r_label = Label(x=0, y=8, y_units="screen", text="t_r", text_font_size="12pt",
+                               text_color=NEUTRAL, visible=False, x_offset=4)
+        self.arrival_label = Label(x=0, y=28, y_units="screen", text="arrival", text_font_size="12pt",
+                                   text_color=NEUTRAL, visible=False, x_offset=4)
+        for a in (self.t_r, self.arrival, self.t_r_label, self.arrival_label):
+            p.add_layout(a)
+
+    def series(self, result):
+        sim = result.sim
+        orig = sim.reference_original if result.replanned else np.full_like(sim.reference, np.nan)
+        return {"F1": sim.x[:, 0], "F2": sim.x[:, 2],
+                "F1_ref": sim.reference[:, 0], "F2_ref": sim.reference[:, 1],
+                "F1_orig": orig[:, 0], "F2_orig": orig[:, 1]}
+
+    def annotate(self, result):
+        sim, c = result.sim, result.classification
+        for r in self.original:
+            r.visible = result.replanned
+        t_r = c.t_r if c.t_r is not None else None
+        self.t_r.visible = self.t_r_label.visible = t_r is not None
+        if t_r is not None:
+            self.t_r.location = self.t_r_label.x = float(t_r)
+        arrival = sim.ref.arrival
+        self.arrival.location = self.arrival_label.x = arrival
+        self.arrival_label.text = f"arrival {arrival:.1f} s"
+        self.arrival.visible = self.arrival_label.visible = True
+        lo, hi = _finite_bounds(sim.x[:, [0, 2]], sim.reference)
+        update_range(self.figure.y_range, lo, hi)
+        self.x_range.start, self.x_range.end = 0.0, float(result.values["T_end"])
+
+
+class InputsView(TimeSeriesView):
+    """Applied and free inputs with the saturation limits (Fig. 2)."""
+
+    name_prefix = "inputs"
+    title = "Inputs u1, u2: applied (solid) and free u' (dashed)"
+    y_label = "input"
+    explanation = ("**Inputs.** Solid: what the actuators apply, *sat(u')*; dashed: the free input "
+                   "*u'* the controller asks for. Dotted: saturation limits *±S1*, *±S2*. Where a "
+                   "dashed line leaves its band, the input is cut and tracking suffers.")
+
+    def columns(self):
+        return ["u1", "u2", "u1_free", "u2_free"]
+
+    def draw(self, p):
+        s = self.source
+        applied = [_line(p, s, f"u{i}", c, f"u{i} applied", width=2.5) for i, c in zip((1, 2), ACTUATOR_COLORS)]
+        for i, c in zip((1, 2), ACTUATOR_COLORS):
+            _line(p, s, f"u{i}_free", c, f"u{i}' free", width=1.5, dash="dashed")
+        self.limits = ColumnDataSource(data={"t": [0.0, 1.0], "hi1": [1.0, 1.0], "lo1": [-1.0, -1.0],
+                                             "hi2": [1.0, 1.0], "lo2": [-1.0, -1.0]}, name="inputs_limits")
+        for i, c in zip((1, 2), ACTUATOR_COLORS):
+            for side in ("hi", "lo"):
+                p.line("t", f"{side}{i}", source=self.limits, color=c, line_width=2, line_dash="dotted",
+                       legend_label=f"±S{i}")
+        add_hover(p, applied[:1], [("t", "@t{0.00} s"), ("u1", "@u1{0.000}"), ("u1'", "@u1_free{0.000}"),
+                                   ("u2", "@u2{0.000}"), ("u2'", "@u2_free{0.000}")])
+
+    def series(self, result):
+        sim = result.sim
+        return {"u1": sim.u[:, 0], "u2": sim.u[:, 1], "u1_free": sim.u_free[:, 0], "u2_free": sim.u_free[:, 1]}
+
+    def annotate(self, result):
+        v = result.values
+        T = float(v["T_end"])
+        self.limits.data = {"t": [0.0, T], "hi1": [v["S1"]] * 2, "lo1": [-v["S1"]] * 2,
+                            "hi2": [v["S2"]] * 2, "lo2": [-v["S2"]] * 2}
+        S = max(v["S1"], v["S2"])
+        update_range(self.figure.y_range, -1.6 * S, 1.6 * S, shrink=0.9)
+
+
+class FaultsView(TimeSeriesView):
+    """True and estimated actuator faults (Fig. 1)."""
+
+    name_prefix = "faults"
+    title = "Actuator faults: true f_a and estimated f̂_a"
+    y_label = "fault"
+    explanation = ("**Faults.** Thick: the injected step faults *f_a,1*, *f_a,2*; thin: their "
+                   "estimates (10)-(11) from algebraic derivatives, eq. (1). The estimate settles "
+                   "about one window *T_win* after the step.")
+
+    def columns(self):
+        return ["fa1", "fa2", "fa1_hat", "fa2_hat"]
+
+    def draw(self, p):
+        s = self.source
+        true = [_line(p, s, f"fa{i}", c, f"f_a,{i} true", width=4, alpha=0.55)
+                for i, c in zip((1, 2), ACTUATOR_COLORS)]
+        for i, c in zip((1, 2), ESTIMATE_COLORS):
+            _line(p, s, f"fa{i}_hat", c, f"f_a,{i} estimated", width=1.5)
+        add_hover(p, true[:1], [("t", "@t{0.00} s"), ("f_a,1", "@fa1{0.000}"), ("f̂_a,1", "@fa1_hat{0.000}"),
+                                ("f_a,2", "@fa2{0.000}"), ("f̂_a,2", "@fa2_hat{0.000}")])
+
+    def series(self, result):
+        sim = result.sim
+        return {"fa1": sim.fault[:, 0], "fa2": sim.fault[:, 1],
+                "fa1_hat": sim.fault_estimate[:, 0], "fa2_hat": sim.fault_estimate[:, 1]}
+
+    def annotate(self, result):
+        sim = result.sim
+        lo, hi = _finite_bounds(sim.fault, np.clip(sim.fault_estimate, -2 * abs(sim.fault).max() - 0.1,
+                                                   2 * abs(sim.fault).max() + 0.1), [0.0])
+        update_range(self.figure.y_range, lo, hi)
+
+
+class ComparisonView(TimeSeriesView):
+    """Free inputs with and without replanning (Fig. 7)."""
+
+    name_prefix = "compare"
+    title = "Replanning: free inputs with (solid) and without (dashed) adaptation"
+    y_label = "free input u'"
+    explanation = ("**With vs. without replanning** (Fig. 7). Dashed: the free inputs of the original "
+                   "plan; solid: after *Apply replanning*. Replanning keeps *u'* inside the dotted "
+                   "limits where the original plan would be cut by the saturation.")
+
+    def columns(self):
+        return ["u1_with", "u2_with", "u1_without", "u2_without"]
+
+    def draw(self, p):
+        s = self.source
+        with_ = [_line(p, s, f"u{i}_with", c, f"u{i}' replanned", width=2.5) for i, c in zip((1, 2), ACTUATOR_COLORS)]
+        for i, c in zip((1, 2), ACTUATOR_COLORS):
+            _line(p, s, f"u{i}_without", c, f"u{i}' original plan", width=1.8, dash="dashed")
+        self.limits = ColumnDataSource(data={"t": [0.0, 1.0], "hi1": [1.0, 1.0], "lo1": [-1.0, -1.0],
+                                             "hi2": [1.0, 1.0], "lo2": [-1.0, -1.0]}, name="compare_limits")
+        for i, c in zip((1, 2), ACTUATOR_COLORS):
+            for side in ("hi", "lo"):
+                p.line("t", f"{side}{i}", source=self.limits, color=c, line_width=2, line_dash="dotted",
+                       legend_label=f"±S{i}")
+        add_hover(p, with_[:1], [("t", "@t{0.00} s"), ("u1' replanned", "@u1_with{0.000}"),
+                                 ("u1' original", "@u1_without{0.000}"), ("u2' replanned", "@u2_with{0.000}"),
+                                 ("u2' original", "@u2_without{0.000}")])
+
+    def series(self, result):
+        sim, n = result.sim, len(result.sim.t)
+        base = result.unadapted if result.replanned else sim
+        with_ = sim.u_free if result.replanned else np.full((n, 2), np.nan)
+        return {"u1_with": with_[:, 0], "u2_with": with_[:, 1],
+                "u1_without": padded(base.u_free[:, 0], n), "u2_without": padded(base.u_free[:, 1], n)}
+
+    def annotate(self, result):
+        v = result.values
+        T = float(v["T_end"])
+        self.limits.data = {"t": [0.0, T], "hi1": [v["S1"]] * 2, "lo1": [-v["S1"]] * 2,
+                            "hi2": [v["S2"]] * 2, "lo2": [-v["S2"]] * 2}
+        S = max(v["S1"], v["S2"])
+        update_range(self.figure.y_range, -1.6 * S, 1.6 * S, shrink=0.9)
+        if result.replanned:
+            self.figure.title.text = "Replanning: free inputs with (solid) and without (dashed) adaptation"
+        else:
+            self.figure.title.text = "Original plan only (dashed) \u2014 press \u201cApply replanning\u201d to compare"

@@ -1,0 +1,94 @@
+"""The fault-tolerance map: fault class over the amplitudes ``(F_a1, F_a2)``, current fault marked."""
+from __future__ import annotations
+
+import numpy as np
+import panel as pn
+import param
+from bokeh.models import ColumnDataSource, LegendItem, Range1d
+
+from app.state import DashboardState, Result
+from app.style import CLASS_COLORS, CLASS_NAMES, add_hover, make_figure, style_legend
+
+
+def tolerance_cells(tmap) -> dict[str, np.ndarray]:
+    """One rectangle per grid point of a fault-tolerance map, with class name, colour and ``T_min``."""
+    A1, A2 = np.meshgrid(tmap.Fa1, tmap.Fa2)
+    codes = np.asarray(tmap.classes, dtype=int).ravel()
+    names = np.array(CLASS_NAMES)[codes]
+    return {"Fa1": A1.ravel(), "Fa2": A2.ravel(), "class_name": names,
+            "color": np.array([CLASS_COLORS[n] for n in CLASS_NAMES])[codes],
+            "T_min": np.asarray(tmap.T_min, dtype=float).ravel()}
+
+
+def _interval(pair) -> str:
+    lo, hi = (float(a) for a in pair)
+    return "none" if np.isnan(lo) or np.isnan(hi) else f"[{lo:+.2f}, {hi:+.2f}]"
+
+
+def margins_text(margins) -> str:
+    """The margins as a Markdown table: tolerated amplitudes of a single fault per actuator."""
+    rows = ["| single fault | accommodable | reachable by T_f,max |", "|---|---|---|"]
+    for i in (0, 1):
+        rows.append(f"| F_a,{i + 1} | {_interval(margins.accommodable[i])} | {_interval(margins.reachable[i])} |")
+    return "\n".join(rows)
+
+
+class ToleranceView(pn.viewable.Viewer):
+    """Which faults the current target and limits tolerate, and where the current fault lies."""
+
+    state = param.ClassSelector(class_=DashboardState)
+
+    explanation = ("**Fault-tolerance map.** For the current start, target, limits and times: the "
+                   "class a step fault of amplitudes *(F_a,1, F_a,2)* would have. White circled cross: the "
+                   "injected fault; white diamond: its estimate.")
+
+    def __init__(self, **params):
+        super().__init__(**params)
+        p = make_figure("tolerance_fig", "Fault-tolerance map", "fault amplitude F_a,1",
+                        "fault amplitude F_a,2", height=480, x_range=Range1d(-1, 1), y_range=Range1d(-1, 1))
+        self.figure = p
+        self.cells = ColumnDataSource(data={k: [] for k in ("Fa1", "Fa2", "class_name", "color", "T_min")},
+                                      name="tolerance_cells")
+        self.rects = p.rect("Fa1", "Fa2", width=1, height=1, source=self.cells, fill_color="color",
+                            line_color=None, fill_alpha=0.85)
+        add_hover(p, [self.rects], [("F_a", "(@Fa1{0.00}, @Fa2{0.00})"), ("class", "@class_name"),
+                                    ("T_min", "@T_min{0.0} s")], mode="mouse")
+        self.current = ColumnDataSource(data={"x": [], "y": []}, name="tolerance_current")
+        p.scatter("x", "y", source=self.current, marker="circle_x", size=22, line_width=3, fill_color="white",
+                  line_color="black", legend_label="injected fault")
+        self.estimate = ColumnDataSource(data={"x": [], "y": []}, name="tolerance_estimate")
+        p.scatter("x", "y", source=self.estimate, marker="diamond", size=18, fill_color="white",
+                  line_color="black", line_width=2, legend_label="estimated fault")
+        keys = [p.scatter([np.nan], [np.nan], marker="square", size=16, fill_color=CLASS_COLORS[c], line_color="black")
+                for c in CLASS_NAMES]
+        p.legend[0].items.extend(LegendItem(label=c, renderers=[r]) for c, r in zip(CLASS_NAMES, keys))
+        style_legend(p, place="below", ncols=3)
+        self._map = None
+        self.margins = pn.pane.Markdown("", margin=(0, 10), sizing_mode="stretch_width")
+        self._layout = pn.Column(pn.pane.Markdown(self.explanation, margin=(0, 10)),
+                                 pn.pane.Bokeh(p, sizing_mode="stretch_width"), self.margins,
+                                 sizing_mode="stretch_width")
+        if self.state.result is not None:
+            self.refresh()
+
+    @param.depends("state.result", watch=True)
+    def refresh(self) -> None:
+        """Redraw the map (only when it changed) and move the markers."""
+        result: Result = self.state.result
+        tmap, v = result.tolerance, result.values
+        if tmap is not self._map:
+            self._map = tmap
+            dx = float(np.diff(tmap.Fa1).mean()) if len(tmap.Fa1) > 1 else 1.0
+            dy = float(np.diff(tmap.Fa2).mean()) if len(tmap.Fa2) > 1 else 1.0
+            self.rects.glyph.width, self.rects.glyph.height = dx, dy
+            self.cells.data = tolerance_cells(tmap)
+            p = self.figure
+            p.x_range.start, p.x_range.end = float(tmap.Fa1[0]) - dx / 2, float(tmap.Fa1[-1]) + dx / 2
+            p.y_range.start, p.y_range.end = float(tmap.Fa2[0]) - dy / 2, float(tmap.Fa2[-1]) + dy / 2
+            self.margins.object = margins_text(result.margins)
+        self.current.data = {"x": [v["fa1"]], "y": [v["fa2"]]}
+        Fa = result.classification.Fa_hat
+        self.estimate.data = {"x": [float(Fa[0])], "y": [float(Fa[1])]}
+
+    def __panel__(self):
+        return self._layout
