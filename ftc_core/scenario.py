@@ -67,6 +67,11 @@ class Scenario(param.Parameterized):
                                doc="Discrete form of (10)-(11): 'kernel' (one kernel for every term) "
                                    "or 'literal' (shows the algebraic loop).")
 
+    def copy(self, **changes) -> "Scenario":
+        """A new scenario with the same values, except ``changes``."""
+        values = {k: v for k, v in self.param.values().items() if k != "name"}
+        return Scenario(**{**values, **changes})
+
     def validate(self) -> None:
         """Check combinations of parameters; raise ``ValueError`` naming them."""
         for i in (1, 2):

@@ -1,0 +1,4 @@
+"""``python -m ftc_core.figures``: render the paper's figures."""
+from . import main
+
+main()
