@@ -11,7 +11,7 @@ from .control import tracking_law
 from .derivative import derivative_weights
 from .fault_estimation import eq10, eq11, input_kernel_weights, state_kernel_weights
 from .flatness import u1_nominal, u2_nominal
-from .plant import rk4_step, step_fault
+from .plant import actuator_fault, rk4_step
 from .reference import Reference, bezier_reference, evaluate_at
 from .saturation import sat
 from .scenario import Scenario
@@ -35,7 +35,7 @@ class Simulation:
     u : (n, 2) applied inputs ``sat(u')``, held over each sample (5)
     u_free : (n, 2) free inputs ``u'`` of (15)
     u_nominal : (n, 2) nominal inputs ``u*`` of (7), (8) along the reference
-    fault : (n, 2) true faults ``f_a`` (6)
+    fault : (n, 2) true additive faults ``f_a``: the steps (6) minus ``loss * u``
     fault_estimate : (n, 2) estimates ``f_hat`` of (10), (11)
     derivative_estimate : (n, 2) estimates of ``F1'`` and ``F2'`` by eq. (1)
     reference : (n, 2) reference ``F1*, F2*`` followed by the loop
@@ -152,7 +152,7 @@ def _closed_loop(t, breaks, coeffs, noise, x0, u_rest, Ts, taps, kern, gains, S,
     fir = np.empty(7)
     z = np.empty(7)
     K1, K2, K3 = gains[0], gains[1], gains[2]
-    fa1, ta1, fa2, ta2 = faults[0], faults[1], faults[2], faults[3]
+    fa1, ta1, fa2, ta2, loss1, loss2 = faults[0], faults[1], faults[2], faults[3], faults[4], faults[5]
     x1, x2, x3 = x0[0], x0[1], x0[2]
     u_prev = u_rest.copy()
     status, k_end, seg = 0, n, 0
@@ -197,8 +197,9 @@ def _closed_loop(t, breaks, coeffs, noise, x0, u_rest, Ts, taps, kern, gains, S,
         Rf[k, 0], Rf[k, 1] = F1r, F2r
         Un[k, 0] = u1_nominal(F1r, dF1r, F2r, dF2r)                  # (7)
         Un[k, 1] = u2_nominal(F1r, dF1r, F2r, dF2r, ddF2r)           # (8)
-        Ftrue[k, 0], Ftrue[k, 1] = step_fault(t[k], fa1, ta1), step_fault(t[k], fa2, ta2)
-        x1, x2, x3 = rk4_step(x1, x2, x3, t[k], Ts, u1, u2, fa1, ta1, fa2, ta2)
+        Ftrue[k, 0] = actuator_fault(t[k], u1, fa1, ta1, loss1)
+        Ftrue[k, 1] = actuator_fault(t[k], u2, fa2, ta2, loss2)
+        x1, x2, x3 = rk4_step(x1, x2, x3, t[k], Ts, u1, u2, fa1, ta1, fa2, ta2, loss1, loss2)
         u_prev[0], u_prev[1] = u1, u2
     return (X[:k_end], Y[:k_end], U[:k_end], Uf[:k_end], Un[:k_end], Fh[:k_end], D[:k_end],
             Ftrue[:k_end], Rf[:k_end], status)
@@ -221,7 +222,7 @@ def run_closed_loop(scenario: Scenario, ref: Reference) -> Simulation:
     taps, kern = _channel_kernels(s.T_win, s.Ts)
     X, Y, U, Uf, Un, Fh, D, Ft, Rf, status = _closed_loop(
         t, ref.breaks, ref.coeffs, measurement_noise(s, len(t) + int(taps.max())), x0, u_rest, s.Ts, taps, kern,
-        np.array([s.K1, s.K2, s.K3]), np.array([s.S1, s.S2]), np.array([s.fa1, s.ta1, s.fa2, s.ta2]),
+        np.array([s.K1, s.K2, s.K3]), np.array([s.S1, s.S2]), np.array([s.fa1, s.ta1, s.fa2, s.ta2, s.loss1, s.loss2]),
         s.ftc, s.estimator == "literal")
     m = len(X)
     return Simulation(t=t[:m], x=X, y=Y, u=U, u_free=Uf, u_nominal=Un, fault=Ft, fault_estimate=Fh,

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from ftc_core.plant import multiplicative_as_additive, rhs, rk4_step, step_fault
+from ftc_core.plant import actuator_fault, rhs, rk4_step, step_fault
 
 
 def test_rhs_hand_value():
@@ -62,5 +62,11 @@ def test_rk4_sees_fault_starting_inside_the_step():
 
 
 def test_multiplicative_fault_as_additive():
-    # (1 - 0.25) u = u + f with f = -0.25 u
-    assert multiplicative_as_additive(0.25, [1.0, -2.0]) == pytest.approx([-0.25, 0.5])
+    # (1 - 0.25) u = u + f with f = -0.25 u, from T_a on; the step (6) adds on top
+    assert actuator_fault(3.0, 2.0, 0.1, 4.0, 0.25) == 0.0
+    assert actuator_fault(5.0, 2.0, 0.1, 4.0, 0.25) == pytest.approx(0.1 - 0.5)
+    # a 25 % loss on both actuators is the same plant driven by 0.75 u
+    x0, u = (1.0, 0.3, 2.0), (0.4, -0.2)
+    lossy = rk4_step(*x0, 5.0, 1e-3, *u, 0.0, 0.0, 0.0, 0.0, 0.25, 0.25)
+    weak = rk4_step(*x0, 5.0, 1e-3, 0.75 * u[0], 0.75 * u[1], 0.0, 0.0, 0.0, 0.0)
+    assert lossy == pytest.approx(weak, abs=1e-15)

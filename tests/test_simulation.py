@@ -156,3 +156,13 @@ def test_F1_driven_to_zero_diverges_cleanly():
 def test_bad_inputs_raise_naming_the_parameter(kwargs, name):
     with pytest.raises(ValueError, match=name):
         simulate(Scenario(**kwargs))
+
+
+def test_loss_of_effectiveness_is_estimated_and_compensated():
+    # a 30 % loss on actuator 1 from 4 s acts as f_a1 = -0.3 u1: the estimate follows it
+    s = Scenario(fa1=0.0, fa2=0.0, loss1=0.3, ta1=4.0)
+    sim = simulate(s)
+    after = sim.t > s.ta1 + 2 * s.T_win
+    assert np.allclose(sim.fault[after, 0], -0.3 * sim.u[after, 0])
+    assert np.mean(np.abs(sim.fault_estimate[after, 0] - sim.fault[after, 0])) < 0.02
+    assert np.max(np.abs(sim.tracking_error[sim.t > s.ta1 + 2.0])) < 0.01
