@@ -41,9 +41,10 @@ PRESETS: dict[str, Preset] = {
         {"fa1": -0.7, "ta1": 0.5, "fa2": 0.0}),
     "severe": Preset(
         "Severe",
-        "A fault so large that the target cannot be reached within T_f,max without "
-        "saturating: a new target is proposed (star). Try Apply replanning.",
-        {"fa1": -0.86, "ta1": 0.5, "fa2": 0.0}),
+        "A fault on actuator 2 during the transfer, so large that the target cannot be "
+        "reached within T_f,max without saturating: a new target is proposed (star). "
+        "Try Apply replanning.",
+        {"fa1": 0.0, "fa2": 0.3, "ta2": 3.0}),
     "figs_6_7": Preset(
         "Figs. 6–7",
         "Replanning after a dynamically severe fault during the transfer: the arrival is "

@@ -138,10 +138,15 @@ def badge_text(page) -> str:
     return page.locator(".ftc-badge").inner_text()
 
 
+def slider_value(page, label: str) -> str:
+    """The value shown in the title of the slider labelled ``label``."""
+    return page.locator(".bk-slider-title", has_text=label).locator(".bk-slider-value").inner_text()
+
+
 def drag_slider(page, label: str, dx: float) -> None:
     """Drag the handle of the slider labelled ``label`` by ``dx`` pixels and release it."""
-    group = page.locator(".bk-slider-title", has_text=label).locator("xpath=..")
-    handle = group.locator(".noUi-handle").first
+    handle = page.locator(".bk-input-group", has_text=label).locator(".noUi-handle").first
+    handle.scroll_into_view_if_needed()
     box = handle.bounding_box()
     x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
     page.mouse.move(x, y)
@@ -149,6 +154,30 @@ def drag_slider(page, label: str, dx: float) -> None:
     page.mouse.move(x + dx / 2, y, steps=3)
     page.mouse.move(x + dx, y, steps=3)
     page.mouse.up()
+
+
+JS_CLICK_POINT = """([name, fx, fy]) => {
+    const model = window.Bokeh.documents[0].get_model_by_name(name);
+    const view = window.Bokeh.index.find_one(model);
+    const r = view.el.getBoundingClientRect(), f = view.frame.bbox;
+    return [r.left + f.left + fx * f.width, r.top + f.top + fy * f.height];
+}"""
+
+
+def click_in_figure(page, name: str, fx: float, fy: float) -> None:
+    """Click the figure ``name`` at the fraction ``(fx, fy)`` of its frame (from the top left)."""
+    x, y = page.evaluate(JS_CLICK_POINT, [name, fx, fy])
+    page.mouse.click(x, y)
+
+
+def screenshot_page(page, path: Path) -> None:
+    """Screenshot of the whole dashboard: the viewport grows to the scrolled content first."""
+    height = page.evaluate("Math.max(...Array.from(document.querySelectorAll('#main, #sidebar, body'))"
+                           ".map(e => e.scrollHeight))")
+    width = page.viewport_size["width"]
+    page.set_viewport_size({"width": width, "height": int(height) + 80})
+    page.wait_for_timeout(1500)
+    page.screenshot(path=str(path))
 
 
 @pytest.fixture(scope="session")

@@ -1,0 +1,155 @@
+"""The dashboard in a real browser: Playwright drives headless Chromium against ``panel serve``.
+
+Plotted data is read from the page's Bokeh document (named sources), so the
+tests check what the browser holds, not what the server meant to send.
+Screenshots go to ``assets/`` (shown in the README).
+"""
+from __future__ import annotations
+
+import pytest
+
+from conftest import (badge_text, click_in_figure, drag_slider, screenshot_page, slider_value,
+                      source_column)
+
+pytestmark = pytest.mark.browser
+
+
+def wait_changed(page, name: str, column: str, before: list, timeout: float = 30_000) -> list:
+    """Wait until a column of a named source differs from ``before``; return it."""
+    page.wait_for_function(
+        """([name, column, before]) => {
+            const m = window.Bokeh.documents[0].get_model_by_name(name);
+            const now = Array.from(m.data[column]);
+            return now.length !== before.length || now.some((v, i) => !(v === before[i] || (v !== v && before[i] !== before[i])));
+        }""", arg=[name, column, before], timeout=timeout)
+    return source_column(page, name, column)
+
+
+def click_button(page, label: str) -> None:
+    """Click the button whose text is exactly ``label``."""
+    page.get_by_role("button", name=label, exact=True).click()
+
+
+def wait_class(page, fault_class: str) -> None:
+    """Wait until the badge shows ``fault_class``."""
+    page.locator(f'.ftc-badge[data-class="{fault_class}"]').wait_for()
+
+
+def test_page_loads_without_console_errors(open_dashboard, assets_dir):
+    page, errors = open_dashboard()
+    assert "ACCOMMODABLE" in badge_text(page)
+    for name in ("outputs_source", "inputs_source", "faults_source", "compare_source", "regions_contours",
+                 "tolerance_cells", "regions_target", "tolerance_current"):
+        assert len(source_column(page, name, "x" if name in ("regions_target", "tolerance_current") else
+                                 "xs" if name == "regions_contours" else
+                                 "Fa1" if name == "tolerance_cells" else "t")) > 0, name
+    assert errors == []
+    screenshot_page(page, assets_dir / "dashboard_light.png")
+
+
+def test_dark_theme_loads_without_console_errors(open_dashboard, assets_dir):
+    page, errors = open_dashboard("?theme=dark")
+    assert page.locator("button", has_text="Light theme").count() == 1
+    assert errors == []
+    screenshot_page(page, assets_dir / "dashboard_dark.png")
+
+
+def test_fault_slider_changes_plotted_data(open_dashboard):
+    page, errors = open_dashboard()
+    fault = source_column(page, "faults_source", "fa1")
+    contours = page.evaluate("Bokeh.documents[0].get_model_by_name('regions_contours').data.xs.length")
+    old_value = slider_value(page, "Fault amplitude F_a,1")
+    drag_slider(page, "Fault amplitude F_a,1", -60)
+    new_fault = wait_changed(page, "faults_source", "fa1", fault)
+    new_value = float(slider_value(page, "Fault amplitude F_a,1"))
+    assert new_value < float(old_value)
+    assert min(new_fault) == pytest.approx(new_value, abs=1e-9)         # the plotted step is the new amplitude
+    assert source_column(page, "tolerance_current", "x") == [pytest.approx(new_value)]
+    assert page.evaluate("Bokeh.documents[0].get_model_by_name('regions_contours').data.xs.length") > 0
+    assert contours > 0
+    assert errors == []
+
+
+def test_replan_button_changes_badge_and_reference(open_dashboard, assets_dir):
+    page, errors = open_dashboard()
+    click_button(page, "Dynamically severe")
+    wait_class(page, "dynamically severe")
+    before_badge = badge_text(page)
+    reference = source_column(page, "outputs_source", "F1_ref")
+    click_button(page, "Apply replanning")
+    page.locator(".ftc-badge", has_text="replanned").wait_for()
+    assert badge_text(page) != before_badge
+    new_reference = wait_changed(page, "outputs_source", "F1_ref", reference)
+    original = source_column(page, "outputs_source", "F1_orig")
+    assert new_reference != reference
+    assert original == pytest.approx(reference, nan_ok=True)        # the original plan, dashed
+    assert any(v == v for v in source_column(page, "compare_source", "u1_with"))   # comparison filled
+    assert errors == []
+    screenshot_page(page, assets_dir / "replanning.png")
+
+
+def test_preset_loads(open_dashboard, assets_dir):
+    page, errors = open_dashboard()
+    click_button(page, "Severe")
+    wait_class(page, "severe")
+    assert slider_value(page, "Fault amplitude F_a,2") == "0.30"
+    page.wait_for_function("Bokeh.documents[0].get_model_by_name('regions_new_target').data.x.length === 1")
+    page.locator(".ftc-preset-note", has_text="new target is proposed").wait_for()
+    assert errors == []
+    screenshot_page(page, assets_dir / "severe.png")
+
+
+def test_click_in_plane_moves_target(open_dashboard):
+    page, errors = open_dashboard()
+    before = source_column(page, "regions_target", "x")
+    click_in_figure(page, "regions_fig", 0.25, 0.5)
+    after = wait_changed(page, "regions_target", "x", before)
+    assert after[0] < before[0]
+    assert float(slider_value(page, "Target F1(T_f)")) == pytest.approx(after[0])
+    assert errors == []
+
+
+def test_two_sessions_keep_separate_state(open_dashboard):
+    page_a, errors_a = open_dashboard()
+    page_b, errors_b = open_dashboard()
+    fault_b = source_column(page_b, "faults_source", "fa1")
+    fault_a = source_column(page_a, "faults_source", "fa1")
+    drag_slider(page_a, "Fault amplitude F_a,1", 80)
+    wait_changed(page_a, "faults_source", "fa1", fault_a)
+    page_b.wait_for_timeout(1000)
+    assert source_column(page_b, "faults_source", "fa1") == fault_b
+    assert slider_value(page_b, "Fault amplitude F_a,1") == "0.30"
+    assert slider_value(page_a, "Fault amplitude F_a,1") != "0.30"
+    assert errors_a == [] and errors_b == []
+
+
+def test_url_state_is_shared(open_dashboard):
+    page, errors = open_dashboard("?fa1=-0.7&ta1=1.5&fa2=0.0&replan=true")
+    assert slider_value(page, "Fault amplitude F_a,1") == "-0.70"
+    page.locator(".ftc-badge", has_text="replanned").wait_for()
+    drag_slider(page, "Fault time T_a,2 [s]", 30)
+    page.wait_for_function("!window.location.search.includes('ta2=10')")
+    assert "fa1=-0.7" in page.evaluate("window.location.search")
+    assert errors == []
+
+
+def test_rejected_values_show_a_message(open_dashboard):
+    page, errors = open_dashboard("?Tf=16")
+    page.locator(".ftc-message", has_text="Tf must be <= Tf_max").wait_for()
+    page.locator(".ftc-message", has_text="last good result").wait_for()
+    assert "Traceback" not in page.content()
+    page_b, errors_b = open_dashboard("?S1=-3&fa1=0.1")
+    page_b.locator(".ftc-message", has_text="S1").wait_for()
+    assert slider_value(page_b, "Fault amplitude F_a,1") == "0.10"
+    assert errors == [] and errors_b == []
+
+
+def test_csv_download(open_dashboard):
+    page, errors = open_dashboard()
+    with page.expect_download() as info:
+        page.locator("a, button", has_text="Download the run").first.click()
+    text = open(info.value.path()).read()
+    header = next(line for line in text.splitlines() if not line.startswith("#"))
+    assert header.startswith("t,x1,x2,x3")
+    assert len(text.splitlines()) > 20_000
+    assert errors == []

@@ -1,0 +1,233 @@
+"""Headless tests of the dashboard's state, views and helpers (no browser)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import app.state as state_module
+import ftc_core
+from app.dashboard import Dashboard
+from app.downsample import minmax_decimate
+from app.export import run_csv
+from app.presets import PRESETS
+from app.state import DashboardState
+
+DYN_SEVERE = {"fa1": -0.7, "ta1": 1.5, "fa2": 0.0}
+
+
+@pytest.fixture
+def state():
+    return DashboardState()
+
+
+@pytest.fixture
+def count_computes(monkeypatch):
+    """Number of :func:`app.state.compute` calls so far."""
+    calls = []
+    real = state_module.compute
+
+    def counting(scenario):
+        calls.append(scenario.param.values())
+        return real(scenario)
+
+    monkeypatch.setattr(state_module, "compute", counting)
+    return calls
+
+
+def test_initial_result(state):
+    r = state.result
+    assert state.message == ""
+    assert r.sim.status == "ok"
+    assert r.classification.fault_class in ftc_core.FAULT_CLASSES
+    assert r.region.T_min.shape == (len(r.region.F2), len(r.region.F1))
+    assert r.region.levels[0] == state.scenario.Tf and r.region.levels[-1] == state.scenario.Tf_max
+    assert r.delay > 0 and r.cutoff > 0 and r.run_time > 0
+
+
+def test_parameter_change_changes_result(state):
+    before = state.result
+    state.scenario.fa1 = 0.1
+    after = state.result
+    assert after is not before
+    assert after.values["fa1"] == 0.1
+    assert not np.allclose(after.sim.fault[:, 0], before.sim.fault[:, 0])
+    assert not np.allclose(after.sim.u_free[:, 0], before.sim.u_free[:, 0])
+
+
+def test_one_computation_per_change(state, count_computes):
+    state.scenario.fa2 = 0.1
+    assert len(count_computes) == 1
+    state.load(PRESETS["severe"].values)                    # many parameters, one batch
+    assert len(count_computes) == 2
+    state.set_target(1.5, 2.0)                              # two parameters, one batch
+    assert len(count_computes) == 3
+
+
+def test_replan_adapts_reference(state):
+    state.update(**DYN_SEVERE)
+    plain = state.result
+    assert plain.classification.fault_class == ftc_core.DYNAMICALLY_SEVERE
+    assert not plain.replanned
+    state.apply_replanning()
+    r = state.result
+    assert r.replanned and r.unadapted is not None
+    c = r.classification
+    assert c.t_r is not None
+    after = r.sim.t > c.t_r + 0.5
+    assert np.max(np.abs(r.sim.reference[after] - r.sim.reference_original[after])) > 1e-3
+    assert r.sim.ref.arrival > r.sim.ref_original.arrival          # arrival postponed
+    np.testing.assert_allclose(r.unadapted.reference, plain.sim.reference)
+
+
+def test_change_after_replanning_runs_the_original_plan(state):
+    state.update(**DYN_SEVERE)
+    state.apply_replanning()
+    assert state.result.replanned
+    state.scenario.ta2 = 12.0
+    assert not state.result.replanned and not state.scenario.replan
+
+
+def test_auto_replan_keeps_replanning(state):
+    state.update(**DYN_SEVERE)
+    state.auto_replan = True
+    assert state.result.replanned
+    state.scenario.fa1 = -0.72
+    assert state.result.replanned and state.scenario.replan
+    state.auto_replan = False
+    assert not state.result.replanned
+
+
+def test_bad_combination_sets_message_keeps_result(state):
+    good = state.result
+    state.scenario.Tf = state.scenario.Tf_max + 1.0
+    assert "Tf" in state.message and "Tf_max" in state.message
+    assert "last good result" in state.message
+    assert state.result is good
+    state.scenario.Tf = 6.0                                  # back to valid: message clears
+    assert state.message == "" and state.result is not good
+
+
+def test_out_of_bounds_sets_message(state):
+    good = state.result
+    state.update(fa1=100.0)
+    assert "fa1" in state.message
+    assert state.result is good
+
+
+def test_diverged_run_sets_message(state):
+    good = state.result
+    state.update(fa1=-0.95, ta1=0.5, fa2=0.0)
+    assert "diverged" in state.message
+    assert state.result is good
+
+
+def test_unexpected_failure_is_a_message(state, monkeypatch):
+    good = state.result
+
+    def broken(scenario):
+        raise RuntimeError("boom")
+
+    monkeypatch.setattr(state_module, "simulate", broken)
+    state.scenario.fa1 = 0.2
+    assert "RuntimeError" in state.message and "boom" in state.message
+    assert state.result is good
+
+
+def test_link_values_applied_one_by_one(state):
+    state.apply_each({"fa1": 0.25, "S1": -3.0})
+    assert state.scenario.fa1 == 0.25
+    assert state.scenario.S1 == 1.0
+    assert "S1" in state.message
+
+
+def test_set_target_rounds_and_clips(state):
+    state.set_target(1.234, 99.0)
+    lo, hi = state.scenario.param.F2_target.softbounds
+    assert state.scenario.F1_target == pytest.approx(1.25)
+    assert state.scenario.F2_target == pytest.approx(hi)
+
+
+@pytest.mark.parametrize("key, expected", [("accommodable", ftc_core.ACCOMMODABLE),
+                                           ("dynamically_severe", ftc_core.DYNAMICALLY_SEVERE),
+                                           ("severe", ftc_core.SEVERE),
+                                           ("figs_6_7", ftc_core.DYNAMICALLY_SEVERE),
+                                           ("no_fault", ftc_core.ACCOMMODABLE)])
+def test_presets_show_their_class(state, key, expected):
+    state.load(PRESETS[key].values)
+    assert state.message == ""
+    assert state.result.classification.fault_class == expected
+
+
+def test_every_preset_loads(state):
+    for key, preset in PRESETS.items():
+        state.load(preset.values)
+        assert state.message == "", key
+    state.load(PRESETS["figs_6_7"].values)
+    assert state.result.replanned
+    state.load(PRESETS["severe"].values)
+    assert state.result.classification.new_target is not None
+
+
+def test_views_update_sources_in_place():
+    d = Dashboard()
+    sources = {v.source for v in (d.outputs, d.inputs, d.faults, d.compare)}
+    figures = [v.figure for v in (d.outputs, d.inputs, d.faults, d.compare, d.regions, d.tolerance)]
+    fa_before = list(d.faults.source.data["fa1"])
+    contours_before = d.regions.contours.data["xs"]
+    d.state.scenario.fa1 = -0.4
+    assert {v.source for v in (d.outputs, d.inputs, d.faults, d.compare)} == sources
+    assert [v.figure for v in (d.outputs, d.inputs, d.faults, d.compare, d.regions, d.tolerance)] == figures
+    assert list(d.faults.source.data["fa1"]) != fa_before
+    assert d.regions.contours.data["xs"] is not contours_before
+    assert d.tolerance.current.data["x"] == [-0.4]
+    assert len(d.outputs.source.data["t"]) <= 2000
+
+
+def test_views_share_the_time_axis():
+    d = Dashboard()
+    ranges = {id(v.figure.x_range) for v in (d.outputs, d.inputs, d.faults, d.compare)}
+    assert len(ranges) == 1
+
+
+def test_status_and_badge_follow_replanning():
+    d = Dashboard()
+    d.state.update(**DYN_SEVERE)
+    before = d.status.badge.object
+    assert "DYNAMICALLY SEVERE" in before
+    d.state.apply_replanning()
+    assert d.status.badge.object != before and "replanned" in d.status.badge.object
+    assert d.controls.replan_button.disabled
+
+
+def test_message_shown_in_page():
+    d = Dashboard()
+    d.state.scenario.eps1 = 2.0
+    assert d.status.alert.visible and "eps1" in d.status.alert.object
+    d.state.scenario.eps1 = 0.05
+    assert not d.status.alert.visible
+
+
+def test_csv_export(state):
+    state.update(**DYN_SEVERE)
+    state.apply_replanning()
+    text = run_csv(state.result).getvalue()
+    lines = text.splitlines()
+    header = next(line for line in lines if not line.startswith("#"))
+    assert header.startswith("t,x1,x2,x3")
+    assert "u1_free_original_plan" in header
+    rows = [line for line in lines if not line.startswith("#")][1:]
+    assert len(rows) == len(state.result.sim.t)
+    assert "# fault_class = dynamically severe" in text
+
+
+def test_minmax_decimate_keeps_extremes():
+    t = np.linspace(0, 1, 20_001)
+    y = np.sin(40 * t)
+    y[12_345] = 5.0                                          # a one-sample spike
+    td, cols = minmax_decimate(t, {"y": y, "nan": np.full_like(t, np.nan)}, max_points=1000)
+    assert len(td) <= 1000 and len(cols["y"]) == len(td)
+    assert cols["y"].max() == 5.0 and cols["y"].min() == y.min()
+    assert np.all(np.diff(td) >= 0)
+    assert np.all(np.isnan(cols["nan"]))
+    short_t, short = minmax_decimate(t[:10], {"y": y[:10]})
+    assert len(short_t) == 10 and np.array_equal(short["y"], y[:10])
