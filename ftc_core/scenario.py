@@ -12,9 +12,20 @@ from .fault_estimation import ESTIMATORS
 MAX_SAMPLES = 2_000_000
 
 
+class Bounded(param.Number):
+    """A number whose out-of-range error states the whole allowed range."""
+
+    def _validate_bounds(self, val, bounds, inclusive_bounds):
+        try:
+            super()._validate_bounds(val, bounds, inclusive_bounds)
+        except ValueError:
+            (lo, hi), (ilo, ihi) = bounds, inclusive_bounds
+            raise ValueError(f"{self.name} must be in "
+                             f"{'[' if ilo else '('}{lo:g}, {hi:g}{']' if ihi else ')'}, got {val!r}") from None
+
+
 def _num(default, lo, hi, doc, soft=None, incl=(True, True), step=None):
-    return param.Number(default, bounds=(lo, hi), softbounds=soft, inclusive_bounds=incl,
-                        step=step, doc=doc)
+    return Bounded(default, bounds=(lo, hi), softbounds=soft, inclusive_bounds=incl, step=step, doc=doc)
 
 
 class Scenario(param.Parameterized):
@@ -56,11 +67,11 @@ class Scenario(param.Parameterized):
     ta1 = _num(4.0, 0.0, 1000.0, "Time T_a,1 of the fault on actuator 1 [s].", soft=(0.0, 20.0), step=0.1)
     fa2 = _num(-0.2, -10.0, 10.0, "Amplitude F_a,2 of the step fault on actuator 2.", soft=(-0.6, 0.6), step=0.01)
     ta2 = _num(10.0, 0.0, 1000.0, "Time T_a,2 of the fault on actuator 2 [s].", soft=(0.0, 20.0), step=0.1)
-    loss1 = param.Number(0.0, bounds=(0.0, 1.0), inclusive_bounds=(True, False), step=0.01,
-                         doc="Loss of effectiveness of actuator 1 from T_a,1: it delivers (1 - loss1) u1, "
-                             "the additive fault -loss1 u1 (Section 4).")
-    loss2 = param.Number(0.0, bounds=(0.0, 1.0), inclusive_bounds=(True, False), step=0.01,
-                         doc="Loss of effectiveness of actuator 2 from T_a,2: it delivers (1 - loss2) u2.")
+    loss1 = Bounded(0.0, bounds=(0.0, 1.0), inclusive_bounds=(True, False), step=0.01,
+                    doc="Loss of effectiveness of actuator 1 from T_a,1: it delivers (1 - loss1) u1, "
+                        "the additive fault -loss1 u1 (Section 4).")
+    loss2 = Bounded(0.0, bounds=(0.0, 1.0), inclusive_bounds=(True, False), step=0.01,
+                    doc="Loss of effectiveness of actuator 2 from T_a,2: it delivers (1 - loss2) u2.")
     # measurement and estimation
     noise = _num(0.01, 0.0, 1.0, "Half-width of the uniform measurement noise on x1, x2, x3.",
                  soft=(0.0, 0.05), step=0.001)

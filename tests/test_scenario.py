@@ -35,3 +35,13 @@ def test_estimator_must_be_known():
 def test_validate_checks_combinations(kwargs, match):
     with pytest.raises(ValueError, match=match):
         Scenario(**kwargs).validate()
+
+
+@pytest.mark.parametrize("name, value, message", [
+    ("Tf", 0.0, r"Tf must be in \(0, 100\], got 0"),
+    ("F1_target", -1.0, r"F1_target must be in \(0, 10\], got -1"),
+    ("loss2", 1.0, r"loss2 must be in \[0, 1\), got 1"),
+])
+def test_out_of_range_message_states_the_whole_range(name, value, message):
+    with pytest.raises(ValueError, match=message):
+        Scenario(**{name: value})
