@@ -4,7 +4,8 @@ import pytest
 
 from ftc_core import (ACCOMMODABLE, DYNAMICALLY_SEVERE, SEVERE, Scenario, classify, min_transfer_time,
                       nominal_limits, simulate)
-from ftc_core.classification import class_of, min_remaining_time, nearest_reachable
+from ftc_core.classification import class_of
+from ftc_core.replanning import min_remaining_time, nearest_reachable
 
 # start (1, 2) -> target (1, 3), no margins: T_min = sqrt(26.4 / (0.6 + 0.1)) = 6.1412 (the jump
 # of u2 at tau = 0 binds, see test_regions); a fault F_a2 = +0.1 lifts the upper limit to 0.7:
