@@ -12,8 +12,7 @@ import param
 from app.export import run_csv
 from app.presets import PRESETS
 from app.state import DashboardState
-
-SLIDER = pn.widgets.FloatSlider
+from app.widgets import ReleaseSlider
 
 # parameter -> (label, number format) of the generated sliders
 LABELS = {
@@ -45,7 +44,7 @@ def widget_specs(names: list[str]) -> dict[str, dict]:
     for n in names:
         if n in LABELS:
             label, fmt = LABELS[n]
-            specs[n] = {"type": SLIDER, "throttled": True, "name": label, "format": fmt}
+            specs[n] = {"type": ReleaseSlider, "throttled": True, "name": label, "format": fmt}
         elif n == "seed":
             specs[n] = {"type": pn.widgets.IntInput, "name": OTHER_LABELS[n]}
         else:

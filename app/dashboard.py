@@ -66,7 +66,8 @@ class Dashboard(pn.viewable.Viewer):
         """The servable page, with a light/dark switch in the header (no external resources)."""
         return pn.template.BootstrapTemplate(
             title=TITLE, sidebar=[pn.pane.Markdown(INTRO), self.controls], main=[self.main_area()],
-            header=[pn.layout.HSpacer(), theme_switch()], sidebar_width=370, header_background=HEADER)
+            header=[pn.layout.HSpacer(), theme_switch()], sidebar_width=370, header_background=HEADER,
+            busy_indicator=None)
 
     def sync_url(self) -> None:
         """Mirror the scenario and the replanning mode in the page's URL (shareable link).

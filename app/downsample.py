@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-MAX_POINTS = 2000
+MAX_POINTS = 1200          # about two points per pixel column of a plot
 
 
 def minmax_decimate(t: np.ndarray, columns: dict[str, np.ndarray],

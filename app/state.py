@@ -25,7 +25,7 @@ from ftc_core import (FaultToleranceMap, FaultToleranceMargins, Scenario, Simula
 
 log = logging.getLogger(__name__)
 
-REGION_GRID = 140        # targets per axis of the reachable-region map
+REGION_GRID = 100        # targets per axis of the reachable-region map
 TOLERANCE_GRID = 61      # fault amplitudes per axis of the fault-tolerance map
 N_LEVELS = 4             # T_min contours drawn: Tf and evenly spaced times up to Tf_max
 FAULT_RANGE = 1.25       # the tolerance map spans |F_a,i| <= FAULT_RANGE * S_i (at least the softbounds)
@@ -194,6 +194,13 @@ def compute_tolerance(scenario: Scenario) -> tuple[FaultToleranceMap, FaultToler
     return _tolerance(_key(scenario_values(scenario), TOLERANCE_IGNORES))
 
 
+@lru_cache(maxsize=64)
+def estimator_figures(T_win: float, Ts: float) -> tuple[float, float]:
+    """Delay [s] and cutoff [Hz] of the derivative estimator eq. (1) (cached: the cutoff is a search)."""
+    est = jacobi_estimator(T_win, Ts)
+    return est.delay, est.cutoff
+
+
 def unadapted_copy(scenario: Scenario) -> Scenario:
     """A copy of ``scenario`` that keeps its original reference."""
     return Scenario(**{**scenario_values(scenario), "replan": False})
@@ -222,10 +229,10 @@ def compute(scenario: Scenario) -> Result:
         unadapted = None
     region = compute_region(scenario, classification.Fa_hat)
     tolerance, margins = compute_tolerance(scenario)
-    est = jacobi_estimator(scenario.T_win, scenario.Ts)
+    delay, cutoff = estimator_figures(scenario.T_win, scenario.Ts)
     return Result(values=scenario_values(scenario), sim=sim, unadapted=unadapted,
                   classification=classification, region=region, tolerance=tolerance, margins=margins,
-                  delay=est.delay, cutoff=est.cutoff, run_time=time.perf_counter() - t0)
+                  delay=delay, cutoff=cutoff, run_time=time.perf_counter() - t0)
 
 
 class DashboardState(param.Parameterized):

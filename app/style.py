@@ -26,6 +26,7 @@ CLASS_SYMBOLS = {ftc_core.ACCOMMODABLE: "\u2714",              # check mark
 
 TITLE_SIZE, LABEL_SIZE, TICK_SIZE, LEGEND_SIZE = "15pt", "13pt", "12pt", "11pt"
 TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
+TEXT_STYLE = {"font-size": "15px", "line-height": "1.45"}            # explanations beside the plots
 
 
 def make_figure(name: str, title: str, x_label: str, y_label: str, *, x_range=None, y_range=None,

@@ -180,7 +180,7 @@ def test_views_update_sources_in_place():
     assert list(d.faults.source.data["fa1"]) != fa_before
     assert d.regions.contours.data["xs"] is not contours_before
     assert d.tolerance.current.data["x"] == [-0.4]
-    assert len(d.outputs.source.data["t"]) <= 2000
+    assert len(d.outputs.source.data["t"]) <= 1200
 
 
 def test_views_share_the_time_axis():

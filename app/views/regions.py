@@ -6,16 +6,29 @@ import numpy as np
 import panel as pn
 import param
 from bokeh.events import Tap
-from bokeh.models import Arrow, ColumnDataSource, Label, LegendItem, LinearColorMapper, Range1d, VeeHead
+from bokeh.models import (Arrow, ColumnDataSource, Label, LabelSet, LegendItem, LinearColorMapper, Range1d,
+                          VeeHead)
 from bokeh.palettes import Blues256
 
 from app.state import DashboardState, RegionMap, Result
-from app.style import CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, NEUTRAL, add_hover, make_figure, style_legend
+from app.style import (CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, NEUTRAL, TEXT_STYLE, add_hover, make_figure,
+                       style_legend)
 
 # T_f ... T_f,max: hues apart from the class colours, visible on light and dark backgrounds
 LEVEL_PALETTE = ("#2c7fb8", "#7b61ff", "#b15fc9", "#e377c2")
 BACKGROUND = Blues256[40:230]                                      # T_min shading, short = dark
 MOVE_COLOR = "#CC79A7"                                             # arrow to the proposed target
+
+
+def level_labels(lines: dict[str, list]) -> dict[str, list]:
+    """One in-plot label ``"6 s"`` per level, two thirds along the level's longest piece."""
+    best: dict[float, tuple[int, float, float]] = {}
+    for xs, ys, level in zip(lines["xs"], lines["ys"], lines["level"]):
+        if len(xs) > best.get(level, (0, 0.0, 0.0))[0]:
+            k = int(len(xs) * 2 / 3)
+            best[level] = (len(xs), float(xs[k]), float(ys[k]))
+    return {"x": [v[1] for v in best.values()], "y": [v[2] for v in best.values()],
+            "text": [f"{level:g} s" for level in best]}
 
 
 def level_lines(F1: np.ndarray, F2: np.ndarray, T_min: np.ndarray, levels) -> dict[str, list]:
@@ -27,7 +40,7 @@ def level_lines(F1: np.ndarray, F2: np.ndarray, T_min: np.ndarray, levels) -> di
     top = 2.0 * max(levels) + 1.0
     Z = np.where(np.isfinite(T_min), np.minimum(T_min, top), top)
     gen = contourpy.contour_generator(F1, F2, Z, line_type="Separate")
-    xs, ys, labels, colors, widths = [], [], [], [], []
+    xs, ys, labels, colors, widths, values = [], [], [], [], [], []
     for k, level in enumerate(levels):
         if k == 0:
             label = f"T_f = {level:g} s (desired)"
@@ -41,7 +54,8 @@ def level_lines(F1: np.ndarray, F2: np.ndarray, T_min: np.ndarray, levels) -> di
             labels.append(label)
             colors.append(LEVEL_PALETTE[round(k * (len(LEVEL_PALETTE) - 1) / max(len(levels) - 1, 1))])
             widths.append(3.5 if k == 0 else 2.0)
-    return {"xs": xs, "ys": ys, "label": labels, "color": colors, "width": widths}
+            values.append(float(level))
+    return {"xs": xs, "ys": ys, "label": labels, "color": colors, "width": widths, "level": values}
 
 
 class RegionsView(pn.viewable.Viewer):
@@ -57,8 +71,8 @@ class RegionsView(pn.viewable.Viewer):
 
     def __init__(self, **params):
         super().__init__(**params)
-        p = make_figure("regions_fig", "Reachable regions from the start point", "target F1(T_f)",
-                        "target F2(T_f)", height=560, tools="pan,wheel_zoom,box_zoom,reset,save,tap",
+        p = make_figure("regions_fig", "Reachable regions from the start point", "target F1(T_f) [rad/s]",
+                        "target F2(T_f) [rad/s]", height=560, tools="pan,wheel_zoom,box_zoom,reset,save,tap",
                         x_range=Range1d(0, 1), y_range=Range1d(0, 1))
         self.figure = p
         self.shading = ColumnDataSource(data={"image": [], "x": [], "y": [], "dw": [], "dh": []},
@@ -67,10 +81,14 @@ class RegionsView(pn.viewable.Viewer):
         img = p.image("image", x="x", y="y", dw="dw", dh="dh", source=self.shading,
                       color_mapper=self.mapper, alpha=0.35)
         add_hover(p, [img], [("target", "($x{0.00}, $y{0.00})"), ("T_min", "@image{0.0} s")], mode="mouse")
-        self.contours = ColumnDataSource(data={"xs": [], "ys": [], "label": [], "color": [], "width": []},
-                                         name="regions_contours")
+        self.contours = ColumnDataSource(data={"xs": [], "ys": [], "label": [], "color": [], "width": [],
+                                               "level": []}, name="regions_contours")
         p.multi_line("xs", "ys", source=self.contours, line_color="color", line_width="width",
                      legend_field="label")
+        self.level_text = ColumnDataSource(data={"x": [], "y": [], "text": []}, name="regions_level_labels")
+        p.add_layout(LabelSet(x="x", y="y", text="text", source=self.level_text, text_font_size="12pt",
+                              text_font_style="bold", text_color="#333333", background_fill_color="white",
+                              background_fill_alpha=0.8, x_offset=-14, y_offset=-9))
         self.fault_free = ColumnDataSource(data={"xs": [], "ys": []}, name="regions_fault_free")
         p.multi_line("xs", "ys", source=self.fault_free, line_color=NEUTRAL, line_width=2,
                      line_dash="dashed", legend_label="fault-free, T_f desired")
@@ -98,7 +116,7 @@ class RegionsView(pn.viewable.Viewer):
                                  for c, r in zip(CLASS_NAMES, keys))
         style_legend(p, place="below", ncols=3)
         p.on_event(Tap, self._on_tap)
-        self._layout = pn.Column(pn.pane.Markdown(self.explanation, margin=(0, 10)),
+        self._layout = pn.Column(pn.pane.Markdown(self.explanation, margin=(0, 10), styles=TEXT_STYLE),
                                  pn.pane.Bokeh(p, sizing_mode="stretch_width"), sizing_mode="stretch_width")
         if self.state.result is not None:
             self.refresh()
@@ -121,7 +139,9 @@ class RegionsView(pn.viewable.Viewer):
         self.mapper.low, self.mapper.high = 0.0, top
         self.shading.data = {"image": [shade], "x": [F1[0]], "y": [F2[0]],
                              "dw": [F1[-1] - F1[0]], "dh": [F2[-1] - F2[0]]}
-        self.contours.data = level_lines(F1, F2, region.T_min, region.levels)
+        lines = level_lines(F1, F2, region.T_min, region.levels)
+        self.contours.data = lines
+        self.level_text.data = level_labels(lines)
         free = level_lines(F1, F2, region.T_min_fault_free, region.levels[:1])
         self.fault_free.data = {"xs": free["xs"], "ys": free["ys"]}
         self.start.data = {"x": [v["F1_start"]], "y": [v["F2_start"]]}

@@ -11,9 +11,9 @@ from app.state import DashboardState, Result
 from app.style import CLASS_COLORS, CLASS_SYMBOLS
 
 BADGE_CSS = """
-.ftc-badge {font-size: 1.35em; font-weight: 700; padding: 6px 14px; border-radius: 6px;
+.ftc-badge {font-size: 1.45em; font-weight: 700; padding: 6px 14px; border-radius: 6px;
             color: #111; border: 2px solid #111; display: inline-block;}
-.ftc-status {font-size: 1.05em; line-height: 1.5;}
+.ftc-status {font-size: 1.1em; line-height: 1.6; margin-top: 6px;}
 """
 
 
@@ -54,19 +54,17 @@ def status_text(result: Result) -> str:
 
 
 class StatusView(pn.viewable.Viewer):
-    """Badge (colour, symbol and words), status line, and the message of a rejected change."""
+    """Badge (colour, symbol and words) with the status line below it, and the message of a
+    rejected change."""
 
     state = param.ClassSelector(class_=DashboardState)
 
     def __init__(self, **params):
         super().__init__(**params)
-        self.badge = pn.pane.HTML("", stylesheets=[BADGE_CSS], margin=(5, 10), name="badge")
-        self.line = pn.pane.HTML("", stylesheets=[BADGE_CSS], margin=(0, 10),
-                                 sizing_mode="stretch_width", name="status")
+        self.badge = pn.pane.HTML("", stylesheets=[BADGE_CSS], margin=(5, 10), sizing_mode="stretch_width")
         self.alert = pn.pane.Alert("", alert_type="danger", visible=False, sizing_mode="stretch_width",
                                    css_classes=["ftc-message"])
-        self._layout = pn.Column(self.alert, pn.Row(self.badge, sizing_mode="stretch_width"), self.line,
-                                 sizing_mode="stretch_width")
+        self._layout = pn.Column(self.alert, self.badge, sizing_mode="stretch_width")
         self.refresh()
         self.show_message()
 
@@ -78,8 +76,8 @@ class StatusView(pn.viewable.Viewer):
             return
         cls = result.classification.fault_class
         self.badge.object = (f'<span class="ftc-badge" data-class="{html.escape(cls)}" '
-                             f'style="background:{CLASS_COLORS[cls]}">{html.escape(badge_text(result))}</span>')
-        self.line.object = f'<div class="ftc-status">{status_text(result)}</div>'
+                             f'style="background:{CLASS_COLORS[cls]}">{html.escape(badge_text(result))}</span>'
+                             f'<div class="ftc-status">{status_text(result)}</div>')
 
     @param.depends("state.message", watch=True)
     def show_message(self) -> None:

@@ -13,7 +13,7 @@ from bokeh.models import ColumnDataSource, Label, Range1d, Span
 
 from app.downsample import minmax_decimate
 from app.state import DashboardState, Result
-from app.style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, add_hover, make_figure,
+from app.style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, TEXT_STYLE, add_hover, make_figure,
                        style_legend, update_range)
 
 
@@ -44,7 +44,7 @@ class TimeSeriesView(pn.viewable.Viewer):
         self.draw(self.figure)
         style_legend(self.figure)
         self._pane = pn.pane.Bokeh(self.figure, sizing_mode="stretch_width")
-        self._layout = pn.Column(pn.pane.Markdown(self.explanation, margin=(0, 10)), self._pane,
+        self._layout = pn.Column(pn.pane.Markdown(self.explanation, margin=(0, 10), styles=TEXT_STYLE), self._pane,
                                  sizing_mode="stretch_width")
         if self.state.result is not None:
             self.refresh()
@@ -69,7 +69,8 @@ class TimeSeriesView(pn.viewable.Viewer):
         """Replace the source's data from the current result, in place."""
         result = self.state.result
         t, cols = minmax_decimate(result.sim.t, self.series(result))
-        self.source.data = {"t": t, **cols}
+        # float32 halves what goes over the websocket; plenty for pixels and tooltips
+        self.source.data = {k: np.asarray(v, dtype=np.float32) for k, v in {"t": t, **cols}.items()}
         self.annotate(result)
 
     def __panel__(self):
@@ -94,7 +95,7 @@ class OutputsView(TimeSeriesView):
 
     name_prefix = "outputs"
     title = "Outputs F1, F2 and references F1*, F2*"
-    y_label = "F1 = x1, F2 = x3"
+    y_label = "F1 = x1, F2 = x3 [rad/s]"
     explanation = ("**Outputs.** Thick lines: the angular velocities *F1*, *F2*. Thin solid: the "
                    "reference they follow; dashed: the original reference, shown once replanning "
                    "has changed it. Vertical lines: replanning instant *t_r* and planned arrival.")

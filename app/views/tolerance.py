@@ -4,20 +4,22 @@ from __future__ import annotations
 import numpy as np
 import panel as pn
 import param
-from bokeh.models import ColumnDataSource, LegendItem, Range1d
+from bokeh.models import ColumnDataSource, LegendItem, LinearColorMapper, Range1d
 
 from app.state import DashboardState, Result
-from app.style import CLASS_COLORS, CLASS_NAMES, add_hover, make_figure, style_legend
+from app.style import CLASS_COLORS, CLASS_NAMES, TEXT_STYLE, add_hover, make_figure, style_legend
 
 
-def tolerance_cells(tmap) -> dict[str, np.ndarray]:
-    """One rectangle per grid point of a fault-tolerance map, with class name, colour and ``T_min``."""
-    A1, A2 = np.meshgrid(tmap.Fa1, tmap.Fa2)
-    codes = np.asarray(tmap.classes, dtype=int).ravel()
+def tolerance_image(tmap) -> dict[str, list]:
+    """The map as one image of class codes, with class names and ``T_min`` per pixel for the hover."""
+    codes = np.asarray(tmap.classes, dtype=np.int8)
+    dx = float(tmap.Fa1[1] - tmap.Fa1[0]) if len(tmap.Fa1) > 1 else 1.0
+    dy = float(tmap.Fa2[1] - tmap.Fa2[0]) if len(tmap.Fa2) > 1 else 1.0
     names = np.array(CLASS_NAMES)[codes]
-    return {"Fa1": A1.ravel(), "Fa2": A2.ravel(), "class_name": names,
-            "color": np.array([CLASS_COLORS[n] for n in CLASS_NAMES])[codes],
-            "T_min": np.asarray(tmap.T_min, dtype=float).ravel()}
+    return {"image": [codes.astype(np.float32)], "T_min": [np.asarray(tmap.T_min, dtype=np.float32)],
+            "class_name": [names.tolist()],
+            "x": [float(tmap.Fa1[0]) - dx / 2], "y": [float(tmap.Fa2[0]) - dy / 2],
+            "dw": [float(tmap.Fa1[-1] - tmap.Fa1[0]) + dx], "dh": [float(tmap.Fa2[-1] - tmap.Fa2[0]) + dy]}
 
 
 def _interval(pair) -> str:
@@ -47,12 +49,13 @@ class ToleranceView(pn.viewable.Viewer):
         p = make_figure("tolerance_fig", "Fault-tolerance map", "fault amplitude F_a,1",
                         "fault amplitude F_a,2", height=480, x_range=Range1d(-1, 1), y_range=Range1d(-1, 1))
         self.figure = p
-        self.cells = ColumnDataSource(data={k: [] for k in ("Fa1", "Fa2", "class_name", "color", "T_min")},
+        self.cells = ColumnDataSource(data={k: [] for k in ("image", "T_min", "class_name", "x", "y", "dw", "dh")},
                                       name="tolerance_cells")
-        self.rects = p.rect("Fa1", "Fa2", width=1, height=1, source=self.cells, fill_color="color",
-                            line_color=None, fill_alpha=0.85)
-        add_hover(p, [self.rects], [("F_a", "(@Fa1{0.00}, @Fa2{0.00})"), ("class", "@class_name"),
-                                    ("T_min", "@T_min{0.0} s")], mode="mouse")
+        mapper = LinearColorMapper(palette=[CLASS_COLORS[c] for c in CLASS_NAMES], low=-0.5, high=2.5)
+        image = p.image("image", x="x", y="y", dw="dw", dh="dh", source=self.cells, color_mapper=mapper,
+                        alpha=0.85)
+        add_hover(p, [image], [("F_a", "($x{0.00}, $y{0.00})"), ("class", "@class_name"),
+                               ("T_min", "@T_min{0.0} s")], mode="mouse")
         self.current = ColumnDataSource(data={"x": [], "y": []}, name="tolerance_current")
         p.scatter("x", "y", source=self.current, marker="circle_x", size=22, line_width=3, fill_color="white",
                   line_color="black", legend_label="injected fault")
@@ -65,7 +68,7 @@ class ToleranceView(pn.viewable.Viewer):
         style_legend(p, place="below", ncols=3)
         self._map = None
         self.margins = pn.pane.Markdown("", margin=(0, 10), sizing_mode="stretch_width")
-        self._layout = pn.Column(pn.pane.Markdown(self.explanation, margin=(0, 10)),
+        self._layout = pn.Column(pn.pane.Markdown(self.explanation, margin=(0, 10), styles=TEXT_STYLE),
                                  pn.pane.Bokeh(p, sizing_mode="stretch_width"), self.margins,
                                  sizing_mode="stretch_width")
         if self.state.result is not None:
@@ -78,13 +81,11 @@ class ToleranceView(pn.viewable.Viewer):
         tmap, v = result.tolerance, result.values
         if tmap is not self._map:
             self._map = tmap
-            dx = float(np.diff(tmap.Fa1).mean()) if len(tmap.Fa1) > 1 else 1.0
-            dy = float(np.diff(tmap.Fa2).mean()) if len(tmap.Fa2) > 1 else 1.0
-            self.rects.glyph.width, self.rects.glyph.height = dx, dy
-            self.cells.data = tolerance_cells(tmap)
+            data = tolerance_image(tmap)
+            self.cells.data = data
             p = self.figure
-            p.x_range.start, p.x_range.end = float(tmap.Fa1[0]) - dx / 2, float(tmap.Fa1[-1]) + dx / 2
-            p.y_range.start, p.y_range.end = float(tmap.Fa2[0]) - dy / 2, float(tmap.Fa2[-1]) + dy / 2
+            p.x_range.start, p.x_range.end = data["x"][0], data["x"][0] + data["dw"][0]
+            p.y_range.start, p.y_range.end = data["y"][0], data["y"][0] + data["dh"][0]
             self.margins.object = margins_text(result.margins)
         self.current.data = {"x": [v["fa1"]], "y": [v["fa2"]]}
         Fa = result.classification.Fa_hat

@@ -176,6 +176,7 @@ def screenshot_page(page, path: Path) -> None:
                            ".map(e => e.scrollHeight))")
     width = page.viewport_size["width"]
     page.set_viewport_size({"width": width, "height": int(height) + 80})
+    page.mouse.move(width - 5, 5)                     # no tooltip in the picture
     page.wait_for_timeout(1500)
     page.screenshot(path=str(path))
 

@@ -42,7 +42,7 @@ def test_page_loads_without_console_errors(open_dashboard, assets_dir):
                  "tolerance_cells", "regions_target", "tolerance_current"):
         assert len(source_column(page, name, "x" if name in ("regions_target", "tolerance_current") else
                                  "xs" if name == "regions_contours" else
-                                 "Fa1" if name == "tolerance_cells" else "t")) > 0, name
+                                 "image" if name == "tolerance_cells" else "t")) > 0, name
     assert errors == []
     screenshot_page(page, assets_dir / "dashboard_light.png")
 

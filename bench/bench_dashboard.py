@@ -1,0 +1,172 @@
+"""Latency of the dashboard in a real browser, against the framework floor.
+
+One ``panel serve`` hosts both ``app/main.py`` and ``bench/floor_app.py`` (one
+throttled slider, one 20 000-point line). Headless Chromium drags a slider and
+releases it, ``REPEATS`` times per page; each latency runs from the
+``pointerup`` of the release to the first animation frame after the last of
+the page's watched models has received its new data:
+
+* dashboard: the sources of the outputs, inputs, faults and comparison plots,
+  the region contours, the fault marker of the tolerance map, and the status line;
+* floor: the one line's source.
+
+Prints both medians and their ratio. Usage: ``python bench/bench_dashboard.py [--repeats N]``.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import socket
+import statistics
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+from playwright.sync_api import sync_playwright
+
+ROOT = Path(__file__).resolve().parents[1]
+SYSTEM_CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking"]
+REPEATS, WARMUP = 20, 3
+DASHBOARD_MODELS = ["outputs_source", "inputs_source", "faults_source", "compare_source",
+                    "regions_contours", "tolerance_current"]
+DASHBOARD_TEXT = "ftc-status"            # the status line's HTML model, found by its content
+FLOOR_MODELS = ["floor_source"]
+
+JS_INSTALL = """([names, textMarker]) => {
+    const doc = window.Bokeh.documents[0];
+    const bench = window.__bench = {pending: null, t0: null, first: null, done: null};
+    const mark = (key) => {
+        if (bench.pending === null || bench.t0 === null) return;
+        if (bench.first === null) bench.first = performance.now();
+        bench.pending.delete(key);
+        if (bench.pending.size === 0 && bench.done === null) {
+            bench.done = -1;
+            requestAnimationFrame(() => { bench.done = performance.now(); });
+        }
+    };
+    const keys = [];
+    for (const name of names) {
+        const m = doc.get_model_by_name(name);
+        if (!m) throw new Error('no model ' + name);
+        m.properties.data.change.connect(() => mark(name));
+        keys.push(name);
+    }
+    if (textMarker) {
+        const m = Array.from(doc.all_models).find(
+            (m) => m.properties.text && String(m.text).includes(textMarker));
+        if (!m) throw new Error('no text model ' + textMarker);
+        m.properties.text.change.connect(() => mark('text'));
+        keys.push('text');
+    }
+    bench.keys = keys;
+    document.addEventListener('pointerup', () => {
+        if (bench.pending !== null && bench.t0 === null) bench.t0 = performance.now();
+    }, true);
+    return keys.length;
+}"""
+JS_ARM = ("() => { const b = window.__bench; b.pending = new Set(b.keys); "
+          "b.t0 = null; b.first = null; b.done = null; }")
+JS_DONE = "() => window.__bench.done !== null && window.__bench.done > 0"
+JS_LATENCY = "() => [window.__bench.done - window.__bench.t0, window.__bench.first - window.__bench.t0]"
+
+
+def free_port() -> int:
+    """A TCP port nobody listens on right now."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def start_server(port: int) -> subprocess.Popen:
+    """``panel serve`` of the dashboard and the floor page, warmed; returns once both answer."""
+    cmd = [sys.executable, "-m", "panel", "serve", str(ROOT / "app" / "main.py"),
+           str(ROOT / "bench" / "floor_app.py"), "--port", str(port), "--address", "127.0.0.1",
+           "--allow-websocket-origin", f"127.0.0.1:{port}", "--warm"]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    deadline = time.monotonic() + 180
+    for path in ("main", "floor_app"):
+        while True:
+            if proc.poll() is not None:
+                raise RuntimeError(f"panel serve exited with {proc.returncode}")
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/{path}", timeout=5):
+                    break
+            except OSError:
+                if time.monotonic() > deadline:
+                    raise TimeoutError("panel serve did not start") from None
+                time.sleep(0.5)
+    return proc
+
+
+def measure(browser, url: str, models: list[str], text_marker: str | None, slider_label: str,
+            repeats: int) -> tuple[list[float], list[float]]:
+    """Latencies [ms] of ``repeats`` slider releases on the page at ``url``, and for each the
+    part until the first watched model changed (server round trip)."""
+    page = browser.new_page(viewport={"width": 1680, "height": 1050})
+    page.goto(url)
+    page.wait_for_function(f"window.Bokeh && Bokeh.documents.length > 0 && "
+                           f"Bokeh.documents[0].get_model_by_name('{models[0]}') && "
+                           f"Object.values(Bokeh.documents[0].get_model_by_name('{models[0]}').data)[0].length > 0",
+                           timeout=60_000)
+    page.wait_for_timeout(1500)
+    page.evaluate(JS_INSTALL, [models, text_marker])
+    handle = page.locator(".bk-input-group", has_text=slider_label).locator(".noUi-handle").first
+    handle.scroll_into_view_if_needed()
+    latencies, first = [], []
+    for k in range(WARMUP + repeats):
+        box = handle.bounding_box()
+        x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+        dx = 10 if k % 2 == 0 else -10
+        page.evaluate(JS_ARM)
+        page.mouse.move(x, y)
+        page.mouse.down()
+        page.mouse.move(x + dx, y, steps=4)
+        page.mouse.up()
+        page.wait_for_function(JS_DONE, timeout=30_000, polling=5)
+        if k >= WARMUP:
+            total, round_trip = page.evaluate(JS_LATENCY)
+            latencies.append(total)
+            first.append(round_trip)
+        page.wait_for_timeout(250)
+    page.close()
+    return latencies, first
+
+
+def summary(name: str, ms: list[float]) -> str:
+    q = statistics.quantiles(ms, n=10)
+    return (f"{name:<10} median {statistics.median(ms):7.1f} ms   p10 {q[0]:7.1f}   p90 {q[-1]:7.1f}   "
+            f"min {min(ms):7.1f}   max {max(ms):7.1f}   (n={len(ms)})")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=REPEATS)
+    args = parser.parse_args()
+    port = free_port()
+    proc = start_server(port)
+    try:
+        with sync_playwright() as p:
+            exe = SYSTEM_CHROMIUM if os.path.exists(SYSTEM_CHROMIUM) else None
+            browser = p.chromium.launch(executable_path=exe, args=CHROMIUM_ARGS)
+            base = f"http://127.0.0.1:{port}"
+            floor, floor_rt = measure(browser, f"{base}/floor_app", FLOOR_MODELS, None, "Frequency", args.repeats)
+            dash, dash_rt = measure(browser, f"{base}/main", DASHBOARD_MODELS, DASHBOARD_TEXT,
+                           "Fault amplitude F_a,1", args.repeats)
+            browser.close()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=15)
+    print("slider release -> every watched view updated in the browser")
+    print(summary("floor", floor))
+    print(summary("dashboard", dash))
+    print(f"of which release -> first new data in the page (server and network): "
+          f"floor {statistics.median(floor_rt):.1f} ms, dashboard {statistics.median(dash_rt):.1f} ms")
+    ratio = statistics.median(dash) / statistics.median(floor)
+    print(f"ratio dashboard / floor (medians): {ratio:.2f}")
+
+
+if __name__ == "__main__":
+    main()
