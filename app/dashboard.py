@@ -20,6 +20,7 @@ INTRO = ("A rigid body (2) is steered from a start to a target along the Bézier
          "later) or **severe** (choose a new target).")
 URL_EXCLUDE = frozenset({"name"})
 HEADER = "#0b3d62"
+COLUMN_MIN_WIDTH = 520          # below two such columns the views stack
 
 
 def theme_switch() -> pn.widgets.Button:
@@ -56,11 +57,13 @@ class Dashboard(pn.viewable.Viewer):
         self.tolerance = ToleranceView(state=s)
 
     def main_area(self) -> pn.Column:
-        """Status on top; time series left; regions and tolerance map right; comparison below."""
-        left = pn.Column(self.outputs, self.inputs, self.faults, sizing_mode="stretch_width")
-        right = pn.Column(self.regions, self.tolerance, sizing_mode="stretch_width")
-        return pn.Column(self.status, pn.Row(left, right, sizing_mode="stretch_width"), self.compare,
-                         sizing_mode="stretch_width")
+        """Status on top; time series left, regions and tolerance map right (stacked when the
+        window is narrow); the comparison below."""
+        column = {"sizing_mode": "stretch_width", "min_width": COLUMN_MIN_WIDTH, "styles": {"flex": "1 1 0"}}
+        left = pn.Column(self.outputs, self.inputs, self.faults, **column)
+        right = pn.Column(self.regions, self.tolerance, **column)
+        return pn.Column(self.status, pn.FlexBox(left, right, flex_wrap="wrap", sizing_mode="stretch_width"),
+                         self.compare, sizing_mode="stretch_width")
 
     def template(self) -> pn.template.BootstrapTemplate:
         """The servable page, with a light/dark switch in the header (no external resources)."""

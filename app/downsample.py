@@ -40,16 +40,13 @@ def minmax_decimate(t: np.ndarray, columns: dict[str, np.ndarray],
     t_out[1::2] = t[idx[:, -1]]
     if pad:
         t_out[-1] = t[-1]
-    rows = np.arange(buckets)
-    out = {}
-    for name, y in columns.items():
-        block = np.asarray(y, dtype=float)[idx]
-        i_min = np.argmin(np.where(np.isnan(block), np.inf, block), axis=1)
-        i_max = np.argmax(np.where(np.isnan(block), -np.inf, block), axis=1)
-        first = np.minimum(i_min, i_max)
-        last = np.maximum(i_min, i_max)
-        col = np.empty(2 * buckets)
-        col[0::2] = block[rows, first]
-        col[1::2] = block[rows, last]
-        out[name] = col
-    return t_out, out
+    names = list(columns)
+    Y = np.column_stack([np.asarray(columns[k], dtype=float) for k in names])[idx]   # (buckets, width, k)
+    nan = np.isnan(Y)
+    i_min = np.argmin(np.where(nan, np.inf, Y), axis=1)                              # (buckets, k)
+    i_max = np.argmax(np.where(nan, -np.inf, Y), axis=1)
+    rows, cols = np.arange(buckets)[:, None], np.arange(len(names))[None, :]
+    out = np.empty((2 * buckets, len(names)))
+    out[0::2] = Y[rows, np.minimum(i_min, i_max), cols]
+    out[1::2] = Y[rows, np.maximum(i_min, i_max), cols]
+    return t_out, {k: out[:, j] for j, k in enumerate(names)}

@@ -75,6 +75,8 @@ def style_legend(p, place: str = "right", ncols: int = 1) -> None:
     legend.padding = 4
     legend.ncols = ncols
     legend.glyph_width = 30
+    legend.inactive_fill_color = NEUTRAL          # hidden series: greyed, in either theme
+    legend.inactive_fill_alpha = 0.35
 
 
 def nice_bounds(lo: float, hi: float, pad: float = 0.08) -> tuple[float, float]:

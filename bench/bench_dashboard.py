@@ -6,8 +6,9 @@ releases it, ``REPEATS`` times per page; each latency runs from the
 ``pointerup`` of the release to the first animation frame after the last of
 the page's watched models has received its new data:
 
-* dashboard: the sources of the outputs, inputs, faults and comparison plots,
-  the region contours, the fault marker of the tolerance map, and the status line;
+* dashboard: the sources of the outputs, inputs and faults plots, the region
+  contours, the fault marker of the tolerance map, and the status line (the
+  comparison plot stays empty until "Apply replanning", as in the benchmark);
 * floor: the one line's source.
 
 Prints both medians and their ratio. Usage: ``python bench/bench_dashboard.py [--repeats N]``.
@@ -30,8 +31,8 @@ ROOT = Path(__file__).resolve().parents[1]
 SYSTEM_CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking"]
 REPEATS, WARMUP = 20, 3
-DASHBOARD_MODELS = ["outputs_source", "inputs_source", "faults_source", "compare_source",
-                    "regions_contours", "tolerance_current"]
+DASHBOARD_MODELS = ["outputs_source", "inputs_source", "faults_source", "regions_contours",
+                    "tolerance_current"]
 DASHBOARD_TEXT = "ftc-status"            # the status line's HTML model, found by its content
 FLOOR_MODELS = ["floor_source"]
 

@@ -64,13 +64,20 @@ class TimeSeriesView(pn.viewable.Viewer):
     def annotate(self, result: Result) -> None:
         """Update annotations and ranges after the data (optional)."""
 
+    def shows(self, result: Result) -> bool:
+        """Whether the view has data for ``result`` (else it stays empty)."""
+        return True
+
     @param.depends("state.result", watch=True)
     def refresh(self) -> None:
         """Replace the source's data from the current result, in place."""
         result = self.state.result
-        t, cols = minmax_decimate(result.sim.t, self.series(result))
-        # float32 halves what goes over the websocket; plenty for pixels and tooltips
-        self.source.data = {k: np.asarray(v, dtype=np.float32) for k, v in {"t": t, **cols}.items()}
+        if self.shows(result):
+            t, cols = minmax_decimate(result.sim.t, self.series(result))
+            # float32 halves what goes over the websocket; plenty for pixels and tooltips
+            self.source.data = {k: np.asarray(v, dtype=np.float32) for k, v in {"t": t, **cols}.items()}
+        elif len(self.source.data["t"]):
+            self.source.data = {k: np.array([], dtype=np.float32) for k in self.source.data}
         self.annotate(result)
 
     def __panel__(self):
@@ -228,9 +235,9 @@ class ComparisonView(TimeSeriesView):
     name_prefix = "compare"
     title = "Replanning: free inputs with (solid) and without (dashed) adaptation"
     y_label = "free input u'"
-    explanation = ("**With vs. without replanning** (Fig. 7). Dashed: the free inputs of the original "
-                   "plan; solid: after *Apply replanning*. Replanning keeps *u'* inside the dotted "
-                   "limits where the original plan would be cut by the saturation.")
+    explanation = ("**With vs. without replanning** (Fig. 7), filled by *Apply replanning*. Dashed: the "
+                   "free inputs of the original plan; solid: of the adapted one. Replanning keeps *u'* "
+                   "inside the dotted limits where the original plan would be cut by the saturation.")
 
     def columns(self):
         return ["u1_with", "u2_with", "u1_without", "u2_without"]
@@ -250,11 +257,13 @@ class ComparisonView(TimeSeriesView):
                                  ("u1' original", "@u1_without{0.000}"), ("u2' replanned", "@u2_with{0.000}"),
                                  ("u2' original", "@u2_without{0.000}")])
 
+    def shows(self, result):
+        return result.replanned
+
     def series(self, result):
         sim, n = result.sim, len(result.sim.t)
-        base = result.unadapted if result.replanned else sim
-        with_ = sim.u_free if result.replanned else np.full((n, 2), np.nan)
-        return {"u1_with": with_[:, 0], "u2_with": with_[:, 1],
+        base = result.unadapted
+        return {"u1_with": sim.u_free[:, 0], "u2_with": sim.u_free[:, 1],
                 "u1_without": padded(base.u_free[:, 0], n), "u2_without": padded(base.u_free[:, 1], n)}
 
     def annotate(self, result):
@@ -267,4 +276,4 @@ class ComparisonView(TimeSeriesView):
         if result.replanned:
             self.figure.title.text = "Replanning: free inputs with (solid) and without (dashed) adaptation"
         else:
-            self.figure.title.text = "Original plan only (dashed) \u2014 press \u201cApply replanning\u201d to compare"
+            self.figure.title.text = "Press \u201cApply replanning\u201d to compare with the original plan"

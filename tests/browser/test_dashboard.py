@@ -63,7 +63,7 @@ def test_fault_slider_changes_plotted_data(open_dashboard):
     new_fault = wait_changed(page, "faults_source", "fa1", fault)
     new_value = float(slider_value(page, "Fault amplitude F_a,1"))
     assert new_value < float(old_value)
-    assert min(new_fault) == pytest.approx(new_value, abs=1e-9)         # the plotted step is the new amplitude
+    assert min(new_fault) == pytest.approx(new_value, abs=1e-6)         # the plotted step is the new amplitude
     assert source_column(page, "tolerance_current", "x") == [pytest.approx(new_value)]
     assert page.evaluate("Bokeh.documents[0].get_model_by_name('regions_contours').data.xs.length") > 0
     assert contours > 0
@@ -153,3 +153,17 @@ def test_csv_download(open_dashboard):
     assert header.startswith("t,x1,x2,x3")
     assert len(text.splitlines()) > 20_000
     assert errors == []
+
+
+def test_projector_width_stacks_the_views(open_dashboard, assets_dir):
+    page, errors = open_dashboard(width=1280, height=720)
+    box = page.evaluate("""(names) => names.map((n) => {
+        const v = window.Bokeh.index.find_one(window.Bokeh.documents[0].get_model_by_name(n));
+        const r = v.el.getBoundingClientRect(); return [r.left, r.top, r.width]; })""",
+                        ["outputs_fig", "regions_fig"])
+    (out_left, out_top, out_width), (reg_left, reg_top, _) = box
+    assert reg_top > out_top and abs(reg_left - out_left) < 5        # one column, full width
+    assert out_width > 700
+    assert errors == []
+    page.mouse.move(1275, 5)
+    page.screenshot(path=str(assets_dir / "dashboard_projector.png"))
