@@ -38,11 +38,12 @@ def wait_class(page, fault_class: str) -> None:
 def test_page_loads_without_console_errors(open_dashboard, assets_dir):
     page, errors = open_dashboard()
     assert "ACCOMMODABLE" in badge_text(page)
-    for name in ("outputs_source", "inputs_source", "faults_source", "compare_source", "regions_contours",
-                 "tolerance_cells", "regions_target", "tolerance_current"):
-        assert len(source_column(page, name, "x" if name in ("regions_target", "tolerance_current") else
-                                 "xs" if name == "regions_contours" else
-                                 "image" if name == "tolerance_cells" else "t")) > 0, name
+    columns = {"outputs_source": "t", "inputs_source": "t", "faults_source": "t", "regions_contours": "xs",
+               "regions_shading": "image", "tolerance_cells": "image", "regions_target": "x",
+               "tolerance_current": "x"}
+    for name, column in columns.items():
+        assert len(source_column(page, name, column)) > 0, name
+    assert source_column(page, "compare_source", "t") == []            # filled by replanning
     assert errors == []
     screenshot_page(page, assets_dir / "dashboard_light.png")
 
