@@ -13,12 +13,23 @@ evaluates it sample by sample in compiled code (:func:`evaluate_at`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from math import comb
 
 import numpy as np
 from numba import njit
 
 DEG = 5                                         # highest power stored per piece
 BEZIER_SHAPE = np.array([0.0, 0.0, 6.0, -8.0, 3.0, 0.0])   # (9): p(tau) = tau^2 (6 - 8 tau + 3 tau^2)
+SMOOTHERSTEP = np.array([0.0, 0.0, 0.0, 10.0, -15.0, 6.0])   # s(x) = 10 x^3 - 15 x^4 + 6 x^5
+_BINOM = np.array([[comb(m, j) for j in range(DEG + 1)] for m in range(DEG + 1)], dtype=float)
+
+
+def affine(c: np.ndarray, a: float, k: float) -> np.ndarray:
+    """Ascending coefficients of ``P(a + k s)`` for ``P(x) = sum_m c[..., m] x^m`` (last axis)."""
+    m = np.arange(DEG + 1)
+    # (a + k s)^m = sum_j binom(m, j) a^(m - j) k^j s^j
+    T = _BINOM * np.power(float(a), np.clip(m[:, None] - m[None, :], 0, None)) * float(k) ** m[None, :]
+    return np.asarray(c, dtype=float) @ T
 
 
 @njit(cache=True, error_model="numpy")
@@ -126,10 +137,7 @@ class Reference:
             if b1 <= t1:
                 continue
             a = max(b0, t1)
-            local = np.zeros((1, 2, DEG + 1))
-            for j in range(2):                     # P(a - b0 + kappa s) in the new local time s
-                q = np.polynomial.Polynomial(self.coeffs[i, j])(np.polynomial.Polynomial([a - b0, kappa]))
-                local[0, j, : len(q.coef)] = q.coef
+            local = affine(self.coeffs[i], a - b0, kappa)[None]   # P(a - b0 + kappa s), new local s
             breaks.append(t_r + delta + (b1 - t1) / kappa)
             pieces.append(local)
         return self.then(t_r, Reference(np.array(breaks), np.concatenate(pieces, axis=0)))
@@ -146,23 +154,18 @@ class Reference:
         if not t_r < t_a:
             raise ValueError(f"t_r must be before the arrival {t_a:g}, got {t_r:g}")
         offset = np.asarray(target, dtype=float) - self.target
-        step = np.polynomial.Polynomial([0.0, 0.0, 0.0, 10.0, -15.0, 6.0])
         tail = self.after(t_r)
         coeffs = tail.coeffs.copy()
         for i, b0 in enumerate(tail.breaks[:-1]):
-            sx = step(np.polynomial.Polynomial([(b0 - t_r) / (t_a - t_r), 1.0 / (t_a - t_r)]))
-            for j in range(2):
-                coeffs[i, j, : len(sx.coef)] += offset[j] * sx.coef
+            sx = affine(SMOOTHERSTEP, (b0 - t_r) / (t_a - t_r), 1.0 / (t_a - t_r))
+            coeffs[i] += offset[:, None] * sx
         return self.then(t_r, Reference(tail.breaks, coeffs))
 
     def after(self, t_r: float) -> "Reference":
         """The pieces of this reference from ``t_r`` on, the first one starting at ``t_r``
         (``t_r`` before the arrival)."""
         i = max(0, int(np.searchsorted(self.breaks, t_r, side="right")) - 1)
-        first = np.zeros((1, 2, DEG + 1))
-        for j in range(2):                          # P(s + t_r - b_i) in the local time from t_r
-            q = np.polynomial.Polynomial(self.coeffs[i, j])(np.polynomial.Polynomial([t_r - self.breaks[i], 1.0]))
-            first[0, j, : len(q.coef)] = q.coef
+        first = affine(self.coeffs[i], t_r - self.breaks[i], 1.0)[None]   # P(s + t_r - b_i)
         return Reference(np.concatenate([[t_r], self.breaks[i + 1:]]),
                          np.concatenate([first, self.coeffs[i + 1:]], axis=0))
 

@@ -97,7 +97,7 @@ def min_remaining_time(state, F1_target, F2_target, u_min, u_max, T_upper: float
 
 # --- nearest reachable target -------------------------------------------------------------
 
-def nearest_reachable(target, reachable, radius: float, weights=(1.0, 1.0), n_dir: int = 72, n_rad: int = 40):
+def nearest_reachable(target, reachable, radius: float, weights=(1.0, 1.0), n_dir: int = 64, n_rad: int = 32):
     """Nearest point to ``target`` for which ``reachable(F1, F2) -> bool array`` holds.
 
     Metric ``sqrt(w1 dF1^2 + w2 dF2^2)`` (Euclidean by default). Rays in ``n_dir``
@@ -120,11 +120,11 @@ def nearest_reachable(target, reachable, radius: float, weights=(1.0, 1.0), n_di
         return None
     first = np.where(ok.any(axis=1), ok.argmax(axis=1), n_rad)       # first reachable radius per ray
     best_r, best = np.inf, None
-    for d in np.argsort(first)[:5]:
+    for d in np.argsort(first)[:3]:
         if first[d] == n_rad:
             continue
         a, b = (r[first[d] - 1] if first[d] > 0 else 0.0), r[first[d]]
-        for _ in range(25):
+        for _ in range(16):
             mid = 0.5 * (a + b)
             p = target + mid * dirs[d]
             if p[0] > 0 and reachable(np.array([p[0]]), np.array([p[1]]))[0]:
@@ -156,7 +156,7 @@ def slowest(ref: Reference, t_r: float, delta: float, deadline: float) -> float:
     return float(min(1.0, max(1e-3, k)))
 
 
-def _linear_family(ref: Reference, t_r: float, variant, n: int = 400):
+def _linear_family(ref: Reference, t_r: float, variant, n: int = 240):
     """Samples of ``variant(ref re-aimed at target + D)`` as ``Ra + D * Rb`` (the family
     is linear in the offset ``D``), on a grid from ``t_r`` to the arrival plus rest."""
     base = variant(ref)
