@@ -146,10 +146,8 @@ def _key(values: dict, ignore: frozenset = frozenset({"name"})) -> tuple:
 
 
 @lru_cache(maxsize=64)
-def _fault_free_T_min(start: tuple, S: tuple, eps: tuple, axes_key: tuple) -> np.ndarray:
-    F1, F2 = np.linspace(*axes_key[0]), np.linspace(*axes_key[1])
-    G1, G2 = np.meshgrid(F1, F2)
-    lo, hi = -np.asarray(S) + np.asarray(eps), np.asarray(S) - np.asarray(eps)
+def _fault_free_T_min(start: tuple, lo: tuple, hi: tuple, axes_key: tuple) -> np.ndarray:
+    G1, G2 = np.meshgrid(np.linspace(*axes_key[0]), np.linspace(*axes_key[1]))
     out = min_transfer_time(start, G1, G2, lo, hi)
     out.setflags(write=False)
     return out
@@ -164,8 +162,8 @@ def compute_region(scenario: Scenario, Fa_hat) -> RegionMap:
     u_min, u_max = nominal_limits(scenario, Fa_hat)
     start = (v["F1_start"], v["F2_start"])
     T_min = min_transfer_time(start, G1, G2, u_min, u_max)
-    free = _fault_free_T_min(start, (v["S1"], v["S2"]), (v["eps1"], v["eps2"]),
-                             ((F1[0], F1[-1], len(F1)), (F2[0], F2[-1], len(F2))))
+    lo, hi = (tuple(float(a) for a in lim) for lim in nominal_limits(scenario))
+    free = _fault_free_T_min(start, lo, hi, ((F1[0], F1[-1], len(F1)), (F2[0], F2[-1], len(F2))))
     return RegionMap(F1=F1, F2=F2, T_min=T_min, T_min_fault_free=free,
                      levels=transfer_levels(v["Tf"], v["Tf_max"]), Fa_hat=Fa_hat,
                      u_min=np.asarray(u_min), u_max=np.asarray(u_max))
@@ -221,12 +219,8 @@ def compute(scenario: Scenario) -> Result:
     sim = simulate(scenario)
     if sim.status != "ok":
         raise RunDiverged(f"The run diverged at t = {sim.diverged_at:.2f} s ({sim.reason}).")
-    if scenario.replan:
-        classification = sim.classification if sim.classification is not None else classify(scenario, sim)
-        unadapted = simulate(unadapted_copy(scenario))
-    else:
-        classification = classify(scenario, sim)
-        unadapted = None
+    classification = classify(scenario, sim)          # a replanned run carries its own
+    unadapted = simulate(unadapted_copy(scenario)) if scenario.replan else None
     region = compute_region(scenario, classification.Fa_hat)
     tolerance, margins = compute_tolerance(scenario)
     delay, cutoff = estimator_figures(scenario.T_win, scenario.Ts)

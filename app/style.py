@@ -30,7 +30,7 @@ TEXT_STYLE = {"font-size": "15px", "line-height": "1.45"}            # explanati
 
 
 def make_figure(name: str, title: str, x_label: str, y_label: str, *, x_range=None, y_range=None,
-                height: int = 280, tooltips=None, tools: str = TOOLS, **kwargs):
+                height: int = 280, tools: str = TOOLS, **kwargs):
     """A Bokeh figure with the dashboard's fonts and tools.
 
     Parameters
@@ -42,8 +42,8 @@ def make_figure(name: str, title: str, x_label: str, y_label: str, *, x_range=No
         Shared ranges link axes between figures; default ``Range1d(0, 1)``.
     height : int
         Height in pixels; the width stretches.
-    tooltips : list of (str, str), optional
-        Hover tooltips; they attach to the renderers passed to :func:`add_hover`.
+    tools : str
+        Toolbar (the save tool exports a PNG); hover is added by :func:`add_hover`.
     """
     p = figure(name=name, title=title, x_axis_label=x_label, y_axis_label=y_label,
                x_range=x_range if x_range is not None else Range1d(0, 1),

@@ -7,7 +7,7 @@ import panel as pn
 import param
 from bokeh.events import Tap
 from bokeh.models import (Arrow, ColumnDataSource, Label, LabelSet, LegendItem, LinearColorMapper, Range1d,
-                          VeeHead)
+                          Title, VeeHead)
 from bokeh.palettes import Blues256
 
 from app.state import DashboardState, RegionMap, Result
@@ -115,6 +115,8 @@ class RegionsView(pn.viewable.Viewer):
         p.legend[0].items.extend(LegendItem(label=f"target {c}", renderers=[r])
                                  for c, r in zip(CLASS_NAMES, keys))
         style_legend(p, place="below", ncols=3)
+        self.limits = Title(text="", text_font_size="12pt", text_font_style="normal", name="regions_limits")
+        p.add_layout(self.limits, "above")
         p.on_event(Tap, self._on_tap)
         self._layout = pn.Column(pn.pane.Markdown(self.explanation, margin=(0, 10), styles=TEXT_STYLE),
                                  pn.pane.Bokeh(p, sizing_mode="stretch_width"), sizing_mode="stretch_width")
@@ -159,8 +161,10 @@ class RegionsView(pn.viewable.Viewer):
         else:
             self.new_target.data = {"x": [], "y": []}
             self.arrow.visible = False
-        Fa = region.Fa_hat
+        Fa, lo, hi = region.Fa_hat, region.u_min, region.u_max
         p.title.text = f"Reachable regions for F̂a = ({Fa[0]:+.2f}, {Fa[1]:+.2f})"
+        self.limits.text = (f"admissible u1* \u2208 [{lo[0]:+.2f}, {hi[0]:+.2f}],  "
+                            f"u2* \u2208 [{lo[1]:+.2f}, {hi[1]:+.2f}]")
 
     def __panel__(self):
         return self._layout
