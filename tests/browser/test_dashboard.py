@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import (badge_text, click_in_figure, drag_slider, screenshot_page, slider_value,
+from pagetools import (badge_text, click_in_figure, drag_slider, screenshot_page, slider_value,
                       source_column)
 
 pytestmark = pytest.mark.browser
