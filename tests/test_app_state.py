@@ -231,3 +231,14 @@ def test_minmax_decimate_keeps_extremes():
     assert np.all(np.isnan(cols["nan"]))
     short_t, short = minmax_decimate(t[:10], {"y": y[:10]})
     assert len(short_t) == 10 and np.array_equal(short["y"], y[:10])
+
+
+def test_badge_says_what_replanning_did(state):
+    from app.views.status import badge_text
+
+    state.apply_replanning()                                     # defaults: accommodable
+    assert "plan kept" in badge_text(state.result)
+    state.load(PRESETS["severe"].values)
+    state.apply_replanning()
+    assert "new target" in badge_text(state.result)
+    assert state.result.sim.ref.target == pytest.approx(state.result.classification.new_target)

@@ -7,6 +7,7 @@ import math
 import panel as pn
 import param
 
+import ftc_core
 from app.state import DashboardState, Result
 from app.style import CLASS_COLORS, CLASS_SYMBOLS
 
@@ -29,15 +30,15 @@ def badge_text(result: Result) -> str:
     text = f"{CLASS_SYMBOLS[c.fault_class]} {c.fault_class.upper()}"
     if not c.detected:
         text += " \u2014 no fault detected"
-    if result.replanned:
-        if c.new_target is not None:
-            text += f" \u2014 replanned: new target ({c.new_target[0]:.2f}, {c.new_target[1]:.2f})"
-        elif c.t_r is not None:
-            text += (f" \u2014 replanned: arrival {result.sim.ref_original.arrival:.1f} s "
-                     f"\u2192 {result.sim.ref.arrival:.1f} s")
-        else:
-            text += " \u2014 replanning not needed"
-    return text
+    if not result.replanned:
+        return text
+    if not result.sim.replanned:
+        return text + (" \u2014 no adaptation found" if c.fault_class == ftc_core.SEVERE
+                       else " \u2014 plan kept, no adaptation needed")
+    if c.new_target is not None:
+        return text + f" \u2014 replanned: new target ({c.new_target[0]:.2f}, {c.new_target[1]:.2f})"
+    return text + (f" \u2014 replanned: arrival {result.sim.ref_original.arrival:.1f} s "
+                   f"\u2192 {result.sim.ref.arrival:.1f} s")
 
 
 def status_text(result: Result) -> str:
@@ -50,6 +51,8 @@ def status_text(result: Result) -> str:
     parts += [f"<b>F̂a</b> ({c.Fa_hat[0]:+.3f}, {c.Fa_hat[1]:+.3f})",
               f"<b>estimator</b> delay {result.delay * 1e3:.0f} ms, cutoff {result.cutoff:.1f} Hz",
               f"<b>run</b> {result.run_time * 1e3:.0f} ms"]
+    if c.note:
+        parts.append(f"<b>note</b> {html.escape(c.note)}")
     return " &nbsp;·&nbsp; ".join(parts)
 
 
