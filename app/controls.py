@@ -18,6 +18,8 @@ from app.widgets import ReleaseSlider
 LABELS = {
     "fa1": ("Fault amplitude F_a,1", "0[.]00"), "ta1": ("Fault time T_a,1 [s]", "0[.]0"),
     "fa2": ("Fault amplitude F_a,2", "0[.]00"), "ta2": ("Fault time T_a,2 [s]", "0[.]0"),
+    "loss1": ("Loss of effectiveness of u1 (from T_a,1)", "0[.]00"),
+    "loss2": ("Loss of effectiveness of u2 (from T_a,2)", "0[.]00"),
     "F1_target": ("Target F1(T_f)", "0[.]00"), "F2_target": ("Target F2(T_f)", "0[.]00"),
     "Tf": ("Desired transfer time T_f [s]", "0[.]0"), "Tf_max": ("Maximum transfer time T_f,max [s]", "0[.]0"),
     "S1": ("Saturation S1 of u1", "0[.]00"), "S2": ("Saturation S2 of u2", "0[.]00"),
@@ -29,7 +31,7 @@ LABELS = {
     "T_end": ("Simulated time [s]", "0"),
 }
 SECTIONS = {
-    "Faults": ["fa1", "ta1", "fa2", "ta2", "ftc"],
+    "Faults": ["fa1", "ta1", "fa2", "ta2", "loss1", "loss2", "ftc"],
     "Target and transfer time": ["F1_target", "F2_target", "Tf", "Tf_max"],
     "Saturation limits": ["S1", "S2", "eps1", "eps2"],
     "Measurement and estimation": ["T_win", "noise"],

@@ -242,3 +242,17 @@ def test_badge_says_what_replanning_did(state):
     state.apply_replanning()
     assert "new target" in badge_text(state.result)
     assert state.result.sim.ref.target == pytest.approx(state.result.classification.new_target)
+
+
+def test_every_scenario_parameter_has_a_widget():
+    from app.controls import ADVANCED, SECTIONS
+
+    shown = set(ADVANCED).union(*SECTIONS.values()) | {"replan"}          # replan: the button
+    assert shown == {p for p in ftc_core.Scenario.param if p != "name"}
+
+
+def test_loss_of_effectiveness_changes_the_run(state):
+    before = state.result
+    state.scenario.loss1 = 0.3
+    assert state.message == ""
+    assert not np.allclose(state.result.sim.u[:, 0], before.sim.u[:, 0])
