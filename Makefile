@@ -18,7 +18,7 @@ browser: $(STAMP)
 	PYTHON=$(BIN)/python sh tools/install-browser.sh
 
 dashboard: $(STAMP)
-	$(BIN)/panel serve app/main.py --port $${PORT:-5006} --address $${ADDRESS:-localhost} --allow-websocket-origin=$${ORIGIN:-localhost:$${PORT:-5006}}
+	$(BIN)/panel serve app/main.py --warm --port $${PORT:-5006} --address $${ADDRESS:-localhost} --allow-websocket-origin=$${ORIGIN:-localhost:$${PORT:-5006}}
 
 test: $(STAMP) browser
 	$(BIN)/python -m pytest

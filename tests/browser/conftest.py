@@ -70,8 +70,9 @@ def server_url():
 @pytest.fixture(scope="session")
 def browser():
     """Headless Chromium: the system one if installed, else Playwright's."""
-    sync_api = pytest.importorskip("playwright.sync_api")
-    with sync_api.sync_playwright() as p:
+    from playwright.sync_api import sync_playwright      # a missing Playwright fails, never skips
+
+    with sync_playwright() as p:
         exe = SYSTEM_CHROMIUM if os.path.exists(SYSTEM_CHROMIUM) else None
         b = p.chromium.launch(executable_path=exe, args=CHROMIUM_ARGS)
         yield b
