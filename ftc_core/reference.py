@@ -34,13 +34,15 @@ def affine(c: np.ndarray, a: float, k: float) -> np.ndarray:
 
 @njit(cache=True, error_model="numpy")
 def _horner3(coeffs, seg, j, s):
-    """Value, first and second derivative of ``sum_k coeffs[seg, j, k] s^k``."""
-    v, d1, d2 = 0.0, 0.0, 0.0
-    for k in range(DEG, -1, -1):
-        d2 = d2 * s + 2.0 * d1
-        d1 = d1 * s + v
-        v = v * s + coeffs[seg, j, k]
-    return v, d1, d2
+    """Value, first and second derivative of ``sum_k coeffs[seg, j, k] s^k`` (k <= 5), as
+    three independent sums over the powers of ``s`` (short dependency chains)."""
+    c0, c1, c2 = coeffs[seg, j, 0], coeffs[seg, j, 1], coeffs[seg, j, 2]
+    c3, c4, c5 = coeffs[seg, j, 3], coeffs[seg, j, 4], coeffs[seg, j, 5]
+    s2 = s * s
+    s3 = s2 * s
+    return (c0 + c1 * s + c2 * s2 + c3 * s3 + (c4 + c5 * s) * s2 * s2,
+            c1 + 2.0 * c2 * s + 3.0 * c3 * s2 + (4.0 * c4 + 5.0 * c5 * s) * s3,
+            2.0 * c2 + 6.0 * c3 * s + (12.0 * c4 + 20.0 * c5 * s) * s2)
 
 
 @njit(cache=True, error_model="numpy")
