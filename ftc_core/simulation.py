@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
@@ -16,8 +17,12 @@ from .reference import Reference, bezier_reference, evaluate_at
 from .saturation import sat
 from .scenario import Scenario
 
+if TYPE_CHECKING:
+    from .classification import Classification
+
 OK, DIVERGED = "ok", "diverged"
 X_LIMIT = 1e6
+RESYNC = 1023             # every 1024 samples the running sums are recomputed exactly
 
 # FIR channels filtered online by running sums
 _Y1, _Y2, _Y3, _P1, _P2, _U1, _U2 = range(7)
@@ -127,6 +132,18 @@ def _channel_kernels(T_win: float, Ts: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True, error_model="numpy")
+def _resync(M, Z, taps, mask, k):
+    """Moment sums ``S_m = sum_j j^m z[k - j]`` of each channel's window ending at ``k``, from scratch."""
+    for c in range(7):
+        M[c, 0] = M[c, 1] = M[c, 2] = 0.0
+        for j in range(taps[c]):
+            z = Z[(k - j) & mask, c]
+            M[c, 0] += z
+            M[c, 1] += j * z
+            M[c, 2] += j * j * z
+
+
+@njit(cache=True, error_model="numpy")
 def _closed_loop(t, breaks, coeffs, noise, x0, u_rest, Ts, taps, kern, gains, S, faults, ftc, literal):
     n = len(t)
     X = np.empty((n, 3)); Y = np.empty((n, 3)); U = np.empty((n, 2)); Uf = np.empty((n, 2))
@@ -145,10 +162,7 @@ def _closed_loop(t, breaks, coeffs, noise, x0, u_rest, Ts, taps, kern, gains, S,
         Z[(-i) & mask, _Y1], Z[(-i) & mask, _Y2], Z[(-i) & mask, _Y3] = y1, y2, y3
         Z[(-i) & mask, _P1], Z[(-i) & mask, _P2] = y2 * y3, y1 * y3
         Z[(-i) & mask, _U1], Z[(-i) & mask, _U2] = u_rest[0], u_rest[1]
-    for c in range(7):                        # moment sums of the window ending at k = -1
-        for j in range(taps[c]):
-            z = Z[(-1 - j) & mask, c]
-            M[c, 0] += z; M[c, 1] += j * z; M[c, 2] += j * j * z
+    _resync(M, Z, taps, mask, -1)             # moment sums of the window ending at k = -1
     fir = np.empty(7)
     z = np.empty(7)
     K1, K2, K3 = gains[0], gains[1], gains[2]
@@ -166,13 +180,18 @@ def _closed_loop(t, breaks, coeffs, noise, x0, u_rest, Ts, taps, kern, gains, S,
             break
         z[_Y1], z[_Y2], z[_Y3], z[_P1], z[_P2] = y1, y2, y3, y2 * y3, y1 * y3
         z[_U1], z[_U2] = u_prev[0], u_prev[1]
+        if k & RESYNC == RESYNC:                # recompute the sums exactly: no rounding drift
+            for c in range(7):
+                Z[k & mask, c] = z[c]
+            _resync(M, Z, taps, mask, k)
         for c in range(7):
             L = taps[c]
-            old = Z[(k - L) & mask, c]
-            M[c, 2] += 2.0 * M[c, 1] + M[c, 0] - L * L * old
-            M[c, 1] += M[c, 0] - L * old
-            M[c, 0] += z[c] - old
-            Z[k & mask, c] = z[c]
+            if k & RESYNC != RESYNC:
+                old = Z[(k - L) & mask, c]
+                M[c, 2] += 2.0 * M[c, 1] + M[c, 0] - L * L * old
+                M[c, 1] += M[c, 0] - L * old
+                M[c, 0] += z[c] - old
+                Z[k & mask, c] = z[c]
             last = Z[(k - L + 1) & mask, c]
             fir[c] = (kern[c, 0] * M[c, 0] + kern[c, 1] * M[c, 1] + kern[c, 2] * M[c, 2]
                       + kern[c, 3] * z[c] + kern[c, 4] * last)

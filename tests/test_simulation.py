@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from ftc_core import Scenario, simulate
+from ftc_core import Scenario, estimate_faults, simulate
 
 
 @pytest.fixture(scope="module")
@@ -166,3 +166,13 @@ def test_loss_of_effectiveness_is_estimated_and_compensated():
     assert np.allclose(sim.fault[after, 0], -0.3 * sim.u[after, 0])
     assert np.mean(np.abs(sim.fault_estimate[after, 0] - sim.fault[after, 0])) < 0.02
     assert np.max(np.abs(sim.tracking_error[sim.t > s.ta1 + 2.0])) < 0.01
+
+
+def test_running_sums_do_not_drift_on_long_runs():
+    # 300 000 samples: the O(1) running moment sums, resynchronised every 1024 samples,
+    # still give the direct FIR convolution of the offline estimator
+    s = Scenario(T_end=300.0, ta2=250.0)
+    sim = simulate(s)
+    offline = estimate_faults(sim.y, sim.u, s.T_win, s.Ts)
+    tail = slice(len(sim.t) - 5000, None)
+    assert np.max(np.abs(offline[tail] - sim.fault_estimate[tail])) < 1e-9
