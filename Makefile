@@ -6,7 +6,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: dashboard test test-core test-browser figures bench clean-cache browser
+.PHONY: dashboard test test-core test-browser figures screenshots bench clean-cache browser
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -31,6 +31,9 @@ test-browser: $(STAMP) browser
 
 figures: $(STAMP)
 	$(BIN)/python -m ftc_core.figures
+
+screenshots: $(STAMP) browser   # the browser tests, writing their screenshots into assets/
+	FTC_SCREENSHOTS=assets $(BIN)/python -m pytest -m browser
 
 bench: $(STAMP) browser
 	$(BIN)/python bench/bench_simulate.py

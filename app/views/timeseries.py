@@ -89,6 +89,26 @@ def _line(p, source, y, color, label, width=2.0, dash="solid", alpha=1.0):
                   legend_label=label)
 
 
+def _limit_lines(p, name: str) -> ColumnDataSource:
+    """Dotted saturation limits ``+-S1``, ``+-S2`` on ``p``; returns their (named) data source."""
+    limits = ColumnDataSource(data={"t": [0.0, 1.0], "hi1": [1.0, 1.0], "lo1": [-1.0, -1.0],
+                                    "hi2": [1.0, 1.0], "lo2": [-1.0, -1.0]}, name=name)
+    for i, c in zip((1, 2), ACTUATOR_COLORS):
+        for side in ("hi", "lo"):
+            p.line("t", f"{side}{i}", source=limits, color=c, line_width=2, line_dash="dotted",
+                   legend_label=f"±S{i}")
+    return limits
+
+
+def _show_limits(limits: ColumnDataSource, figure, v: dict) -> None:
+    """Move the limit lines to the run's ``S1``, ``S2`` and ``T_end``; fit the y range to them."""
+    T = float(v["T_end"])
+    limits.data = {"t": [0.0, T], "hi1": [v["S1"]] * 2, "lo1": [-v["S1"]] * 2,
+                   "hi2": [v["S2"]] * 2, "lo2": [-v["S2"]] * 2}
+    S = max(v["S1"], v["S2"])
+    update_range(figure.y_range, -1.6 * S, 1.6 * S, shrink=0.9)
+
+
 def _finite_bounds(*arrays) -> tuple[float, float]:
     stacked = np.concatenate([np.ravel(a) for a in arrays])
     stacked = stacked[np.isfinite(stacked)]
@@ -173,12 +193,7 @@ class InputsView(TimeSeriesView):
         applied = [_line(p, s, f"u{i}", c, f"u{i} applied", width=2.5) for i, c in zip((1, 2), ACTUATOR_COLORS)]
         for i, c in zip((1, 2), ACTUATOR_COLORS):
             _line(p, s, f"u{i}_free", c, f"u{i}' free", width=1.5, dash="dashed")
-        self.limits = ColumnDataSource(data={"t": [0.0, 1.0], "hi1": [1.0, 1.0], "lo1": [-1.0, -1.0],
-                                             "hi2": [1.0, 1.0], "lo2": [-1.0, -1.0]}, name="inputs_limits")
-        for i, c in zip((1, 2), ACTUATOR_COLORS):
-            for side in ("hi", "lo"):
-                p.line("t", f"{side}{i}", source=self.limits, color=c, line_width=2, line_dash="dotted",
-                       legend_label=f"±S{i}")
+        self.limits = _limit_lines(p, "inputs_limits")
         add_hover(p, applied[:1], [("t", "@t{0.00} s"), ("u1", "@u1{0.000}"), ("u1'", "@u1_free{0.000}"),
                                    ("u2", "@u2{0.000}"), ("u2'", "@u2_free{0.000}")])
 
@@ -187,12 +202,7 @@ class InputsView(TimeSeriesView):
         return {"u1": sim.u[:, 0], "u2": sim.u[:, 1], "u1_free": sim.u_free[:, 0], "u2_free": sim.u_free[:, 1]}
 
     def annotate(self, result):
-        v = result.values
-        T = float(v["T_end"])
-        self.limits.data = {"t": [0.0, T], "hi1": [v["S1"]] * 2, "lo1": [-v["S1"]] * 2,
-                            "hi2": [v["S2"]] * 2, "lo2": [-v["S2"]] * 2}
-        S = max(v["S1"], v["S2"])
-        update_range(self.figure.y_range, -1.6 * S, 1.6 * S, shrink=0.9)
+        _show_limits(self.limits, self.figure, result.values)
 
 
 class FaultsView(TimeSeriesView):
@@ -247,12 +257,7 @@ class ComparisonView(TimeSeriesView):
         with_ = [_line(p, s, f"u{i}_with", c, f"u{i}' replanned", width=2.5) for i, c in zip((1, 2), ACTUATOR_COLORS)]
         for i, c in zip((1, 2), ACTUATOR_COLORS):
             _line(p, s, f"u{i}_without", c, f"u{i}' original plan", width=1.8, dash="dashed")
-        self.limits = ColumnDataSource(data={"t": [0.0, 1.0], "hi1": [1.0, 1.0], "lo1": [-1.0, -1.0],
-                                             "hi2": [1.0, 1.0], "lo2": [-1.0, -1.0]}, name="compare_limits")
-        for i, c in zip((1, 2), ACTUATOR_COLORS):
-            for side in ("hi", "lo"):
-                p.line("t", f"{side}{i}", source=self.limits, color=c, line_width=2, line_dash="dotted",
-                       legend_label=f"±S{i}")
+        self.limits = _limit_lines(p, "compare_limits")
         add_hover(p, with_[:1], [("t", "@t{0.00} s"), ("u1' replanned", "@u1_with{0.000}"),
                                  ("u1' original", "@u1_without{0.000}"), ("u2' replanned", "@u2_with{0.000}"),
                                  ("u2' original", "@u2_without{0.000}")])
@@ -267,12 +272,7 @@ class ComparisonView(TimeSeriesView):
                 "u1_without": padded(base.u_free[:, 0], n), "u2_without": padded(base.u_free[:, 1], n)}
 
     def annotate(self, result):
-        v = result.values
-        T = float(v["T_end"])
-        self.limits.data = {"t": [0.0, T], "hi1": [v["S1"]] * 2, "lo1": [-v["S1"]] * 2,
-                            "hi2": [v["S2"]] * 2, "lo2": [-v["S2"]] * 2}
-        S = max(v["S1"], v["S2"])
-        update_range(self.figure.y_range, -1.6 * S, 1.6 * S, shrink=0.9)
+        _show_limits(self.limits, self.figure, result.values)
         if result.replanned:
             self.figure.title.text = "Replanning: free inputs with (solid) and without (dashed) adaptation"
         else:

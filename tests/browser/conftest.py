@@ -108,7 +108,11 @@ def open_dashboard(browser, server_url):
 
 
 @pytest.fixture(scope="session")
-def assets_dir() -> Path:
-    """Where the screenshots go (the README shows them)."""
-    ASSETS.mkdir(exist_ok=True)
-    return ASSETS
+def assets_dir(tmp_path_factory) -> Path:
+    """Where the screenshots go: ``assets/`` (shown by the README) when the environment has
+    ``FTC_SCREENSHOTS=assets`` (``make screenshots``), else a temporary folder, so that a
+    test run leaves the working tree as it was."""
+    if os.environ.get("FTC_SCREENSHOTS") == "assets":
+        ASSETS.mkdir(exist_ok=True)
+        return ASSETS
+    return tmp_path_factory.mktemp("screenshots")
