@@ -144,7 +144,7 @@ def _resync(M, Z, taps, mask, k):
 
 
 @njit(cache=True, error_model="numpy")
-def _closed_loop(t, breaks, coeffs, noise, x0, u_rest, Ts, taps, kern, gains, S, faults, ftc, literal):
+def _closed_loop(t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, kern, gains, S, faults, ftc, literal):
     n = len(t)
     X = np.empty((n, 3)); Y = np.empty((n, 3)); U = np.empty((n, 2)); Uf = np.empty((n, 2))
     Fh = np.empty((n, 2)); D = np.empty((n, 2)); Ftrue = np.empty((n, 2)); Un = np.empty((n, 2))
@@ -157,8 +157,9 @@ def _closed_loop(t, breaks, coeffs, noise, x0, u_rest, Ts, taps, kern, gains, S,
     M = np.zeros((7, 3))                      # running moment sums S0, S1, S2 per channel
     P = noise.shape[0] - n                    # pre-roll: the loop rested at x0 before t = 0,
     for i in range(1, P + 1):                 # measured with noise of its own, input u_rest
-        e = noise[P - i]
-        y1, y2, y3 = x0[0] + e[0], x0[1] + e[1], x0[2] + e[2]
+        y1 = x0[0] + noise_amp * (2.0 * np.float64(noise[P - i, 0]) - 1.0)
+        y2 = x0[1] + noise_amp * (2.0 * np.float64(noise[P - i, 1]) - 1.0)
+        y3 = x0[2] + noise_amp * (2.0 * np.float64(noise[P - i, 2]) - 1.0)
         Z[(-i) & mask, _Y1], Z[(-i) & mask, _Y2], Z[(-i) & mask, _Y3] = y1, y2, y3
         Z[(-i) & mask, _P1], Z[(-i) & mask, _P2] = y2 * y3, y1 * y3
         Z[(-i) & mask, _U1], Z[(-i) & mask, _U2] = u_rest[0], u_rest[1]
@@ -170,8 +171,12 @@ def _closed_loop(t, breaks, coeffs, noise, x0, u_rest, Ts, taps, kern, gains, S,
     x1, x2, x3 = x0[0], x0[1], x0[2]
     u_prev = u_rest.copy()
     status, k_end, seg = 0, n, 0
+    t_rest = breaks[-1]
+    _, F1_end, _, _, F2_end, _, _ = evaluate_at(breaks, coeffs, t_rest, coeffs.shape[0] - 1)
     for k in range(n):
-        y1, y2, y3 = x1 + noise[P + k, 0], x2 + noise[P + k, 1], x3 + noise[P + k, 2]
+        y1 = x1 + noise_amp * (2.0 * np.float64(noise[P + k, 0]) - 1.0)
+        y2 = x2 + noise_amp * (2.0 * np.float64(noise[P + k, 1]) - 1.0)
+        y3 = x3 + noise_amp * (2.0 * np.float64(noise[P + k, 2]) - 1.0)
         if not (abs(x1) <= X_LIMIT and abs(x2) <= X_LIMIT and abs(x3) <= X_LIMIT):   # NaN too
             status, k_end = 2, k
             break
@@ -201,7 +206,10 @@ def _closed_loop(t, breaks, coeffs, noise, x0, u_rest, Ts, taps, kern, gains, S,
         else:                                 # (10), (11), every term through one kernel
             f1 = eq10(fir[_Y1], fir[_P1], fir[_U1])
             f2 = eq11(fir[_Y2], fir[_P2], fir[_U2])
-        seg, F1r, dF1r, _, F2r, dF2r, ddF2r = evaluate_at(breaks, coeffs, t[k], seg)
+        if t[k] > t_rest:                     # at rest on the target: no polynomial to evaluate
+            F1r, dF1r, F2r, dF2r, ddF2r = F1_end, 0.0, F2_end, 0.0, 0.0
+        else:
+            seg, F1r, dF1r, _, F2r, dF2r, ddF2r = evaluate_at(breaks, coeffs, t[k], seg)
         u1f, u2f = tracking_law(y1, y3, fir[_Y1], fir[_Y3], F1r, dF1r, F2r, dF2r, ddF2r, K1, K2, K3)
         if ftc:                               # (15): subtract the estimated faults
             u1f -= f1
@@ -240,7 +248,7 @@ def run_closed_loop(scenario: Scenario, ref: Reference) -> Simulation:
     u_rest = np.array([0.0, u2_nominal(s.F1_start, 0.0, s.F2_start, 0.0, 0.0)])
     taps, kern = _channel_kernels(s.T_win, s.Ts)
     X, Y, U, Uf, Un, Fh, D, Ft, Rf, status = _closed_loop(
-        t, ref.breaks, ref.coeffs, measurement_noise(s, len(t) + int(taps.max())), x0, u_rest, s.Ts, taps, kern,
+        t, ref.breaks, ref.coeffs, measurement_noise(s, len(t) + int(taps.max())), s.noise, x0, u_rest, s.Ts, taps, kern,
         np.array([s.K1, s.K2, s.K3]), np.array([s.S1, s.S2]), np.array([s.fa1, s.ta1, s.fa2, s.ta2, s.loss1, s.loss2]),
         s.ftc, s.estimator == "literal")
     m = len(X)
@@ -252,15 +260,23 @@ def run_closed_loop(scenario: Scenario, ref: Reference) -> Simulation:
 
 
 def measurement_noise(scenario: Scenario, n: int) -> np.ndarray:
-    """Uniform noise in ``[-noise, noise]`` on the three measured states, ``(n, 3)``,
-    deterministic for ``seed``. The first rows belong to the pre-roll: one window
-    of samples before ``t = 0``, where the loop rests at the start point."""
-    return np.random.default_rng(scenario.seed).uniform(-scenario.noise, scenario.noise, (n, 3))
+    """Uniform draws in ``[0, 1)`` for the noise on the three measured states, ``(n, 3)``,
+    deterministic for ``seed`` (float32: half the cost). The loop maps a draw ``r`` to
+    ``noise (2 r - 1)``. The first rows belong to the pre-roll: one window of samples
+    before ``t = 0``, where the loop rests at the start point."""
+    return np.random.default_rng(scenario.seed).random((n, 3), dtype=np.float32)
 
 
 def sample_times(scenario: Scenario) -> np.ndarray:
-    """Sample grid ``t_k = k Ts`` covering ``[0, T_end]``."""
-    return np.arange(int(round(scenario.T_end / scenario.Ts)) + 1) * scenario.Ts
+    """Sample grid ``t_k = k Ts`` covering ``[0, T_end]`` (read-only, shared between runs)."""
+    return _sample_times(float(scenario.T_end), float(scenario.Ts))
+
+
+@lru_cache(maxsize=8)
+def _sample_times(T_end: float, Ts: float) -> np.ndarray:
+    t = np.arange(int(round(T_end / Ts)) + 1) * Ts
+    t.setflags(write=False)
+    return t
 
 
 def simulate(scenario: Scenario) -> Simulation:
