@@ -70,18 +70,22 @@ class DerivativeEstimator:
     noise_gain: float
 
     def apply(self, y: np.ndarray) -> np.ndarray:
-        """Filter a sampled signal causally (axis 0).
+        """Filter a sampled signal causally (axis 0); see :func:`causal_fir`."""
+        return causal_fir(y, self.weights)
 
-        Samples before the first one are taken equal to it (a signal at rest
-        before the record starts), so the output has the input's length.
-        """
-        y = np.asarray(y, dtype=float)
-        L = len(self.weights) - 1
-        padded = np.concatenate([np.repeat(y[:1], L, axis=0), y], axis=0)
-        if y.ndim == 1:
-            return np.convolve(padded, self.weights, mode="valid")
-        return np.stack([np.convolve(padded[:, i], self.weights, mode="valid")
-                         for i in range(y.shape[1])], axis=1)
+
+def causal_fir(y: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """``out[k] = sum_j weights[j] y[k - j]`` along axis 0, same length as ``y``.
+
+    Samples before the first one are taken equal to it (a signal at rest
+    before the record starts).
+    """
+    y = np.asarray(y, dtype=float)
+    pad = len(weights) - 1
+    padded = np.concatenate([np.repeat(y[:1], pad, axis=0), y], axis=0)
+    if y.ndim == 1:
+        return np.convolve(padded, weights, mode="valid")
+    return np.stack([np.convolve(padded[:, i], weights, mode="valid") for i in range(y.shape[1])], axis=1)
 
 
 def window_samples(T_win: float, Ts: float) -> int:

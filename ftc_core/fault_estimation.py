@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .derivative import derivative_weights, window_samples
+from .derivative import causal_fir, derivative_weights, window_samples
 from .plant import C1, C2, M1, M2
 
 ESTIMATORS = ("kernel", "literal")
@@ -88,18 +88,11 @@ def estimate_faults(y: np.ndarray, u: np.ndarray, T_win: float, Ts: float,
     y = np.asarray(y, dtype=float)
     u = np.asarray(u, dtype=float)
     w = derivative_weights(T_win, Ts)
-    pad = len(w) - 1
-
-    def fir(z, k):
-        zp = np.concatenate([np.repeat(z[:1], pad), z])
-        return np.convolve(zp, k, mode="valid")[: len(z)]
-
-    dx1, dx2 = fir(y[:, 0], w), fir(y[:, 1], w)
+    u_prev = np.concatenate([u[:1], u[:-1]])              # input applied during the last sample
+    dx1, dx2 = causal_fir(y[:, 0], w), causal_fir(y[:, 1], w)
     p1, p2 = y[:, 1] * y[:, 2], y[:, 0] * y[:, 2]
     if estimator == "literal":
-        u_prev = np.concatenate([u[:1], u[:-1]])          # input applied during the last sample
         return np.column_stack([eq10(dx1, p1, u_prev[:, 0]), eq11(dx2, p2, u_prev[:, 1])])
     g, G = state_kernel_weights(T_win, Ts), input_kernel_weights(T_win, Ts)
-    # fir with the L-tap kernel G lags by one sample: sum_j G_j u[k - 1 - j]
-    return np.column_stack([eq10(dx1, fir(p1, g), fir(u[:, 0], G)),
-                            eq11(dx2, fir(p2, g), fir(u[:, 1], G))])
+    return np.column_stack([eq10(dx1, causal_fir(p1, g), causal_fir(u_prev[:, 0], G)),
+                            eq11(dx2, causal_fir(p2, g), causal_fir(u_prev[:, 1], G))])

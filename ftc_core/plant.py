@@ -5,7 +5,6 @@ the flat outputs are ``F1 = x1`` and ``F2 = x3``.
 """
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
 # Inertia-like coefficients of (2): M_i * x_i' = ...

@@ -19,22 +19,20 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .reference import BEZIER_SHAPE
+from .reference import BEZIER_SHAPE, _horner3
 from .saturation import admissible_interval
 
 N_TAU = 49          # samples of tau in [0, 1]; each maximum is then refined
 N_REFINE = 20       # golden-section steps around the best sample (bracket shrinks 0.618^20)
 
 
+_SHAPE = BEZIER_SHAPE.reshape(1, 1, -1)          # (9) as a one-piece coefficient array
+
+
 @njit(cache=True, error_model="numpy")
 def _shape(tau):
-    """p, p', p'' of (9) at ``tau`` in [0, 1] (from BEZIER_SHAPE)."""
-    p, dp, ddp = 0.0, 0.0, 0.0
-    for k in range(len(BEZIER_SHAPE) - 1, -1, -1):
-        ddp = ddp * tau + 2.0 * dp
-        dp = dp * tau + p
-        p = p * tau + BEZIER_SHAPE[k]
-    return p, dp, ddp
+    """p, p', p'' of (9) at ``tau`` in [0, 1]."""
+    return _horner3(_SHAPE, 0, 0, tau)
 
 
 @njit(cache=True, error_model="numpy")

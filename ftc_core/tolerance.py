@@ -17,6 +17,7 @@ import numpy as np
 from .classification import class_of
 from .flatness import u1_nominal, u2_nominal
 from .regions import min_transfer_time, nominal_limits
+from .simulation import scenario_reference
 
 
 @dataclass
@@ -70,7 +71,6 @@ def fault_tolerance_map(scenario, Fa1=None, Fa2=None) -> FaultToleranceMap:
 
 def _nominal_range(scenario, n: int = 4001) -> tuple[np.ndarray, np.ndarray]:
     """Extremes of ``u1*, u2*`` along the planned Bezier, rest before and after included."""
-    from .simulation import scenario_reference
     ref = scenario_reference(scenario)
     t = np.concatenate([[ref.breaks[0] - 1.0], np.linspace(ref.breaks[0], ref.arrival, n)])
     R = ref(t)
