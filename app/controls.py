@@ -36,8 +36,9 @@ SECTIONS = {
     "Saturation limits": ["S1", "S2", "eps1", "eps2"],
     "Measurement and estimation": ["T_win", "noise"],
 }
-ADVANCED = ["K1", "K2", "K3", "Ts", "F1_start", "F2_start", "t_start", "T_end", "seed", "estimator"]
-OTHER_LABELS = {"ftc": "Fault compensation (FTC) on", "seed": "Noise seed", "estimator": "Fault estimator form"}
+ADVANCED = ["K1", "K2", "K3", "Ts", "F1_start", "F2_start", "t_start", "T_end", "seed", "estimator", "family"]
+OTHER_LABELS = {"ftc": "Fault compensation (FTC) on", "seed": "Noise seed", "estimator": "Fault estimator form",
+                "family": "Reference family"}
 
 
 def widget_specs(names: list[str]) -> dict[str, dict]:

@@ -199,11 +199,6 @@ def estimator_figures(T_win: float, Ts: float) -> tuple[float, float]:
     return est.delay, est.cutoff
 
 
-def unadapted_copy(scenario: Scenario) -> Scenario:
-    """A copy of ``scenario`` that keeps its original reference."""
-    return Scenario(**{**scenario_values(scenario), "replan": False})
-
-
 def compute(scenario: Scenario) -> Result:
     """Run everything the views need for ``scenario``, once.
 
@@ -220,7 +215,9 @@ def compute(scenario: Scenario) -> Result:
     if sim.status != "ok":
         raise RunDiverged(f"The run diverged at t = {sim.diverged_at:.2f} s ({sim.reason}).")
     classification = classify(scenario, sim)          # a replanned run carries its own
-    unadapted = simulate(unadapted_copy(scenario)) if scenario.replan else None
+    unadapted = None
+    if scenario.replan:                               # the run without adaptation (itself if none was needed)
+        unadapted = sim if sim.unadapted is None else sim.unadapted
     region = compute_region(scenario, classification.Fa_hat)
     tolerance, margins = compute_tolerance(scenario)
     delay, cutoff = estimator_figures(scenario.T_win, scenario.Ts)

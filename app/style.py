@@ -14,13 +14,16 @@ ESTIMATE_COLORS = ("#56B4E9", "#E69F00")          # estimates of the faults 1, 2
 NEUTRAL = "#7f7f7f"
 
 CLASS_NAMES = (ftc_core.ACCOMMODABLE, ftc_core.DYNAMICALLY_SEVERE, ftc_core.SEVERE)
-CLASS_COLORS = {ftc_core.ACCOMMODABLE: "#1a9850",
+CLASS_COLORS = {ftc_core.NO_FAULT: "#9ecae1",
+                ftc_core.ACCOMMODABLE: "#1a9850",
                 ftc_core.DYNAMICALLY_SEVERE: "#f0a000",
                 ftc_core.SEVERE: "#d7301f"}
-CLASS_MARKERS = {ftc_core.ACCOMMODABLE: "circle",
+CLASS_MARKERS = {ftc_core.NO_FAULT: "circle",
+                 ftc_core.ACCOMMODABLE: "circle",
                  ftc_core.DYNAMICALLY_SEVERE: "triangle",
                  ftc_core.SEVERE: "square_x"}
-CLASS_SYMBOLS = {ftc_core.ACCOMMODABLE: "\u2714",              # check mark
+CLASS_SYMBOLS = {ftc_core.NO_FAULT: "\u25CB",                  # white circle
+                 ftc_core.ACCOMMODABLE: "\u2714",              # check mark
                  ftc_core.DYNAMICALLY_SEVERE: "\u25B2",        # triangle
                  ftc_core.SEVERE: "\u2716"}                    # heavy cross
 

@@ -1,28 +1,32 @@
 """ftc_core: flatness-based fault-tolerant control with algebraic derivative estimation.
 
 A headless implementation of the rigid-body example of Mai, Join and Reger:
-the plant (2) with step actuator faults (6), the flat parametrization (3), the
-Bezier reference (9), algebraic derivative estimation (1), fault estimation
-(10)-(11), the tracking law (15) under saturation (4)-(5), reachable regions,
-the three fault classes and online replanning (Sections 5-6).
+the plant model (2) (:mod:`.model`, :mod:`.plant`) with actuator faults (6)
+(:mod:`.faults`), the flat parametrization (3), the reference families (the
+Bezier (9)), algebraic derivative estimation (1), fault estimation (10)-(11),
+the tracking law (15) under saturation (4)-(5), reachable regions, the three
+fault classes and online replanning (Sections 5-6); :mod:`.run` orchestrates.
 """
-from .classification import (ACCOMMODABLE, DYNAMICALLY_SEVERE, FAULT_CLASSES, SEVERE, Classification,
-                             classify)
+from .classification import ACCOMMODABLE, DYNAMICALLY_SEVERE, FAULT_CLASSES, NO_FAULT, SEVERE, Classification
 from .derivative import DerivativeEstimator, derivative_weights, jacobi_estimator
 from .detection import Detection, detect_faults
-from .fault_estimation import estimate_faults
-from .reference import Reference, bezier_reference, quintic_reference
+from .fault_estimation import ESTIMATORS, FaultEstimator, estimate_faults, fault_estimator
+from .faults import KINDS, ActuatorFault, FaultModel
+from .model import PAPER_BODY, RigidBody
+from .reference import BEZIER, FAMILIES, QUINTIC, Reference, ReferenceFamily, bezier_reference, quintic_reference
 from .regions import min_transfer_time, nominal_limits, scenario_min_transfer_time
+from .run import classify, simulate
 from .scenario import Scenario
-from .simulation import Simulation, simulate
+from .simulation import Simulation, follow
 from .tolerance import FaultToleranceMap, FaultToleranceMargins, fault_tolerance_map, fault_tolerance_margins
 
 __all__ = [
-    "ACCOMMODABLE", "DYNAMICALLY_SEVERE", "SEVERE", "FAULT_CLASSES", "Classification", "classify",
+    "ACCOMMODABLE", "DYNAMICALLY_SEVERE", "SEVERE", "NO_FAULT", "FAULT_CLASSES", "Classification", "classify",
     "DerivativeEstimator", "derivative_weights", "jacobi_estimator",
-    "Detection", "detect_faults", "estimate_faults",
-    "Reference", "bezier_reference", "quintic_reference",
+    "Detection", "detect_faults", "ESTIMATORS", "FaultEstimator", "estimate_faults", "fault_estimator",
+    "KINDS", "ActuatorFault", "FaultModel", "PAPER_BODY", "RigidBody",
+    "BEZIER", "QUINTIC", "FAMILIES", "Reference", "ReferenceFamily", "bezier_reference", "quintic_reference",
     "min_transfer_time", "nominal_limits", "scenario_min_transfer_time",
-    "Scenario", "Simulation", "simulate",
+    "Scenario", "Simulation", "follow", "simulate",
     "FaultToleranceMap", "FaultToleranceMargins", "fault_tolerance_map", "fault_tolerance_margins",
 ]

@@ -16,7 +16,7 @@ With the desired transfer time ``T_f,des = Tf`` and the largest acceptable one
 
 For a severe fault a new target is proposed: the nearest point (Euclidean in
 ``(F1, F2)`` by default, or a weighted metric) reachable in the allowed time --
-offline by the Bezier (9) within ``Tf_max``; online during the transfer by the
+offline by the scenario's reference family (the Bezier (9)) within ``Tf_max``; online during the transfer by the
 reference re-aimed at the new target (:meth:`Reference.retargeted`, C2 at
 ``t_r``), at its own pace or slowed down to arrive by ``t_start + Tf_max``;
 online after the planned arrival by a C2 quintic from rest within ``Tf_max``.
@@ -25,6 +25,14 @@ reachable, on the ray from the designated target.
 Adapted transfer times carry a margin of ``REPLAN_MARGIN`` over the smallest
 feasible one, so a small error of the estimated amplitude does not put the free
 inputs on the saturation.
+
+Online, a run has one class: the worst over its events (accommodable <
+dynamically severe < severe), set by its *decisive* event (the earliest of the
+worst); ``"no fault"`` when nothing is detected. Whether the plan itself fits
+the fault-free limits is reported beside it (``plan_feasible``), since a plan
+that saturates without any fault is not a matter of fault tolerance.
+
+This module only classifies; :mod:`ftc_core.run` simulates and replans.
 """
 from __future__ import annotations
 
@@ -33,37 +41,46 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .detection import detect_faults
-from .flatness import u1_nominal, u2_nominal
-from .reference import Reference, bezier_reference, quintic_reference
+from .flatness import nominal_inputs
+from .model import PAPER_BODY, RigidBody
+from .reference import FAMILIES, Reference, quintic_reference
 from .regions import min_transfer_time, nominal_limits
 from .replanning import REPLAN_MARGIN, fits, min_remaining_time, nearest_reachable, postpone, retarget
 
 ACCOMMODABLE, DYNAMICALLY_SEVERE, SEVERE = "accommodable", "dynamically severe", "severe"
 FAULT_CLASSES = (ACCOMMODABLE, DYNAMICALLY_SEVERE, SEVERE)
+NO_FAULT = "no fault"
 
 
 @dataclass
 class Classification:
-    """Outcome of :func:`classify`.
+    """Outcome of :func:`ftc_core.classify`: of one event, or of a whole run.
 
     Attributes
     ----------
-    fault_class : one of :data:`FAULT_CLASSES`
+    fault_class : one of :data:`FAULT_CLASSES`, or :data:`NO_FAULT` (online, nothing detected)
     T_min : transfer time, counted from ``t_start``, that is feasible for the
         designated target under the fault (``inf`` if none). Offline: the
-        smallest one of the Bezier (9). Online: the planned one if the reference
-        still fits, else the earliest arrival of the slowed path (``inf`` if severe)
+        smallest one of the reference family. Online: the planned one if the reference
+        still fits, else the earliest arrival of the slowed path (``inf`` if severe).
+        Without a fault: the fault-free ``T_min``
     Tf_des, Tf_max : desired and largest acceptable transfer times
     mode : ``"offline"`` or ``"online"``
-    t_r : replanning instant (online, fault detected) or ``None``
-    Fa_hat : (2,) fault amplitudes used (estimated online, true offline)
+    t_r : replanning instant (online, fault detected) or ``None``; of the decisive event for a run
+    Fa_hat : (2,) fault amplitudes used (estimated online, true offline); for a run, all
+        faults known at its last event
     target : (2,) designated target ``(F1, F2)``
-    new_target : (2,) proposed target for a severe fault, else ``None``
+    new_target : (2,) proposed target, if the reference to follow ends elsewhere, else ``None``
     arrival : time the reference to follow comes to rest [s]
     detected : whether a fault was detected (online) / is present (offline)
-    reference : the reference to follow: kept, postponed or re-targeted
-    events : per detection event, its own Classification (online)
+    reference : the reference to follow: kept, postponed or re-targeted (for a run, as
+        proposed at its last event, which knows all faults)
+    events : for a run, per detection event its own Classification (online)
     note : why no adaptation was found, if so
+    t_d : detection time of the event (online) or ``None``
+    decisive : for a run, the event that set ``fault_class`` (the earliest of the worst)
+    plan_feasible : whether the fault-free plan keeps ``u*`` inside the limits within ``Tf``
+    T_min_fault_free : smallest fault-free transfer time of the designated transfer
     """
 
     fault_class: str
@@ -80,11 +97,15 @@ class Classification:
     reference: Reference
     events: list = field(default_factory=list)
     note: str = ""
+    t_d: float | None = None
+    decisive: "Classification | None" = None
+    plan_feasible: bool = True
+    T_min_fault_free: float = 0.0
 
     @property
     def code(self) -> int:
-        """0 accommodable, 1 dynamically severe, 2 severe."""
-        return FAULT_CLASSES.index(self.fault_class)
+        """0 accommodable, 1 dynamically severe, 2 severe; -1 no fault."""
+        return FAULT_CLASSES.index(self.fault_class) if self.fault_class in FAULT_CLASSES else -1
 
 
 def class_of(T_min, Tf: float, Tf_max: float) -> np.ndarray:
@@ -93,13 +114,26 @@ def class_of(T_min, Tf: float, Tf_max: float) -> np.ndarray:
     return np.where(T_min <= Tf, 0, np.where(T_min <= Tf_max, 1, 2))
 
 
-def classify_offline(scenario, Fa=None, metric=(1.0, 1.0)) -> Classification:
+def fault_free_T_min(scenario, body: RigidBody = PAPER_BODY) -> float:
+    """Smallest fault-free transfer time of the scenario's designated transfer (its family)."""
+    s = scenario
+    u_min, u_max = nominal_limits(s)
+    return float(min_transfer_time((s.F1_start, s.F2_start), s.F1_target, s.F2_target, u_min, u_max,
+                                   family=FAMILIES[s.family], body=body))
+
+
+def classify_offline(scenario, Fa=None, metric=(1.0, 1.0), body: RigidBody = PAPER_BODY) -> Classification:
     """Classify the step fault ``Fa`` (default: the scenario's ``fa1, fa2``) known from the start."""
     s = scenario
+    family = FAMILIES[s.family]
     Fa = np.array([s.fa1, s.fa2] if Fa is None else Fa, dtype=float)
     start, target = np.array([s.F1_start, s.F2_start]), np.array([s.F1_target, s.F2_target])
     u_min, u_max = nominal_limits(s, Fa)
-    T_min = float(min_transfer_time(start, target[0], target[1], u_min, u_max))
+
+    def T_min_to(F1, F2):
+        return min_transfer_time(start, F1, F2, u_min, u_max, family=family, body=body)
+
+    T_min = float(T_min_to(*target))
     code = int(class_of(T_min, s.Tf, s.Tf_max))
     new_target = None
     if code == 0:
@@ -108,18 +142,20 @@ def classify_offline(scenario, Fa=None, metric=(1.0, 1.0)) -> Classification:
         Tf_new, goal = min(T_min * (1 + REPLAN_MARGIN), s.Tf_max), target
     else:
         limit = s.Tf_max / (1 + REPLAN_MARGIN)
-        new_target = nearest_reachable(
-            target, lambda F1, F2: min_transfer_time(start, F1, F2, u_min, u_max) <= limit,
-            radius=np.hypot(*(target - start)) + 1.0, weights=metric)
+        new_target = nearest_reachable(target, lambda F1, F2: T_min_to(F1, F2) <= limit,
+                                       radius=np.hypot(*(target - start)) + 1.0, weights=metric)
         goal = target if new_target is None else new_target
-        T_new = float(min_transfer_time(start, goal[0], goal[1], u_min, u_max))
+        T_new = float(T_min_to(*goal))
         Tf_new = min(max(s.Tf, T_new * (1 + REPLAN_MARGIN)), s.Tf_max) if np.isfinite(T_new) else s.Tf
+    T_free = fault_free_T_min(s, body)
     return Classification(FAULT_CLASSES[code], T_min, s.Tf, s.Tf_max, "offline", None, Fa, target,
                           new_target, s.t_start + Tf_new, bool(np.any(Fa != 0)),
-                          bezier_reference(s.t_start, Tf_new, start, goal))
+                          family(s.t_start, Tf_new, start, goal),
+                          plan_feasible=T_free <= s.Tf, T_min_fault_free=T_free)
 
 
-def classify_event(scenario, ref: Reference, t_r: float, Fa_hat, metric=(1.0, 1.0)) -> Classification:
+def classify_event(scenario, ref: Reference, t_r: float, Fa_hat, metric=(1.0, 1.0), t_d: float | None = None,
+                   body: RigidBody = PAPER_BODY) -> Classification:
     """Classify, at ``t_r``, the faults ``Fa_hat`` for a loop following ``ref``; propose the adaptation."""
     s = scenario
     Fa_hat = np.asarray(Fa_hat, dtype=float)
@@ -129,42 +165,44 @@ def classify_event(scenario, ref: Reference, t_r: float, Fa_hat, metric=(1.0, 1.
     T_allow = (s.t_start + s.Tf_max - t_r) if during else s.Tf_max
     new_target, new_ref, note = None, ref, ""
     slowed = None
-    if fits(ref, t_r, u_min, u_max):
+    if fits(ref, t_r, u_min, u_max, body=body):
         code, T_min = 0, ref.arrival - s.t_start
     else:
-        slowed = postpone(ref, t_r, u_min, u_max, t_r + T_allow)
+        slowed = postpone(ref, t_r, u_min, u_max, t_r + T_allow, body)
         code = 1 if slowed is not None else 2
         T_min = slowed[2].arrival - s.t_start if slowed is not None else np.inf
     if code == 1:
         kappa, delta, new_ref = slowed
         with_margin = ref.slowed(t_r, kappa / (1 + REPLAN_MARGIN), delta)   # 5 % slower than the fastest fit
-        if with_margin.arrival <= t_r + T_allow and fits(with_margin, t_r, u_min, u_max):
+        if with_margin.arrival <= t_r + T_allow and fits(with_margin, t_r, u_min, u_max, body=body):
             new_ref = with_margin
     elif code == 2 and during:
-        aimed = retarget(ref, t_r, u_min, u_max, t_r + T_allow, metric)
+        aimed = retarget(ref, t_r, u_min, u_max, t_r + T_allow, metric, body)
         if aimed is None:
-            note = _no_target_note(st, u_min, u_max)
+            note = _no_target_note(st, u_min, u_max, body)
         else:
             new_ref, new_target = aimed, aimed.target
     elif code == 2:
         limit = T_allow / (1 + REPLAN_MARGIN)
-        new_target = nearest_reachable(
-            target, lambda F1, F2: min_remaining_time(st, F1, F2, u_min, u_max, limit) <= limit,
-            radius=np.hypot(*(target - st[:, 0])) + 1.0, weights=metric)
+
+        def T_rest(F1, F2):
+            return min_remaining_time(st, F1, F2, u_min, u_max, limit, body)
+
+        new_target = nearest_reachable(target, lambda F1, F2: T_rest(F1, F2) <= limit,
+                                       radius=np.hypot(*(target - st[:, 0])) + 1.0, weights=metric)
         if new_target is not None:
-            T_new = float(min_remaining_time(st, new_target[0], new_target[1], u_min, u_max, limit))
+            T_new = float(T_rest(*new_target))
             new_ref = ref.then(t_r, quintic_reference(t_r, max(T_new * (1 + REPLAN_MARGIN), 1e-3), st,
                                                       new_target))
         else:
-            note = _no_target_note(st, u_min, u_max)
+            note = _no_target_note(st, u_min, u_max, body)
     return Classification(FAULT_CLASSES[code], T_min, s.Tf, s.Tf_max, "online", t_r, Fa_hat, target,
-                          new_target, new_ref.arrival, True, new_ref, note=note)
+                          new_target, new_ref.arrival, True, new_ref, note=note, t_d=t_d)
 
 
-def _no_target_note(st, u_min, u_max) -> str:
+def _no_target_note(st, u_min, u_max, body: RigidBody) -> str:
     """Explain why no target can be reached from the reference state ``st``."""
-    u = np.array([u1_nominal(st[0, 0], st[0, 1], st[1, 0], st[1, 1]),
-                  u2_nominal(st[0, 0], st[0, 1], st[1, 0], st[1, 1], st[1, 2])])
+    u = np.array(nominal_inputs(st.reshape(6), body), dtype=float)
     bad = [i + 1 for i in (0, 1) if not u_min[i] <= u[i] <= u_max[i]]
     if bad:
         i = bad[0]
@@ -173,7 +211,7 @@ def _no_target_note(st, u_min, u_max) -> str:
     return "no target is reachable within the allowed time"
 
 
-def online_events(scenario, sim, adapt: bool, metric=(1.0, 1.0), rerun=None):
+def online_events(scenario, sim, adapt: bool, metric=(1.0, 1.0), rerun=None, body: RigidBody = PAPER_BODY):
     """Detect faults in ``sim`` and classify each detection event in turn.
 
     At each event all faults detected so far (settled by ``t_r``) are used. With
@@ -185,7 +223,7 @@ def online_events(scenario, sim, adapt: bool, metric=(1.0, 1.0), rerun=None):
     ref = sim.ref_original
     events, Fa_hat, done = [], np.zeros(2), set()
     while True:
-        dets = [d for d in detect_faults(sim.t, sim.fault_estimate, s.noise, s.T_win, s.Ts)
+        dets = [d for d in detect_faults(sim.t, sim.fault_estimate, s.noise, s.T_win, s.Ts, s.estimator, body)
                 if d.actuator not in done]
         if not dets:
             return events, sim, ref
@@ -194,56 +232,34 @@ def online_events(scenario, sim, adapt: bool, metric=(1.0, 1.0), rerun=None):
             if d.t_d + s.T_win <= t_r:                   # settled by t_r: part of this event
                 Fa_hat[d.actuator] = d.amplitude
                 done.add(d.actuator)
-        ev = classify_event(s, ref, t_r, Fa_hat.copy(), metric)
+        ev = classify_event(s, ref, t_r, Fa_hat.copy(), metric, t_d=dets[0].t_d, body=body)
         events.append(ev)
         if adapt and ev.reference is not ref:
             ref = ev.reference
             sim = rerun(ref)
 
 
-def classify(scenario, sim=None, mode: str = "online", metric=(1.0, 1.0)) -> Classification:
-    """Classify the scenario's actuator faults.
+def summarize(scenario, events: list, ref: Reference, body: RigidBody = PAPER_BODY) -> Classification:
+    """One Classification for a run that followed ``ref`` (its original reference).
 
-    Parameters
-    ----------
-    scenario : Scenario
-    sim : Simulation, optional
-        Online mode: the run whose fault estimates are used (simulated if omitted).
-    mode : {"online", "offline"}
-        ``"offline"``: the faults ``fa1, fa2`` are known from the start (Fig. 5).
-        ``"online"``: faults are detected and estimated in the closed loop and
-        classified at each replanning instant ``t_r`` from the reference state.
-    metric : (w1, w2)
-        Weights of the distance used to propose a new target for a severe fault.
-
-    Returns
-    -------
-    Classification
-        Online: the last event's classification (all faults known), with every
-        event in ``events``; without a detected fault, ``"accommodable"`` with
-        ``detected=False`` and ``T_min`` of the fault-free transfer.
+    The class is the worst over ``events``, set by the decisive event (the earliest
+    of the worst), whose ``t_d``, ``t_r``, ``T_min`` and note the run reports. The
+    amplitudes and the reference to follow are those of the last event, which knows
+    all faults. Without events the class is :data:`NO_FAULT`. ``plan_feasible`` and
+    ``T_min_fault_free`` come from the fault-free transfer in either case.
     """
-    if mode not in ("online", "offline"):
-        raise ValueError(f"mode must be 'online' or 'offline', got {mode!r}")
-    scenario.validate()
-    if mode == "offline":
-        return classify_offline(scenario, metric=metric)
-    if sim is None:
-        from .simulation import run_closed_loop, scenario_reference   # simulation imports us lazily
-        sim = run_closed_loop(scenario, scenario_reference(scenario))
-    if sim.classification is not None:                 # a replanned run carries its own
-        return sim.classification
-    events, _, _ = online_events(scenario, sim, adapt=False, metric=metric)
-    return summarize(scenario, events, sim.ref_original)
-
-
-def summarize(scenario, events: list, ref: Reference) -> Classification:
-    """One Classification for a run: the last event's (all faults known) with
-    ``events`` attached; without events, accommodable, ``detected=False``."""
+    s = scenario
+    T_free = fault_free_T_min(s, body)
+    target = np.array([s.F1_target, s.F2_target])
     if not events:
-        free = classify_offline(scenario, Fa=(0.0, 0.0))
-        free.mode, free.detected, free.reference = "online", False, ref
-        return free
+        return Classification(NO_FAULT, T_free, s.Tf, s.Tf_max, "online", None, np.zeros(2), target, None,
+                              ref.arrival, False, ref, plan_feasible=T_free <= s.Tf, T_min_fault_free=T_free)
+    worst = max(ev.code for ev in events)
+    decisive = next(ev for ev in events if ev.code == worst)
     last = events[-1]
-    last.events = events
-    return last
+    goal = last.reference.target
+    new_target = None if np.allclose(goal, target, rtol=0, atol=1e-9) else goal
+    return Classification(decisive.fault_class, decisive.T_min, s.Tf, s.Tf_max, "online", decisive.t_r,
+                          last.Fa_hat, target, new_target, last.reference.arrival, True, last.reference,
+                          events=list(events), note=decisive.note, t_d=decisive.t_d, decisive=decisive,
+                          plan_feasible=T_free <= s.Tf, T_min_fault_free=T_free)

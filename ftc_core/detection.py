@@ -1,8 +1,9 @@
 """Noise-aware detection of step actuator faults from the fault estimates (10)-(11).
 
-The dominant noise of ``f_hat_i`` is the derivative term: ``M_i`` times eq. (1)
-applied to noise of std ``sigma = noise / sqrt(3)`` (uniform), i.e.
-``std(f_hat_i) ~ M_i sigma ||w||`` with ``M = (0.5, 0.4)`` from (2). A fault on
+The dominant noise of ``f_hat_i`` is the derivative term: ``M_i`` times the
+derivative FIR ``w`` of the fault estimator (eq. (1) by default) applied to noise
+of std ``sigma = noise / sqrt(3)`` (uniform), i.e. ``std(f_hat_i) ~ M_i sigma ||w||``
+with ``M = (0.5, 0.4)`` from (2). A fault on
 actuator ``i`` is *detected* at the first sample after one full window where
 ``|f_hat_i|`` exceeds ``DETECT_SIGMAS`` such standard deviations (at least
 ``DETECT_FLOOR``). The kernel estimate is exact one window after the step,
@@ -17,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .derivative import derivative_weights
-from .plant import M1, M2
+from .fault_estimation import fault_estimator
+from .model import M1, M2, PAPER_BODY, RigidBody
 
 DETECT_SIGMAS = 6.0
 DETECT_FLOOR = 1e-3
@@ -36,15 +37,16 @@ class Detection:
     amplitude: float
 
 
-def thresholds(noise: float, T_win: float, Ts: float) -> np.ndarray:
+def thresholds(noise: float, T_win: float, Ts: float, estimator: str = "kernel",
+               body: RigidBody = PAPER_BODY) -> np.ndarray:
     """Detection thresholds on ``|f_hat_1|, |f_hat_2|``."""
     sigma = noise / np.sqrt(3.0)
-    gain = np.sqrt(np.sum(derivative_weights(T_win, Ts) ** 2))
-    return np.maximum(DETECT_SIGMAS * np.array([M1, M2]) * sigma * gain, DETECT_FLOOR)
+    gain = fault_estimator(estimator, T_win, Ts).noise_gain
+    return np.maximum(DETECT_SIGMAS * body.coef[[M1, M2]] * sigma * gain, DETECT_FLOOR)
 
 
-def detect_faults(t: np.ndarray, fault_estimate: np.ndarray, noise: float, T_win: float, Ts: float
-                  ) -> list[Detection]:
+def detect_faults(t: np.ndarray, fault_estimate: np.ndarray, noise: float, T_win: float, Ts: float,
+                  estimator: str = "kernel", body: RigidBody = PAPER_BODY) -> list[Detection]:
     """Detect a step fault on each actuator in a record of fault estimates.
 
     Parameters
@@ -52,6 +54,8 @@ def detect_faults(t: np.ndarray, fault_estimate: np.ndarray, noise: float, T_win
     t : (n,) sample times; fault_estimate : (n, 2) ``f_hat``
     noise : half-width of the uniform measurement noise
     T_win, Ts : window and sampling period [s]
+    estimator : the fault estimator that produced ``fault_estimate`` (its noise gain)
+    body : the plant model (its ``M1, M2``)
 
     Returns
     -------
@@ -59,7 +63,7 @@ def detect_faults(t: np.ndarray, fault_estimate: np.ndarray, noise: float, T_win
         At most one per actuator, sorted by ``t_r``; a fault whose estimate has
         not settled before the record ends is not reported.
     """
-    thr = thresholds(noise, T_win, Ts)
+    thr = thresholds(noise, T_win, Ts, estimator, body)
     k0 = int(round(T_win / Ts)) + 1
     out = []
     for i in (0, 1):

@@ -1,8 +1,13 @@
 """Actuator fault estimation (10), (11).
 
-``f_a,1 = 0.5 x1' + 0.15 x2 x3 - u1`` (10) and ``f_a,2 = 0.4 x2' - 0.05 x1 x3 - u2`` (11).
+``f_a,1 = M1 x1' - C1 x2 x3 - u1`` (10) and ``f_a,2 = M2 x2' - C2 x1 x3 - u2`` (11)
+(the paper's ``0.5 x1' + 0.15 x2 x3 - u1`` and ``0.4 x2' - 0.05 x1 x3 - u2``).
 
-Two discrete forms, selected by ``Scenario.estimator``:
+A :class:`FaultEstimator` is one discrete form: the FIR weights it applies to
+the three terms (the measured state whose derivative is needed, the product of
+two measured states, the applied input). The closed loop and
+:func:`estimate_faults` run any of them. The forms, selected by
+``Scenario.estimator`` (:data:`ESTIMATORS`):
 
 ``"kernel"`` (default)
     One kernel for every term. The derivative term is filtered by eq. (1),
@@ -17,28 +22,34 @@ Two discrete forms, selected by ``Scenario.estimator``:
     applied during the last sample. ``u_k - u_{k-1}`` then acts as an
     integrator of gain 1 per sample on a delayed estimate: the inputs chatter
     between the saturation limits (kept to show why).
+``"jacobi1"``
+    The Jacobi differentiator with truncation order N = 1 (less delay, more
+    noise than eq. (1)) for the derivatives, and the other terms through its
+    discrete dual kernels (:func:`dual_kernels`), so the estimate is again a
+    weighted mean of the fault over the window.
 """
 from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numba import njit
 
 from .derivative import causal_fir, derivative_weights, window_samples
-from .plant import C1, C2, M1, M2
-
-ESTIMATORS = ("kernel", "literal")
+from .model import C1, C2, M1, M2, PAPER_BODY, RigidBody
 
 
 @njit(cache=True, error_model="numpy")
-def eq10(dx1: float, x2x3: float, u1: float) -> float:
-    """(10): ``f_a,1 = 0.5 x1' + 0.15 x2 x3 - u1``."""
-    return M1 * dx1 - C1 * x2x3 - u1
+def eq10(mc, dx1: float, x2x3: float, u1: float) -> float:
+    """(10): ``f_a,1 = M1 x1' - C1 x2 x3 - u1``."""
+    return mc[M1] * dx1 - mc[C1] * x2x3 - u1
 
 
 @njit(cache=True, error_model="numpy")
-def eq11(dx2: float, x1x3: float, u2: float) -> float:
-    """(11): ``f_a,2 = 0.4 x2' - 0.05 x1 x3 - u2``."""
-    return M2 * dx2 - C2 * x1x3 - u2
+def eq11(mc, dx2: float, x1x3: float, u2: float) -> float:
+    """(11): ``f_a,2 = M2 x2' - C2 x1 x3 - u2``."""
+    return mc[M2] * dx2 - mc[C2] * x1x3 - u2
 
 
 def state_kernel_weights(T_win: float, Ts: float) -> np.ndarray:
@@ -60,8 +71,82 @@ def input_kernel_weights(T_win: float, Ts: float) -> np.ndarray:
     return 6.0 / L**3 * (L * j + L / 2 - j**2 - j - 1.0 / 3.0)
 
 
+def dual_kernels(w: np.ndarray, Ts: float) -> tuple[np.ndarray, np.ndarray]:
+    """State and input weights that pair with the derivative FIR ``w`` (summation by parts).
+
+    With ``c_j = sum_{i <= j} w_i`` (``c_L = 0``: ``w`` annihilates constants),
+    ``sum_j w_j x[k-j] = sum_{j<L} c_j (x[k-j] - x[k-j-1])``, and the increment over a
+    sample is the integral of ``x'`` over it. So the input held over sample ``j``,
+    ``u[k-1-j]``, gets the weight ``G_j = Ts c_j`` exactly, and a term sampled at the
+    sample times, the trapezoid ``g_j = (G_{j-1} + G_j) / 2``. Both sum to 1 when ``w``
+    differentiates a line exactly. Returns ``(g, G)``.
+    """
+    G = Ts * np.cumsum(w)[:-1]
+    g = 0.5 * (np.concatenate([[0.0], G]) + np.concatenate([G, [0.0]]))
+    return g, G
+
+
+@dataclass(frozen=True, eq=False)
+class FaultEstimator:
+    """A discrete form of (10), (11): one causal FIR filter per term.
+
+    Attributes
+    ----------
+    name : str
+        Key in :data:`ESTIMATORS`.
+    derivative : (L + 1,) array
+        Weights on ``y[k - j]`` estimating the derivatives ``x1', x2'`` in (10), (11)
+        and ``F1', F2'`` in (15).
+    state : array
+        Weights on the products ``y2 y3``, ``y1 y3`` at ``k - j``.
+    input : array
+        Weights on the applied input ``u[k - 1 - j]`` (the current input has none).
+    """
+
+    name: str
+    derivative: np.ndarray
+    state: np.ndarray
+    input: np.ndarray
+
+    @property
+    def noise_gain(self) -> float:
+        """``||w||`` of the derivative weights: white noise of std ``sigma`` gives
+        derivative estimates of std ``sigma * noise_gain``."""
+        return float(np.sqrt(np.sum(self.derivative ** 2)))
+
+
+def _kernel(T_win: float, Ts: float) -> tuple:
+    return derivative_weights(T_win, Ts), state_kernel_weights(T_win, Ts), input_kernel_weights(T_win, Ts)
+
+
+def _literal(T_win: float, Ts: float) -> tuple:
+    return derivative_weights(T_win, Ts), np.ones(1), np.ones(1)
+
+
+def _jacobi1(T_win: float, Ts: float) -> tuple:
+    w = derivative_weights(T_win, Ts, N=1)
+    return (w, *dual_kernels(w, Ts))
+
+
+ESTIMATORS = {"kernel": _kernel, "literal": _literal, "jacobi1": _jacobi1}
+"""Discrete forms of (10), (11) by name: ``(T_win, Ts) -> (derivative, state, input)`` weights."""
+
+
+@lru_cache(maxsize=64)
+def fault_estimator(name: str, T_win: float, Ts: float) -> FaultEstimator:
+    """The :class:`FaultEstimator` ``name`` (one of :data:`ESTIMATORS`) for a window and sampling period."""
+    if name not in ESTIMATORS:
+        raise ValueError(f"estimator must be one of {tuple(ESTIMATORS)}, got {name!r}")
+    weights = []
+    for w in ESTIMATORS[name](T_win, Ts):
+        w = np.array(w, dtype=float)
+        w.setflags(write=False)
+        weights.append(w)
+    return FaultEstimator(name, *weights)
+
+
 def estimate_faults(y: np.ndarray, u: np.ndarray, T_win: float, Ts: float,
-                    estimator: str = "kernel") -> np.ndarray:
+                    estimator: str = "kernel", body: RigidBody = PAPER_BODY) -> np.ndarray:
     """Estimate the faults offline from recorded measurements and applied inputs.
 
     Parameters
@@ -72,7 +157,9 @@ def estimate_faults(y: np.ndarray, u: np.ndarray, T_win: float, Ts: float,
         Applied inputs; ``u[k]`` is held over ``[t_k, t_{k+1})``.
     T_win, Ts : float
         Window and sampling period [s].
-    estimator : {"kernel", "literal"}
+    estimator : one of :data:`ESTIMATORS`
+    body : RigidBody
+        The plant model whose (10), (11) are used.
 
     Returns
     -------
@@ -83,16 +170,12 @@ def estimate_faults(y: np.ndarray, u: np.ndarray, T_win: float, Ts: float,
         from sample ``T_win / Ts`` on; inside the first window they differ, because the
         loop starts from a pre-roll window of rest measurements and the rest input.
     """
-    if estimator not in ESTIMATORS:
-        raise ValueError(f"estimator must be one of {ESTIMATORS}, got {estimator!r}")
+    est = fault_estimator(estimator, T_win, Ts)
     y = np.asarray(y, dtype=float)
     u = np.asarray(u, dtype=float)
-    w = derivative_weights(T_win, Ts)
+    mc = body.coef
     u_prev = np.concatenate([u[:1], u[:-1]])              # input applied during the last sample
-    dx1, dx2 = causal_fir(y[:, 0], w), causal_fir(y[:, 1], w)
-    p1, p2 = y[:, 1] * y[:, 2], y[:, 0] * y[:, 2]
-    if estimator == "literal":
-        return np.column_stack([eq10(dx1, p1, u_prev[:, 0]), eq11(dx2, p2, u_prev[:, 1])])
-    g, G = state_kernel_weights(T_win, Ts), input_kernel_weights(T_win, Ts)
-    return np.column_stack([eq10(dx1, causal_fir(p1, g), causal_fir(u_prev[:, 0], G)),
-                            eq11(dx2, causal_fir(p2, g), causal_fir(u_prev[:, 1], G))])
+    d = causal_fir(y[:, :2], est.derivative)
+    p = causal_fir(np.column_stack([y[:, 1] * y[:, 2], y[:, 0] * y[:, 2]]), est.state)
+    v = causal_fir(u_prev, est.input)
+    return np.column_stack([eq10(mc, d[:, 0], p[:, 0], v[:, 0]), eq11(mc, d[:, 1], p[:, 1], v[:, 1])])

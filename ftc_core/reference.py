@@ -1,6 +1,8 @@
 """Reference trajectories of the flat outputs as piecewise polynomials.
 
-* :func:`bezier_reference`: the rest-to-rest fourth-order Bezier polynomial (9);
+* :class:`ReferenceFamily`: a rest-to-rest transfer shape ``p(tau)``; :data:`BEZIER`
+  is the fourth-order Bezier polynomial (9) (:func:`bezier_reference`), :data:`QUINTIC`
+  the C2 rest-to-rest quintic; :data:`FAMILIES` maps their names (``Scenario.family``);
 * :func:`quintic_reference`: a C2 transition from any state to rest, used by
   online replanning (it continues the old reference with continuous
   ``F, F', F''``, so the nominal inputs (7), (8) do not jump);
@@ -33,8 +35,8 @@ def affine(c: np.ndarray, a: float, k: float) -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy")
-def _horner3(coeffs, seg, j, s):
-    """Value, first and second derivative of ``sum_k coeffs[seg, j, k] s^k`` (k <= 5), as
+def horner3(coeffs, seg, j, s):
+    """Polynomial evaluation shared by the references, the regions and the replanning: value, first and second derivative of ``sum_k coeffs[seg, j, k] s^k`` (k <= 5), as
     three independent sums over the powers of ``s`` (short dependency chains)."""
     c0, c1, c2 = coeffs[seg, j, 0], coeffs[seg, j, 1], coeffs[seg, j, 2]
     c3, c4, c5 = coeffs[seg, j, 3], coeffs[seg, j, 4], coeffs[seg, j, 5]
@@ -58,8 +60,8 @@ def evaluate_at(breaks, coeffs, t, seg):
     while seg < m - 1 and t >= breaks[seg + 1]:
         seg += 1
     s = min(t, breaks[seg + 1]) - breaks[seg]
-    a, da, dda = _horner3(coeffs, seg, 0, s)
-    b, db, ddb = _horner3(coeffs, seg, 1, s)
+    a, da, dda = horner3(coeffs, seg, 0, s)
+    b, db, ddb = horner3(coeffs, seg, 1, s)
     if t > breaks[m]:                                         # rest after the last piece
         return (seg, a, 0.0, 0.0, b, 0.0, 0.0)
     return (seg, a, da, dda, b, db, ddb)
@@ -192,20 +194,65 @@ def _rest_piece(F: np.ndarray) -> np.ndarray:
     return c
 
 
+@dataclass(frozen=True, eq=False)
+class ReferenceFamily:
+    """A family of rest-to-rest transfers ``F*(t) = F(0) + (F(T_f) - F(0)) p(tau)``,
+    ``tau = (t - t_start) / T_f``, at rest before ``t_start`` and after ``t_start + T_f``.
+
+    Attributes
+    ----------
+    name : str
+        Key in :data:`FAMILIES` (the values of ``Scenario.family``).
+    shape : (6,) array
+        Ascending coefficients of ``p``, degree <= 5, with ``p(0) = 0``, ``p(1) = 1`` and
+        ``p'(0) = p'(1) = 0`` (rest at both ends). :func:`ftc_core.min_transfer_time`
+        needs nothing else of a family.
+    description : str
+    """
+
+    name: str
+    shape: np.ndarray
+    description: str = ""
+
+    def __post_init__(self):
+        c = np.asarray(self.shape, dtype=float)
+        if c.shape != (DEG + 1,):
+            raise ValueError(f"shape must have {DEG + 1} coefficients, got {c.shape}")
+        p0, dp0, _ = horner3(c.reshape(1, 1, -1), 0, 0, 0.0)
+        p1, dp1, _ = horner3(c.reshape(1, 1, -1), 0, 0, 1.0)
+        if not np.allclose([p0, p1, dp0, dp1], [0.0, 1.0, 0.0, 0.0], atol=1e-12):
+            raise ValueError(f"shape must have p(0) = 0, p(1) = 1, p'(0) = p'(1) = 0, "
+                             f"got {p0:g}, {p1:g}, {dp0:g}, {dp1:g}")
+        c.setflags(write=False)
+        object.__setattr__(self, "shape", c)
+
+    def __call__(self, t_start: float, Tf: float, start, target) -> "Reference":
+        """The transfer from rest at ``start = (F1, F2)`` at ``t_start`` to rest at ``target``
+        at ``t_start + Tf``, for both flat outputs."""
+        start, target = np.asarray(start, dtype=float), np.asarray(target, dtype=float)
+        scale = Tf ** -np.arange(DEG + 1.0)                       # tau^k = s^k / Tf^k
+        c = np.zeros((1, 2, DEG + 1))
+        for j in range(2):
+            c[0, j] = (target[j] - start[j]) * self.shape * scale
+            c[0, j, 0] = start[j]
+        return Reference(np.array([t_start, t_start + Tf], dtype=float), c)
+
+
+BEZIER = ReferenceFamily("bezier", BEZIER_SHAPE, "fourth-order Bezier polynomial (9): "
+                         "tau^2 (6 - 8 tau + 3 tau^2); F*'' jumps at t_start, so u2* does too")
+QUINTIC = ReferenceFamily("quintic", SMOOTHERSTEP, "C2 quintic 10 tau^3 - 15 tau^4 + 6 tau^5: "
+                          "F, F', F'' continuous, so u* does not jump")
+FAMILIES = {f.name: f for f in (BEZIER, QUINTIC)}
+
+
 def bezier_reference(t_start: float, Tf: float, start, target) -> Reference:
-    """Rest-to-rest Bezier reference (9) for both flat outputs.
+    """Rest-to-rest Bezier reference (9) for both flat outputs (:data:`BEZIER`).
 
     ``F_i*(t) = F_i(0) + (F_i(Tf) - F_i(0)) tau^2 (6 - 8 tau + 3 tau^2)`` with
     ``tau = (t - t_start) / Tf``; at rest before ``t_start`` and after ``t_start + Tf``.
     ``F*''`` jumps at ``t_start`` (``p''(0) = 12``), so ``u2*`` does too.
     """
-    start, target = np.asarray(start, dtype=float), np.asarray(target, dtype=float)
-    scale = Tf ** -np.arange(DEG + 1.0)                       # tau^k = s^k / Tf^k
-    c = np.zeros((1, 2, DEG + 1))
-    for j in range(2):
-        c[0, j] = (target[j] - start[j]) * BEZIER_SHAPE * scale
-        c[0, j, 0] = start[j]
-    return Reference(np.array([t_start, t_start + Tf], dtype=float), c)
+    return BEZIER(t_start, Tf, start, target)
 
 
 @njit(cache=True, error_model="numpy")

@@ -1,47 +1,44 @@
 """Reachable regions under input saturation (paper, Section 5).
 
-For the rest-to-rest Bezier (9) from ``(F1_0, F2_0)`` with ``tau = (t - t_start) / Tf``
-the nominal inputs (7), (8) split as::
+For a rest-to-rest transfer ``F = F(0) + dF p(tau)`` of a reference family
+(:class:`ftc_core.reference.ReferenceFamily`; the Bezier (9) by default) from
+``(F1_0, F2_0)`` with ``tau = (t - t_start) / Tf`` the nominal inputs (7), (8) split as::
 
-    u1*(t) = C(tau) / Tf,       C = p' (0.5 dF1 + 0.825 dF2 F2 / F1)
+    u1*(t) = C(tau) / Tf,       C = p' (M1 dF1 + K_U1 dF2 F2 / F1)
     u2*(t) = A(tau) / Tf^2 + B(tau),
-             A = 2.2 dF2 (p'' F1 - p'^2 dF1) / F1^2,   B = -0.05 F1 F2
+             A = K_U2 dF2 (p'' F1 - p'^2 dF1) / F1^2,   B = -C2 F1 F2
 
-(``dF = F(Tf) - F(0)``; ``F1, F2`` along the path depend on ``tau`` only).
-Given ``B`` inside the limits, each ``tau`` bounds ``1/Tf`` (resp. ``1/Tf^2``)
-from above, so feasibility is monotone in ``Tf`` and each target has a smallest
-feasible transfer time ``T_min``; the region for any ``Tf`` is ``{T_min <= Tf}``.
-``T_min`` is infinite where ``B`` alone leaves the limits, where ``u1 = 0`` (rest)
-is not admissible, or where ``F1`` would reach 0.
+(``dF = F(Tf) - F(0)``; ``F1, F2`` along the path depend on ``tau`` only; for the
+paper's body ``M1 = 0.5``, ``K_U1 = 0.825``, ``K_U2 = 2.2``, ``C2 = 0.05``, see
+:mod:`ftc_core.model`). Given ``B`` inside the limits, each ``tau`` bounds ``1/Tf``
+(resp. ``1/Tf^2``) from above, so feasibility is monotone in ``Tf`` and each target
+has a smallest feasible transfer time ``T_min``; the region for any ``Tf`` is
+``{T_min <= Tf}``. ``T_min`` is infinite where ``B`` alone leaves the limits, where
+``u1 = 0`` (rest) is not admissible, or where ``F1`` would reach 0.
 """
 from __future__ import annotations
+
+from functools import lru_cache
 
 import numpy as np
 from numba import njit, prange
 
-from .reference import BEZIER_SHAPE, _horner3
+from .flatness import rest_u2
+from .model import C2, K_U1, K_U2, M1, PAPER_BODY, RigidBody
+from .reference import BEZIER, FAMILIES, ReferenceFamily, horner3
 from .saturation import admissible_interval
 
 N_TAU = 49          # samples of tau in [0, 1]; each maximum is then refined
 N_REFINE = 20       # golden-section steps around the best sample (bracket shrinks 0.618^20)
 
 
-_SHAPE = BEZIER_SHAPE.reshape(1, 1, -1)          # (9) as a one-piece coefficient array
-
-
 @njit(cache=True, error_model="numpy")
-def _shape(tau):
-    """p, p', p'' of (9) at ``tau`` in [0, 1]."""
-    return _horner3(_SHAPE, 0, 0, tau)
-
-
-@njit(cache=True, error_model="numpy")
-def _ratios(p, dp, ddp, F10, F20, d1, d2, lo1, hi1, lo2, hi2):
+def _ratios(mc, p, dp, ddp, F10, F20, d1, d2, lo1, hi1, lo2, hi2):
     """Lower bounds ``r1 = Tf`` (from u1) and ``r2 = Tf^2`` (from u2) where the shape is ``p, p', p''``."""
     F1, F2 = F10 + d1 * p, F20 + d2 * p
-    C = dp * (0.5 * d1 + 0.825 * d2 * F2 / F1)
-    A = 2.2 * d2 * (ddp * F1 - dp * dp * d1) / (F1 * F1)
-    B = -0.05 * F1 * F2
+    C = dp * (mc[M1] * d1 + mc[K_U1] * d2 * F2 / F1)
+    A = mc[K_U2] * d2 * (ddp * F1 - dp * dp * d1) / (F1 * F1)
+    B = rest_u2(mc, F1, F2)
     if C > 0.0:
         r1 = C / hi1 if hi1 > 0.0 else np.inf
     elif C < 0.0:
@@ -58,62 +55,59 @@ def _ratios(p, dp, ddp, F10, F20, d1, d2, lo1, hi1, lo2, hi2):
 
 
 @njit(cache=True, error_model="numpy")
-def _ratio_at(which, tau, F10, F20, d1, d2, lo1, hi1, lo2, hi2):
-    p, dp, ddp = _shape(tau)
-    return _ratios(p, dp, ddp, F10, F20, d1, d2, lo1, hi1, lo2, hi2)[which]
+def _ratio_at(which, mc, shape, tau, F10, F20, d1, d2, lo1, hi1, lo2, hi2):
+    p, dp, ddp = horner3(shape, 0, 0, tau)
+    return _ratios(mc, p, dp, ddp, F10, F20, d1, d2, lo1, hi1, lo2, hi2)[which]
 
 
 @njit(cache=True, error_model="numpy")
-def _B_inside(F10, F20, d1, d2, lo2, hi2):
-    """Is ``B = -0.05 F1 F2`` inside ``[lo2, hi2]`` on the whole path (quadratic in p)?"""
+def _B_inside(mc, F10, F20, d1, d2, lo2, hi2):
+    """Is ``B = -C2 F1 F2`` inside ``[lo2, hi2]`` on the whole path (quadratic in p, p in [0, 1])?"""
     lo, hi = np.inf, -np.inf
     cands = np.array([0.0, 1.0, 0.5])
     if d1 * d2 != 0.0:
         cands[2] = min(1.0, max(0.0, -(F10 * d2 + F20 * d1) / (2.0 * d1 * d2)))
     for p in cands:
-        B = -0.05 * (F10 + d1 * p) * (F20 + d2 * p)
+        B = rest_u2(mc, F10 + d1 * p, F20 + d2 * p)
         lo, hi = min(lo, B), max(hi, B)
     return lo >= lo2 and hi <= hi2
 
 
 @njit(cache=True, error_model="numpy")
-def _refined_max(which, k_best, F10, F20, d1, d2, lo1, hi1, lo2, hi2):
+def _refined_max(which, k_best, mc, shape, F10, F20, d1, d2, lo1, hi1, lo2, hi2):
     """Golden-section refinement of the sampled maximum of ratio ``which`` (0: r1, 1: r2)."""
     h = 1.0 / (N_TAU - 1)
     a, b = max(0.0, (k_best - 1) * h), min(1.0, (k_best + 1) * h)
     g = 0.5 * (np.sqrt(5.0) - 1.0)
     x1, x2 = b - g * (b - a), a + g * (b - a)
-    f1 = _ratio_at(which, x1, F10, F20, d1, d2, lo1, hi1, lo2, hi2)
-    f2 = _ratio_at(which, x2, F10, F20, d1, d2, lo1, hi1, lo2, hi2)
+    f1 = _ratio_at(which, mc, shape, x1, F10, F20, d1, d2, lo1, hi1, lo2, hi2)
+    f2 = _ratio_at(which, mc, shape, x2, F10, F20, d1, d2, lo1, hi1, lo2, hi2)
     best = max(f1, f2)
     for _ in range(N_REFINE):
         if f1 > f2:
             b, x2, f2 = x2, x1, f1
             x1 = b - g * (b - a)
-            f1 = _ratio_at(which, x1, F10, F20, d1, d2, lo1, hi1, lo2, hi2)
+            f1 = _ratio_at(which, mc, shape, x1, F10, F20, d1, d2, lo1, hi1, lo2, hi2)
         else:
             a, x1, f1 = x1, x2, f2
             x2 = a + g * (b - a)
-            f2 = _ratio_at(which, x2, F10, F20, d1, d2, lo1, hi1, lo2, hi2)
+            f2 = _ratio_at(which, mc, shape, x2, F10, F20, d1, d2, lo1, hi1, lo2, hi2)
         best = max(best, f1, f2)
     return best
 
 
-_TABLE = np.array([_shape(k / (N_TAU - 1)) for k in range(N_TAU)])   # p, p', p'' at the samples
-
-
 @njit(cache=True, error_model="numpy")
-def _t_min_one(F10, F20, F1t, F2t, lo1, lo2, hi1, hi2):
+def _t_min_one(mc, shape, table, F10, F20, F1t, F2t, lo1, lo2, hi1, hi2):
     if not (F10 > 0.0 and F1t > 0.0):
         return np.inf                                   # F1 would reach 0: (3) singular
     if not (lo1 <= 0.0 <= hi1):
         return np.inf                                   # rest (u1 = 0) not admissible
     d1, d2 = F1t - F10, F2t - F20
-    if not _B_inside(F10, F20, d1, d2, lo2, hi2):
+    if not _B_inside(mc, F10, F20, d1, d2, lo2, hi2):
         return np.inf                                   # B alone leaves the limits
     m1, m2, k1, k2 = 0.0, 0.0, 0, 0
     for k in range(N_TAU):
-        r1, r2 = _ratios(_TABLE[k, 0], _TABLE[k, 1], _TABLE[k, 2], F10, F20, d1, d2, lo1, hi1, lo2, hi2)
+        r1, r2 = _ratios(mc, table[k, 0], table[k, 1], table[k, 2], F10, F20, d1, d2, lo1, hi1, lo2, hi2)
         if r1 > m1:
             m1, k1 = r1, k
         if r2 > m2:
@@ -121,22 +115,32 @@ def _t_min_one(F10, F20, F1t, F2t, lo1, lo2, hi1, hi2):
     if m1 == np.inf or m2 == np.inf:
         return np.inf
     if m1 > 0.0:
-        m1 = max(m1, _refined_max(0, k1, F10, F20, d1, d2, lo1, hi1, lo2, hi2))
-    if m2 > 0.0 and k2 > 0:                             # tau = 0 (the jump of u2) is exact
-        m2 = max(m2, _refined_max(1, k2, F10, F20, d1, d2, lo1, hi1, lo2, hi2))
+        m1 = max(m1, _refined_max(0, k1, mc, shape, F10, F20, d1, d2, lo1, hi1, lo2, hi2))
+    if m2 > 0.0 and (k2 > 0 or table[0, 2] == 0.0):    # a jump of u2 at tau = 0 is exact
+        m2 = max(m2, _refined_max(1, k2, mc, shape, F10, F20, d1, d2, lo1, hi1, lo2, hi2))
     return max(m1, np.sqrt(m2))
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def _t_min(F10, F20, F1t, F2t, lo1, lo2, hi1, hi2):
+def _t_min(mc, shape, table, F10, F20, F1t, F2t, lo1, lo2, hi1, hi2):
     out = np.empty(F1t.size)
     for i in prange(F1t.size):
-        out[i] = _t_min_one(F10, F20, F1t[i], F2t[i], lo1[i], lo2[i], hi1[i], hi2[i])
+        out[i] = _t_min_one(mc, shape, table, F10, F20, F1t[i], F2t[i], lo1[i], lo2[i], hi1[i], hi2[i])
     return out
 
 
-def min_transfer_time(start, F1_target, F2_target, u_min, u_max) -> np.ndarray:
-    """Smallest transfer time ``T_min`` of the Bezier (9) keeping ``u*`` within limits.
+@lru_cache(maxsize=16)
+def shape_table(family: ReferenceFamily) -> tuple[np.ndarray, np.ndarray]:
+    """The family's shape as a one-piece coefficient array and ``p, p', p''`` at the
+    :data:`N_TAU` samples of ``tau``."""
+    shape = np.ascontiguousarray(family.shape).reshape(1, 1, -1)
+    table = np.array([horner3(shape, 0, 0, k / (N_TAU - 1)) for k in range(N_TAU)])
+    return shape, table
+
+
+def min_transfer_time(start, F1_target, F2_target, u_min, u_max, family: ReferenceFamily = BEZIER,
+                      body: RigidBody = PAPER_BODY) -> np.ndarray:
+    """Smallest transfer time ``T_min`` of a rest-to-rest transfer keeping ``u*`` within limits.
 
     Parameters
     ----------
@@ -148,6 +152,10 @@ def min_transfer_time(start, F1_target, F2_target, u_min, u_max) -> np.ndarray:
         Interval the nominal inputs must stay in, already narrowed by the
         margins and shifted by faults (see :func:`nominal_limits`). Each entry
         may be an array broadcasting with the targets.
+    family : ReferenceFamily
+        Shape of the transfer; the Bezier (9) by default.
+    body : RigidBody
+        The plant model whose (7), (8) give ``u*``.
 
     Returns
     -------
@@ -162,9 +170,9 @@ def min_transfer_time(start, F1_target, F2_target, u_min, u_max) -> np.ndarray:
     hi1, hi2 = u_max
     arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float)
                                    for a in (F1_target, F2_target, lo1, lo2, hi1, hi2)))
-    shape = arrays[0].shape
+    out_shape = arrays[0].shape
     flat = [np.ascontiguousarray(a).ravel() for a in arrays]
-    return _t_min(F10, F20, *flat).reshape(shape)
+    return _t_min(body.coef, *shape_table(family), F10, F20, *flat).reshape(out_shape)
 
 
 def nominal_limits(scenario, Fa=(0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
@@ -175,6 +183,8 @@ def nominal_limits(scenario, Fa=(0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
 
 
 def scenario_min_transfer_time(scenario, F1_target, F2_target, Fa=(0.0, 0.0)) -> np.ndarray:
-    """:func:`min_transfer_time` from the scenario's start with its limits shifted by ``Fa``."""
+    """:func:`min_transfer_time` from the scenario's start, in its reference family, with its
+    limits shifted by ``Fa``."""
     u_min, u_max = nominal_limits(scenario, Fa)
-    return min_transfer_time((scenario.F1_start, scenario.F2_start), F1_target, F2_target, u_min, u_max)
+    return min_transfer_time((scenario.F1_start, scenario.F2_start), F1_target, F2_target, u_min, u_max,
+                             family=FAMILIES[scenario.family])

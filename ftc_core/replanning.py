@@ -17,8 +17,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .flatness import u1_nominal, u2_nominal
-from .reference import DEG, Reference, _horner3, quintic_coefficients
+from .flatness import nominal_inputs, rest_u2, u1_nominal, u2_nominal
+from .model import PAPER_BODY, RigidBody
+from .reference import DEG, Reference, horner3, quintic_coefficients
 
 REPLAN_MARGIN = 0.05     # adapted times 5 % above the fastest fit; new targets 5 % inside
 N_CHECK = 160            # samples of a candidate quintic checked against the limits
@@ -30,11 +31,11 @@ N_KAPPA = 24             # slow-down factors tried (from 1 down) before bisectio
 # --- feasibility of the C2 quintic from a moving state (online) ----------------------------
 
 @njit(cache=True, error_model="numpy")
-def _quintic_ok(st, F1t, F2t, T, lo1, lo2, hi1, hi2):
+def _quintic_ok(mc, st, F1t, F2t, T, lo1, lo2, hi1, hi2):
     """Does the quintic from state ``st`` (2x3) to rest at the target in ``T`` keep ``u*`` inside?"""
     if not (lo1 <= 0.0 <= hi1) or F1t <= 0.0:
         return False
-    Bt = -0.05 * F1t * F2t
+    Bt = rest_u2(mc, F1t, F2t)
     if Bt < lo2 or Bt > hi2:
         return False
     c = np.empty((1, 2, DEG + 1))
@@ -42,31 +43,31 @@ def _quintic_ok(st, F1t, F2t, T, lo1, lo2, hi1, hi2):
     c[0, 1] = quintic_coefficients(st[1, 0], st[1, 1], st[1, 2], F2t, T)
     for k in range(N_CHECK + 1):
         s = T * k / N_CHECK
-        F1, dF1, _ = _horner3(c, 0, 0, s)
-        F2, dF2, ddF2 = _horner3(c, 0, 1, s)
+        F1, dF1, _ = horner3(c, 0, 0, s)
+        F2, dF2, ddF2 = horner3(c, 0, 1, s)
         if F1 <= 0.0:
             return False
-        u1, u2 = u1_nominal(F1, dF1, F2, dF2), u2_nominal(F1, dF1, F2, dF2, ddF2)
+        u1, u2 = u1_nominal(mc, F1, dF1, F2, dF2), u2_nominal(mc, F1, dF1, F2, dF2, ddF2)
         if u1 < lo1 or u1 > hi1 or u2 < lo2 or u2 > hi2:
             return False
     return True
 
 
 @njit(cache=True, error_model="numpy")
-def _min_remaining_one(st, F1t, F2t, T_upper, lo1, lo2, hi1, hi2):
+def _min_remaining_one(mc, st, F1t, F2t, T_upper, lo1, lo2, hi1, hi2):
     at_rest = abs(st[0, 1]) + abs(st[0, 2]) + abs(st[1, 1]) + abs(st[1, 2]) < 1e-12
     if at_rest and abs(st[0, 0] - F1t) + abs(st[1, 0] - F2t) < 1e-12:
-        Bt = -0.05 * F1t * F2t
+        Bt = rest_u2(mc, F1t, F2t)
         return 0.0 if (lo1 <= 0.0 <= hi1 and lo2 <= Bt <= hi2) else np.inf
     T_lo = T_upper * 1e-3
     prev = 0.0
     for j in range(N_T_GRID):
         T = T_lo * (T_upper / T_lo) ** (j / (N_T_GRID - 1))
-        if _quintic_ok(st, F1t, F2t, T, lo1, lo2, hi1, hi2):
+        if _quintic_ok(mc, st, F1t, F2t, T, lo1, lo2, hi1, hi2):
             a, b = prev, T
             for _ in range(20):
                 mid = 0.5 * (a + b)
-                if mid > 0.0 and _quintic_ok(st, F1t, F2t, mid, lo1, lo2, hi1, hi2):
+                if mid > 0.0 and _quintic_ok(mc, st, F1t, F2t, mid, lo1, lo2, hi1, hi2):
                     b = mid
                 else:
                     a = mid
@@ -76,20 +77,21 @@ def _min_remaining_one(st, F1t, F2t, T_upper, lo1, lo2, hi1, hi2):
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def _min_remaining(st, F1t, F2t, T_upper, lo1, lo2, hi1, hi2):
+def _min_remaining(mc, st, F1t, F2t, T_upper, lo1, lo2, hi1, hi2):
     out = np.empty(F1t.size)
     for i in prange(F1t.size):
-        out[i] = _min_remaining_one(st, F1t[i], F2t[i], T_upper, lo1, lo2, hi1, hi2)
+        out[i] = _min_remaining_one(mc, st, F1t[i], F2t[i], T_upper, lo1, lo2, hi1, hi2)
     return out
 
 
-def min_remaining_time(state, F1_target, F2_target, u_min, u_max, T_upper: float) -> np.ndarray:
+def min_remaining_time(state, F1_target, F2_target, u_min, u_max, T_upper: float,
+                       body: RigidBody = PAPER_BODY) -> np.ndarray:
     """Smallest ``T`` in ``(0, T_upper]`` for which the C2 quintic from ``state``
     (``[[F1, F1', F1''], [F2, F2', F2'']]``) to rest at the target keeps ``u*`` in
     ``[u_min, u_max]`` (``inf`` if none; 0 if already resting at an admissible target).
     Broadcasts over the targets."""
     F1t, F2t = np.broadcast_arrays(np.asarray(F1_target, dtype=float), np.asarray(F2_target, dtype=float))
-    out = _min_remaining(np.asarray(state, dtype=float), np.ascontiguousarray(F1t).ravel(),
+    out = _min_remaining(body.coef, np.asarray(state, dtype=float), np.ascontiguousarray(F1t).ravel(),
                          np.ascontiguousarray(F2t).ravel(), float(T_upper),
                          float(u_min[0]), float(u_min[1]), float(u_max[0]), float(u_max[1]))
     return out.reshape(F1t.shape)
@@ -138,14 +140,13 @@ def nearest_reachable(target, reachable, radius: float, weights=(1.0, 1.0), n_di
 
 # --- adapting a reference -----------------------------------------------------------------
 
-def fits(ref: Reference, t_from: float, u_min, u_max, n: int = 400) -> bool:
+def fits(ref: Reference, t_from: float, u_min, u_max, n: int = 400, body: RigidBody = PAPER_BODY) -> bool:
     """Does ``ref`` keep ``u*`` inside ``[u_min, u_max]`` from ``t_from`` on (rest included)?"""
     t = np.linspace(t_from, max(t_from, ref.arrival), n)
     R = ref(np.append(t, t[-1] + 1.0))
     if np.any(R[:, 0] <= 0):
         return False
-    u1 = u1_nominal(R[:, 0], R[:, 1], R[:, 3], R[:, 4])
-    u2 = u2_nominal(R[:, 0], R[:, 1], R[:, 3], R[:, 4], R[:, 5])
+    u1, u2 = nominal_inputs(R, body)
     return bool(np.all((u1 >= u_min[0]) & (u1 <= u_max[0]) & (u2 >= u_min[1]) & (u2 <= u_max[1])))
 
 
@@ -166,7 +167,8 @@ def _linear_family(ref: Reference, t_r: float, variant, n: int = 240):
     return Ra, unit(t) - Ra
 
 
-def retarget(ref: Reference, t_r: float, u_min, u_max, deadline: float, metric=(1.0, 1.0)):
+def retarget(ref: Reference, t_r: float, u_min, u_max, deadline: float, metric=(1.0, 1.0),
+             body: RigidBody = PAPER_BODY):
     """Nearest target to which ``ref`` can be re-aimed at ``t_r`` and arrive by ``deadline``
     with ``u*`` inside the limits: at its own pace, or slowed to arrive at the deadline.
     Returns the re-aimed (and, if needed, postponed) reference, or ``None``."""
@@ -184,8 +186,9 @@ def retarget(ref: Reference, t_r: float, u_min, u_max, deadline: float, metric=(
         for Ra, Rb in families:
             F1t, dF1 = Ra[:, 0] + D1 * Rb[:, 0], Ra[:, 1] + D1 * Rb[:, 1]
             F2t, dF2, ddF2 = Ra[:, 3] + D2 * Rb[:, 3], Ra[:, 4] + D2 * Rb[:, 4], Ra[:, 5] + D2 * Rb[:, 5]
+            mc = body.coef
             with np.errstate(divide="ignore", invalid="ignore"):
-                u1, u2 = u1_nominal(F1t, dF1, F2t, dF2), u2_nominal(F1t, dF1, F2t, dF2, ddF2)
+                u1, u2 = u1_nominal(mc, F1t, dF1, F2t, dF2), u2_nominal(mc, F1t, dF1, F2t, dF2, ddF2)
             inside = ((F1t > 0) & (u1 >= u_min[0]) & (u1 <= u_max[0])
                       & (u2 >= u_min[1]) & (u2 <= u_max[1]))
             ok |= inside.all(axis=-1)
@@ -198,13 +201,13 @@ def retarget(ref: Reference, t_r: float, u_min, u_max, deadline: float, metric=(
     if not reachable(np.array([goal[0]]), np.array([goal[1]]))[0]:
         goal = found
     aimed = ref.retargeted(t_r, goal)
-    if fits(aimed, t_r, u_min, u_max):
+    if fits(aimed, t_r, u_min, u_max, body=body):
         return aimed
-    slowed = postpone(aimed, t_r, u_min, u_max, deadline)
+    slowed = postpone(aimed, t_r, u_min, u_max, deadline, body)
     return aimed.slowed(t_r, k_min, delta) if slowed is None else slowed[2]
 
 
-def postpone(ref: Reference, t_r: float, u_min, u_max, deadline: float):
+def postpone(ref: Reference, t_r: float, u_min, u_max, deadline: float, body: RigidBody = PAPER_BODY):
     """Earliest arrival, by ``deadline``, of ``ref`` slowed down after ``t_r`` that fits the limits.
 
     For each blend time in :data:`BLEND_TIMES` the slow-down factor ``kappa`` is
@@ -219,7 +222,7 @@ def postpone(ref: Reference, t_r: float, u_min, u_max, deadline: float):
         if deadline - t_r - delta <= 0:
             continue
         k_min = slowest(ref, t_r, delta, deadline)
-        slowed_fits = lambda k: fits(ref.slowed(t_r, k, delta), t_r, u_min, u_max)  # noqa: E731
+        slowed_fits = lambda k: fits(ref.slowed(t_r, k, delta), t_r, u_min, u_max, body=body)  # noqa: E731
         prev = None
         for k in np.linspace(1.0, k_min, N_KAPPA):
             if slowed_fits(k):

@@ -8,6 +8,7 @@ from __future__ import annotations
 import param
 
 from .fault_estimation import ESTIMATORS
+from .reference import FAMILIES
 
 MAX_SAMPLES = 2_000_000
 
@@ -82,6 +83,9 @@ class Scenario(param.Parameterized):
     estimator = param.Selector(default="kernel", objects=list(ESTIMATORS),
                                doc="Discrete form of (10)-(11): 'kernel' (one kernel for every term) "
                                    "or 'literal' (shows the algebraic loop).")
+    family = param.Selector(default="bezier", objects=list(FAMILIES), label="Reference family",
+                            doc="Shape of the rest-to-rest reference: 'bezier' (9) or 'quintic' "
+                                "(C2: u* does not jump at the start).")
 
     def copy(self, **changes) -> "Scenario":
         """A new scenario with the same values, except ``changes``."""

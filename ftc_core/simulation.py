@@ -1,7 +1,11 @@
-"""Closed-loop simulation: plant (2), estimators (1), (10)-(11), tracking law (15), saturation (5)."""
+"""Closed-loop simulation: plant (2), estimators (1), (10)-(11), tracking law (15), saturation (5).
+
+:func:`follow` runs the loop of a scenario along a given :class:`Reference`;
+it does not classify or replan (that is :mod:`ftc_core.run`).
+"""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING
 
@@ -9,11 +13,12 @@ import numpy as np
 from numba import njit
 
 from .control import tracking_law
-from .derivative import derivative_weights
-from .fault_estimation import eq10, eq11, input_kernel_weights, state_kernel_weights
+from .fault_estimation import FaultEstimator, eq10, eq11, fault_estimator
+from .faults import FaultModel, fault_value
 from .flatness import u1_nominal, u2_nominal
-from .plant import actuator_fault, rk4_step
-from .reference import Reference, bezier_reference, evaluate_at
+from .model import PAPER_BODY, RigidBody
+from .plant import rk4_step
+from .reference import FAMILIES, Reference, evaluate_at
 from .saturation import sat
 from .scenario import Scenario
 
@@ -23,14 +28,16 @@ if TYPE_CHECKING:
 OK, DIVERGED = "ok", "diverged"
 X_LIMIT = 1e6
 RESYNC = 1023             # every 1024 samples the running sums are recomputed exactly
+MIN_POLY_TAPS = 6         # shorter kernels are filtered directly (too few samples to fit)
 
-# FIR channels filtered online by running sums
+# FIR channels of the loop: derivatives of y1, y2, y3; products y2 y3, y1 y3; inputs u1, u2
 _Y1, _Y2, _Y3, _P1, _P2, _U1, _U2 = range(7)
+N_CHANNELS = 7
 
 
-@dataclass
+@dataclass(frozen=True)
 class Simulation:
-    """Result of :func:`simulate`; all arrays share the time axis ``t``.
+    """Result of :func:`ftc_core.simulate`; all arrays share the time axis ``t``.
 
     Attributes
     ----------
@@ -40,17 +47,19 @@ class Simulation:
     u : (n, 2) applied inputs ``sat(u')``, held over each sample (5)
     u_free : (n, 2) free inputs ``u'`` of (15)
     u_nominal : (n, 2) nominal inputs ``u*`` of (7), (8) along the reference
-    fault : (n, 2) true additive faults ``f_a``: the steps (6) minus ``loss * u``
+    fault : (n, 2) true additive faults ``f_a`` at the sample times (:mod:`ftc_core.faults`)
     fault_estimate : (n, 2) estimates ``f_hat`` of (10), (11)
-    derivative_estimate : (n, 2) estimates of ``F1'`` and ``F2'`` by eq. (1)
+    derivative_estimate : (n, 2) estimates of ``F1'`` and ``F2'`` (eq. (1) by default)
     reference : (n, 2) reference ``F1*, F2*`` followed by the loop
     ref : the :class:`~ftc_core.reference.Reference` followed (evaluate it on any grid)
-    ref_original : the scenario's Bezier reference (9); ``reference_original`` on ``t``
-    classification : with ``scenario.replan``, the online
-        :class:`~ftc_core.classification.Classification` that adapted the reference
     status : ``"ok"`` or ``"diverged"``
     diverged_at : time of divergence [s] or ``None``; arrays stop before it
     reason : why the run diverged (empty if ok)
+    params : the scenario's parameter values
+    ref_original : the scenario's reference before any replanning (``ref`` if none)
+    unadapted : with ``scenario.replan`` and an adaptation, the same run without it
+    classification : with ``scenario.replan``, the online
+        :class:`~ftc_core.classification.Classification` of the run
     """
 
     t: np.ndarray
@@ -67,18 +76,19 @@ class Simulation:
     status: str = OK
     diverged_at: float | None = None
     reason: str = ""
-    params: dict = field(default_factory=dict)
+    params: dict | None = None
     ref_original: Reference | None = None
+    unadapted: "Simulation | None" = None
     classification: "Classification | None" = None
 
     def __post_init__(self):
         if self.ref_original is None:
-            self.ref_original = self.ref
+            object.__setattr__(self, "ref_original", self.ref)
 
     @property
     def reference_original(self) -> np.ndarray:
-        """(n, 2) the scenario's original Bezier reference (9) on ``t`` (equal to
-        ``reference`` unless the run was replanned)."""
+        """(n, 2) the scenario's original reference on ``t`` (equal to ``reference``
+        unless the run was replanned)."""
         return self.ref_original(self.t)[:, [0, 3]]
 
     @property
@@ -98,43 +108,55 @@ class Simulation:
 
 
 def scenario_reference(scenario: Scenario) -> Reference:
-    """The Bezier reference (9) of ``scenario`` from its start to its target."""
+    """The scenario's rest-to-rest reference (its ``family``, the Bezier (9) by default)."""
     s = scenario
-    return bezier_reference(s.t_start, s.Tf, (s.F1_start, s.F2_start), (s.F1_target, s.F2_target))
+    return FAMILIES[s.family](s.t_start, s.Tf, (s.F1_start, s.F2_start), (s.F1_target, s.F2_target))
 
 
-def poly_kernel(w: np.ndarray) -> np.ndarray:
-    """Write FIR weights as ``a0 + a1 j + a2 j^2`` plus end corrections.
+def poly_kernel(w: np.ndarray) -> np.ndarray | None:
+    """Write FIR weights as ``a0 + a1 j + a2 j^2`` plus end corrections, if they are so.
 
     Returns ``[a0, a1, a2, c_first, c_last]`` so that ``sum_j w[j] z[k-j]`` is
     ``a0 S0 + a1 S1 + a2 S2 + c_first z[k] + c_last z[k-L+1]`` with the running
-    moment sums ``S_m = sum_j j^m z[k-j]`` (O(1) per sample).
+    moment sums ``S_m = sum_j j^m z[k-j]`` (O(1) per sample), or ``None`` if ``w``
+    is not quadratic inside its ends or too short to tell (the loop then filters
+    it directly, O(window) per sample).
     """
     L = len(w)
+    if L < MIN_POLY_TAPS:
+        return None
     j = np.arange(L, dtype=float)
     inner = slice(1, L - 1)
     a = np.polynomial.polynomial.polyfit(j[inner], w[inner], 2)
     fit = np.polynomial.polynomial.polyval(j, a)
     if np.max(np.abs(fit[inner] - w[inner])) > 1e-9 * np.max(np.abs(w)):
-        raise ValueError("kernel is not quadratic in the sample index")
+        return None
     return np.array([a[0], a[1], a[2], w[0] - fit[0], w[-1] - fit[-1]])
 
 
 @lru_cache(maxsize=32)
-def _channel_kernels(T_win: float, Ts: float) -> tuple[np.ndarray, np.ndarray]:
-    """Taps and :func:`poly_kernel` coefficients of the seven online FIR channels:
-    eq. (1) on y1, y2, y3; g on y2 y3, y1 y3; exact ZOH g on u1, u2."""
-    w = derivative_weights(T_win, Ts)
-    g, G = state_kernel_weights(T_win, Ts), input_kernel_weights(T_win, Ts)
-    kern = np.array([poly_kernel(w)] * 3 + [poly_kernel(g)] * 2 + [poly_kernel(G)] * 2)
-    taps = np.array([len(w)] * 3 + [len(g)] * 2 + [len(G)] * 2, dtype=np.int64)
-    return taps, kern
+def channel_kernels(est: FaultEstimator) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The seven online FIR channels of ``est``: taps per channel, weights (zero-padded),
+    :func:`poly_kernel` coefficients and whether each channel runs on moment sums."""
+    weights = [est.derivative] * 3 + [est.state] * 2 + [est.input] * 2
+    taps = np.array([len(w) for w in weights], dtype=np.int64)
+    W = np.zeros((N_CHANNELS, taps.max()))
+    kern = np.zeros((N_CHANNELS, 5))
+    poly = np.zeros(N_CHANNELS, dtype=np.bool_)
+    for c, w in enumerate(weights):
+        W[c, : len(w)] = w
+        k = poly_kernel(w)
+        if k is not None:
+            kern[c], poly[c] = k, True
+    return taps, W, kern, poly
 
 
 @njit(cache=True, error_model="numpy")
-def _resync(M, Z, taps, mask, k):
-    """Moment sums ``S_m = sum_j j^m z[k - j]`` of each channel's window ending at ``k``, from scratch."""
-    for c in range(7):
+def _resync(M, Z, taps, poly, mask, k):
+    """Moment sums ``S_m = sum_j j^m z[k - j]`` of each polynomial channel's window ending at ``k``."""
+    for c in range(N_CHANNELS):
+        if not poly[c]:
+            continue
         M[c, 0] = M[c, 1] = M[c, 2] = 0.0
         for j in range(taps[c]):
             z = Z[(k - j) & mask, c]
@@ -144,7 +166,7 @@ def _resync(M, Z, taps, mask, k):
 
 
 @njit(cache=True, error_model="numpy")
-def _closed_loop(t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, kern, gains, S, faults, ftc, literal):
+def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, W, kern, poly, gains, S, F, ftc):
     n = len(t)
     X = np.empty((n, 3)); Y = np.empty((n, 3)); U = np.empty((n, 2)); Uf = np.empty((n, 2))
     Fh = np.empty((n, 2)); D = np.empty((n, 2)); Ftrue = np.empty((n, 2)); Un = np.empty((n, 2))
@@ -153,8 +175,8 @@ def _closed_loop(t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, kern
     while R < taps.max() + 1:
         R *= 2
     mask = R - 1
-    Z = np.empty((R, 7))
-    M = np.zeros((7, 3))                      # running moment sums S0, S1, S2 per channel
+    Z = np.empty((R, N_CHANNELS))
+    M = np.zeros((N_CHANNELS, 3))             # running moment sums S0, S1, S2 per channel
     P = noise.shape[0] - n                    # pre-roll: the loop rested at x0 before t = 0,
     for i in range(1, P + 1):                 # measured with noise of its own, input u_rest
         y1 = x0[0] + noise_amp * (2.0 * np.float64(noise[P - i, 0]) - 1.0)
@@ -163,11 +185,10 @@ def _closed_loop(t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, kern
         Z[(-i) & mask, _Y1], Z[(-i) & mask, _Y2], Z[(-i) & mask, _Y3] = y1, y2, y3
         Z[(-i) & mask, _P1], Z[(-i) & mask, _P2] = y2 * y3, y1 * y3
         Z[(-i) & mask, _U1], Z[(-i) & mask, _U2] = u_rest[0], u_rest[1]
-    _resync(M, Z, taps, mask, -1)             # moment sums of the window ending at k = -1
-    fir = np.empty(7)
-    z = np.empty(7)
+    _resync(M, Z, taps, poly, mask, -1)       # moment sums of the window ending at k = -1
+    fir = np.empty(N_CHANNELS)
+    z = np.empty(N_CHANNELS)
     K1, K2, K3 = gains[0], gains[1], gains[2]
-    fa1, ta1, fa2, ta2, loss1, loss2 = faults[0], faults[1], faults[2], faults[3], faults[4], faults[5]
     x1, x2, x3 = x0[0], x0[1], x0[2]
     u_prev = u_rest.copy()
     status, k_end, seg = 0, n, 0
@@ -185,35 +206,43 @@ def _closed_loop(t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, kern
             break
         z[_Y1], z[_Y2], z[_Y3], z[_P1], z[_P2] = y1, y2, y3, y2 * y3, y1 * y3
         z[_U1], z[_U2] = u_prev[0], u_prev[1]
-        if k & RESYNC == RESYNC:                # recompute the sums exactly: no rounding drift
-            for c in range(7):
-                Z[k & mask, c] = z[c]
-            _resync(M, Z, taps, mask, k)
-        for c in range(7):
+        resync = k & RESYNC == RESYNC           # recompute the sums exactly: no rounding drift
+        for c in range(N_CHANNELS):
             L = taps[c]
-            if k & RESYNC != RESYNC:
+            if poly[c] and not resync:
                 old = Z[(k - L) & mask, c]
                 M[c, 2] += 2.0 * M[c, 1] + M[c, 0] - L * L * old
                 M[c, 1] += M[c, 0] - L * old
                 M[c, 0] += z[c] - old
-                Z[k & mask, c] = z[c]
-            last = Z[(k - L + 1) & mask, c]
-            fir[c] = (kern[c, 0] * M[c, 0] + kern[c, 1] * M[c, 1] + kern[c, 2] * M[c, 2]
-                      + kern[c, 3] * z[c] + kern[c, 4] * last)
-        if literal:                           # (10), (11) as written
-            f1 = eq10(fir[_Y1], z[_P1], u_prev[0])
-            f2 = eq11(fir[_Y2], z[_P2], u_prev[1])
-        else:                                 # (10), (11), every term through one kernel
-            f1 = eq10(fir[_Y1], fir[_P1], fir[_U1])
-            f2 = eq11(fir[_Y2], fir[_P2], fir[_U2])
+            Z[k & mask, c] = z[c]
+        if resync:
+            _resync(M, Z, taps, poly, mask, k)
+        for c in range(N_CHANNELS):
+            L = taps[c]
+            if poly[c]:
+                fir[c] = (kern[c, 0] * M[c, 0] + kern[c, 1] * M[c, 1] + kern[c, 2] * M[c, 2]
+                          + kern[c, 3] * z[c] + kern[c, 4] * Z[(k - L + 1) & mask, c])
+            else:                             # plain FIR over the window
+                acc = 0.0
+                for j in range(L):
+                    acc += W[c, j] * Z[(k - j) & mask, c]
+                fir[c] = acc
+        f1 = eq10(mc, fir[_Y1], fir[_P1], fir[_U1])       # (10)
+        f2 = eq11(mc, fir[_Y2], fir[_P2], fir[_U2])       # (11)
         if t[k] > t_rest:                     # at rest on the target: no polynomial to evaluate
             F1r, dF1r, F2r, dF2r, ddF2r = F1_end, 0.0, F2_end, 0.0, 0.0
         else:
             seg, F1r, dF1r, _, F2r, dF2r, ddF2r = evaluate_at(breaks, coeffs, t[k], seg)
-        u1f, u2f = tracking_law(y1, y3, fir[_Y1], fir[_Y3], F1r, dF1r, F2r, dF2r, ddF2r, K1, K2, K3)
+        u1f, u2f = tracking_law(mc, y1, y3, fir[_Y1], fir[_Y3], F1r, dF1r, F2r, dF2r, ddF2r, K1, K2, K3)
         if ftc:                               # (15): subtract the estimated faults
             u1f -= f1
             u2f -= f2
+        un1 = u1_nominal(mc, F1r, dF1r, F2r, dF2r)                  # (7)
+        un2 = u2_nominal(mc, F1r, dF1r, F2r, dF2r, ddF2r)           # (8)
+        if not (np.isfinite(u1f) and np.isfinite(u2f) and np.isfinite(un1) and np.isfinite(un2)
+                and np.isfinite(F1r) and np.isfinite(F2r)):
+            status, k_end = 3, k
+            break
         u1, u2 = sat(u1f, S[0]), sat(u2f, S[1])   # (5)
         X[k, 0], X[k, 1], X[k, 2] = x1, x2, x3
         Y[k, 0], Y[k, 1], Y[k, 2] = y1, y2, y3
@@ -222,35 +251,46 @@ def _closed_loop(t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, kern
         Fh[k, 0], Fh[k, 1] = f1, f2
         D[k, 0], D[k, 1] = fir[_Y1], fir[_Y3]
         Rf[k, 0], Rf[k, 1] = F1r, F2r
-        Un[k, 0] = u1_nominal(F1r, dF1r, F2r, dF2r)                  # (7)
-        Un[k, 1] = u2_nominal(F1r, dF1r, F2r, dF2r, ddF2r)           # (8)
-        Ftrue[k, 0] = actuator_fault(t[k], u1, fa1, ta1, loss1)
-        Ftrue[k, 1] = actuator_fault(t[k], u2, fa2, ta2, loss2)
-        x1, x2, x3 = rk4_step(x1, x2, x3, t[k], Ts, u1, u2, fa1, ta1, fa2, ta2, loss1, loss2)
+        Un[k, 0], Un[k, 1] = un1, un2
+        Ftrue[k, 0] = fault_value(F, 0, t[k], u1, t[k])
+        Ftrue[k, 1] = fault_value(F, 1, t[k], u2, t[k])
+        x1, x2, x3 = rk4_step(mc, F, x1, x2, x3, t[k], Ts, u1, u2)
         u_prev[0], u_prev[1] = u1, u2
     return (X[:k_end], Y[:k_end], U[:k_end], Uf[:k_end], Un[:k_end], Fh[:k_end], D[:k_end],
             Ftrue[:k_end], Rf[:k_end], status)
 
 
 _REASONS = {1: "F1 reached 0: the parametrization (3) is singular",
-            2: f"a state left |x| <= {X_LIMIT:g}"}
+            2: f"a state left |x| <= {X_LIMIT:g}",
+            3: "the reference or the control law (15) became non-finite"}
 
 
-def run_closed_loop(scenario: Scenario, ref: Reference) -> Simulation:
-    """Simulate ``scenario`` following the reference ``ref`` (no validation).
+def follow(scenario: Scenario, ref: Reference, faults: FaultModel | None = None,
+           body: RigidBody = PAPER_BODY) -> Simulation:
+    """Simulate the closed loop of ``scenario`` following the reference ``ref`` (no validation,
+    no classification, no replanning).
 
-    :func:`simulate` calls it with the scenario's Bezier reference; replanning
-    calls it with the adapted one.
+    Parameters
+    ----------
+    scenario : Scenario
+        Gains, limits, sampling, window, estimator, noise, start.
+    ref : Reference
+        The reference the loop tracks.
+    faults : FaultModel, optional
+        The actuator faults; default :meth:`FaultModel.from_scenario`.
+    body : RigidBody
+        The plant model (the same one is used by the plant and the controller).
     """
     s = scenario
+    faults = FaultModel.from_scenario(s) if faults is None else faults
+    mc = body.coef
     t = sample_times(s)
     x0 = np.array([s.F1_start, 0.0, s.F2_start])          # at rest on the reference start
-    u_rest = np.array([0.0, u2_nominal(s.F1_start, 0.0, s.F2_start, 0.0, 0.0)])
-    taps, kern = _channel_kernels(s.T_win, s.Ts)
+    u_rest = np.array([0.0, u2_nominal(mc, s.F1_start, 0.0, s.F2_start, 0.0, 0.0)])
+    taps, W, kern, poly = channel_kernels(fault_estimator(s.estimator, s.T_win, s.Ts))
     X, Y, U, Uf, Un, Fh, D, Ft, Rf, status = _closed_loop(
-        t, ref.breaks, ref.coeffs, measurement_noise(s, len(t) + int(taps.max())), s.noise, x0, u_rest, s.Ts, taps, kern,
-        np.array([s.K1, s.K2, s.K3]), np.array([s.S1, s.S2]), np.array([s.fa1, s.ta1, s.fa2, s.ta2, s.loss1, s.loss2]),
-        s.ftc, s.estimator == "literal")
+        mc, t, ref.breaks, ref.coeffs, measurement_noise(s, len(t) + int(taps.max())), s.noise, x0, u_rest,
+        s.Ts, taps, W, kern, poly, np.array([s.K1, s.K2, s.K3]), np.array([s.S1, s.S2]), faults.packed, s.ftc)
     m = len(X)
     return Simulation(t=t[:m], x=X, y=Y, u=U, u_free=Uf, u_nominal=Un, fault=Ft, fault_estimate=Fh,
                       derivative_estimate=D, reference=Rf, ref=ref,
@@ -277,40 +317,3 @@ def _sample_times(T_end: float, Ts: float) -> np.ndarray:
     t = np.arange(int(round(T_end / Ts)) + 1) * Ts
     t.setflags(write=False)
     return t
-
-
-def simulate(scenario: Scenario) -> Simulation:
-    """Simulate the closed loop of ``scenario``.
-
-    The plant (2) is integrated by one RK4 step per sample under zero-order
-    hold; measurements carry uniform noise (deterministic for ``seed``); the
-    controller (15) runs at ``Ts`` with eq. (1) estimates and the fault
-    estimates (10)-(11) in the form ``scenario.estimator``.
-
-    With ``scenario.replan`` the faults are detected and classified online and
-    the loop switches to the adapted reference at each replanning instant
-    ``t_r`` (Section 6): the run is repeated from the start with the new
-    reference, which is identical up to ``t_r`` because everything is causal.
-
-    Raises
-    ------
-    ValueError
-        If the parameters are inconsistent (see :meth:`Scenario.validate`).
-
-    Returns
-    -------
-    Simulation
-        With ``status="diverged"`` and arrays cut before ``diverged_at`` if ``F1``
-        reached 0 or a state blew up; never NaN-filled.
-    """
-    scenario.validate()
-    ref = scenario_reference(scenario)
-    sim = run_closed_loop(scenario, ref)
-    if not scenario.replan:
-        return sim
-    from .classification import online_events, summarize      # classification imports this module
-    events, sim, _ = online_events(scenario, sim, adapt=True,
-                                   rerun=lambda r: run_closed_loop(scenario, r))
-    sim.ref_original = ref
-    sim.classification = summarize(scenario, events, ref)
-    return sim

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .classification import class_of
-from .flatness import u1_nominal, u2_nominal
+from .flatness import nominal_inputs
+from .reference import FAMILIES
 from .regions import min_transfer_time, nominal_limits
 from .simulation import scenario_reference
 
@@ -65,17 +66,15 @@ def fault_tolerance_map(scenario, Fa1=None, Fa2=None) -> FaultToleranceMap:
     A1, A2 = np.meshgrid(Fa1, Fa2)
     u_min, u_max = nominal_limits(s)
     T = min_transfer_time((s.F1_start, s.F2_start), s.F1_target, s.F2_target,
-                          (u_min[0] + A1, u_min[1] + A2), (u_max[0] + A1, u_max[1] + A2))
+                          (u_min[0] + A1, u_min[1] + A2), (u_max[0] + A1, u_max[1] + A2), family=FAMILIES[s.family])
     return FaultToleranceMap(Fa1, Fa2, T, class_of(T, s.Tf, s.Tf_max))
 
 
 def _nominal_range(scenario, n: int = 4001) -> tuple[np.ndarray, np.ndarray]:
-    """Extremes of ``u1*, u2*`` along the planned Bezier, rest before and after included."""
+    """Extremes of ``u1*, u2*`` along the planned reference, rest before and after included."""
     ref = scenario_reference(scenario)
     t = np.concatenate([[ref.breaks[0] - 1.0], np.linspace(ref.breaks[0], ref.arrival, n)])
-    R = ref(t)
-    u = np.stack([u1_nominal(R[:, 0], R[:, 1], R[:, 3], R[:, 4]),
-                  u2_nominal(R[:, 0], R[:, 1], R[:, 3], R[:, 4], R[:, 5])])
+    u = np.stack(nominal_inputs(ref(t)))
     return u.min(axis=1), u.max(axis=1)
 
 
@@ -99,7 +98,8 @@ def fault_tolerance_margins(scenario) -> FaultToleranceMargins:
         Fa = np.zeros(2)
         Fa[i] = a
         u_min, u_max = nominal_limits(s, Fa)
-        return min_transfer_time((s.F1_start, s.F2_start), s.F1_target, s.F2_target, u_min, u_max) <= s.Tf_max
+        return min_transfer_time((s.F1_start, s.F2_start), s.F1_target, s.F2_target, u_min, u_max,
+                                 family=FAMILIES[s.family]) <= s.Tf_max
 
     reach = np.full((2, 2), np.nan)
     if ok(0, 0.0):

@@ -151,7 +151,7 @@ def test_set_target_rounds_and_clips(state):
                                            ("dynamically_severe", ftc_core.DYNAMICALLY_SEVERE),
                                            ("severe", ftc_core.SEVERE),
                                            ("figs_6_7", ftc_core.DYNAMICALLY_SEVERE),
-                                           ("no_fault", ftc_core.ACCOMMODABLE)])
+                                           ("no_fault", ftc_core.NO_FAULT)])
 def test_presets_show_their_class(state, key, expected):
     state.load(PRESETS[key].values)
     assert state.message == ""

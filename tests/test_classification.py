@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from ftc_core import (ACCOMMODABLE, DYNAMICALLY_SEVERE, SEVERE, Scenario, classify, min_transfer_time,
+from ftc_core import (ACCOMMODABLE, DYNAMICALLY_SEVERE, NO_FAULT, SEVERE, Scenario, classify, min_transfer_time,
                       nominal_limits, simulate)
 from ftc_core.classification import class_of
 from ftc_core.replanning import min_remaining_time, nearest_reachable
@@ -63,7 +63,7 @@ def test_online_default_two_faults_accommodable():
 
 def test_online_without_fault_is_not_detected():
     c = classify(Scenario(fa1=0.0, fa2=0.0))
-    assert c.fault_class == ACCOMMODABLE and not c.detected and c.events == []
+    assert c.fault_class == NO_FAULT and not c.detected and c.events == [] and c.plan_feasible
 
 
 def test_online_uses_the_given_simulation():

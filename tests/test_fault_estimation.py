@@ -4,7 +4,11 @@ import pytest
 
 from ftc_core import Scenario, estimate_faults, simulate
 from ftc_core.fault_estimation import eq10, eq11, input_kernel_weights, state_kernel_weights
+from ftc_core.faults import ActuatorFault, FaultModel
+from ftc_core.model import PAPER_BODY
 from ftc_core.plant import rk4_step
+
+P = PAPER_BODY.coef                     # the paper's coefficients of (2)
 
 TW = 0.1
 FA = np.array([0.3, -0.2])
@@ -16,15 +20,16 @@ def plant_data(Ts: float, t_end: float, t_fault: float = 0.0):
     u = np.column_stack([0.2 * np.sin(2 * t), -0.1 + 0.1 * np.cos(3 * t)])
     x = np.empty((len(t), 3))
     x[0] = (1.0, 0.2, 2.0)
+    F = FaultModel((ActuatorFault(1, "step", FA[0], t_fault), ActuatorFault(2, "step", FA[1], t_fault))).packed
     for k in range(len(t) - 1):
-        x[k + 1] = rk4_step(*x[k], t[k], Ts, u[k, 0], u[k, 1], FA[0], t_fault, FA[1], t_fault)
+        x[k + 1] = rk4_step(P, F, *x[k], t[k], Ts, u[k, 0], u[k, 1])
     return t, x, u
 
 
 def test_eq10_eq11_hand_values():
     # (10): 0.5*0.2 + 0.15*1.0 - 0.1 = 0.15; (11): 0.4*0.3 - 0.05*2.0 + 0.1 = 0.12
-    assert eq10(0.2, 1.0, 0.1) == pytest.approx(0.15, abs=1e-15)
-    assert eq11(0.3, 2.0, -0.1) == pytest.approx(0.12, abs=1e-15)
+    assert eq10(P, 0.2, 1.0, 0.1) == pytest.approx(0.15, abs=1e-15)
+    assert eq11(P, 0.3, 2.0, -0.1) == pytest.approx(0.12, abs=1e-15)
 
 
 def test_state_kernel_is_g_and_sums_to_one():

@@ -4,6 +4,9 @@ import pytest
 
 from ftc_core import Scenario, bezier_reference, min_transfer_time, nominal_limits
 from ftc_core.flatness import u1_nominal, u2_nominal
+from ftc_core.model import PAPER_BODY
+
+P = PAPER_BODY.coef
 
 PAPER = dict(u_min=(-1.0, -0.6), u_max=(1.0, 0.6))      # Fig. 4 limits, no margins
 
@@ -58,8 +61,8 @@ def _feasible_brute(start, target, Tf, lo, hi, n=3001):
     R = ref(np.concatenate([[-1.0], np.linspace(0.0, Tf, n), [Tf + 1.0]]))
     if np.any(R[:, 0] <= 0):
         return False
-    u1 = u1_nominal(R[:, 0], R[:, 1], R[:, 3], R[:, 4])
-    u2 = u2_nominal(R[:, 0], R[:, 1], R[:, 3], R[:, 4], R[:, 5])
+    u1 = u1_nominal(P, R[:, 0], R[:, 1], R[:, 3], R[:, 4])
+    u2 = u2_nominal(P, R[:, 0], R[:, 1], R[:, 3], R[:, 4], R[:, 5])
     return bool(np.all((u1 >= lo[0]) & (u1 <= hi[0]) & (u2 >= lo[1]) & (u2 <= hi[1])))
 
 

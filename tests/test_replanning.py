@@ -4,14 +4,17 @@ import pytest
 
 from ftc_core import Scenario, bezier_reference, simulate
 from ftc_core.flatness import u1_nominal, u2_nominal
+from ftc_core.model import PAPER_BODY
+
+P = PAPER_BODY.coef
 
 DYN = dict(F1_target=4.0, F2_target=2.0, fa1=-0.75, ta1=1.0, fa2=0.0)
 SEV = dict(DYN, fa1=-0.8)
 
 
 def _u(R):
-    return np.stack([u1_nominal(R[:, 0], R[:, 1], R[:, 3], R[:, 4]),
-                     u2_nominal(R[:, 0], R[:, 1], R[:, 3], R[:, 4], R[:, 5])], axis=1)
+    return np.stack([u1_nominal(P, R[:, 0], R[:, 1], R[:, 3], R[:, 4]),
+                     u2_nominal(P, R[:, 0], R[:, 1], R[:, 3], R[:, 4], R[:, 5])], axis=1)
 
 
 def test_slowed_with_kappa_one_is_the_same_reference():

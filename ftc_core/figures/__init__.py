@@ -21,7 +21,7 @@ import matplotlib as mpl
 from matplotlib.figure import Figure
 
 from ..scenario import Scenario
-from ..simulation import simulate
+from ..run import simulate
 from .closed_loop import fig_controls, fig_faults, fig_outputs
 from .regions import PAPER_REGION, fig_region, fig_regions
 from .replanning import FIG6_SCENARIO, fig_adaptation, fig_postponed

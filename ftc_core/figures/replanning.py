@@ -8,7 +8,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ..scenario import Scenario
-from ..simulation import Simulation, simulate
+from ..run import simulate
+from ..simulation import Simulation
 from .style import COLORS, LIMIT, REFERENCE, axes_for, moving_mean, styled
 
 # a large increase of F1 (u1* peaks at 0.5 * 2.5 * 16/9 / 6 = 0.37) and a fault F_a1 = -0.7 at
@@ -17,7 +18,9 @@ FIG6_SCENARIO = dict(F1_target=3.5, F2_target=2.5, fa1=-0.7, ta1=1.0, fa2=0.0, T
 
 
 def _runs(scenario: Scenario) -> tuple[Simulation, Simulation]:
-    return simulate(scenario.copy(replan=False)), simulate(scenario.copy(replan=True))
+    """The run without and with adaptation."""
+    adapted = simulate(scenario.copy(replan=True))
+    return (adapted if adapted.unadapted is None else adapted.unadapted), adapted
 
 
 def _mark_replanning(ax: Axes, sim: Simulation, label: bool) -> None:

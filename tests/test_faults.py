@@ -1,0 +1,72 @@
+"""The actuator fault model: kinds, packing, values at the sample times, the closed loop with each kind."""
+import numpy as np
+import pytest
+
+from ftc_core import ActuatorFault, FaultModel, Scenario, follow
+from ftc_core.faults import KINDS, fault_value, next_switch
+from ftc_core.simulation import scenario_reference
+
+
+def packed(*terms) -> np.ndarray:
+    return FaultModel(tuple(ActuatorFault(*t) for t in terms)).packed
+
+
+def test_step_is_eq6():
+    # (6): f = F_a sigma(t - T_a), sigma(0) = 1
+    F = packed((1, "step", 0.3, 4.0))
+    assert fault_value(F, 0, 3.999, 0.0, 3.999) == 0.0
+    assert fault_value(F, 0, 4.0, 0.0, 4.0) == 0.3
+    assert fault_value(F, 1, 7.0, 0.0, 7.0) == 0.0           # the other actuator is healthy
+
+
+def test_kinds_hand_values():
+    # at t = 5 with u = 2: loss 0.25 -> -0.5; drift 0.1/s from 4 -> 0.1; stuck at 0.7 -> 0.7 - 2 = -1.3
+    for kind, amplitude, expected in (("loss", 0.25, -0.5), ("drift", 0.1, 0.1), ("stuck", 0.7, -1.3)):
+        assert fault_value(packed((2, kind, amplitude, 4.0)), 1, 5.0, 2.0, 5.0) == pytest.approx(expected)
+
+
+def test_terms_add_up():
+    # a step 0.1 and a 25 % loss from T_a on the same actuator: 0.1 - 0.25 u
+    F = packed((1, "step", 0.1, 4.0), (1, "loss", 0.25, 4.0))
+    assert fault_value(F, 0, 3.0, 2.0, 3.0) == 0.0
+    assert fault_value(F, 0, 5.0, 2.0, 5.0) == pytest.approx(0.1 - 0.5)
+
+
+def test_next_switch_is_inside_the_open_interval():
+    F = packed((1, "step", 0.3, 4.0), (2, "step", 0.2, 4.5))
+    assert next_switch(F, 3.9, 4.6) == 4.0
+    assert next_switch(F, 4.0, 4.6) == 4.5                    # a switch at the start is not inside
+    assert next_switch(F, 4.5, 4.6) == 4.6
+
+
+def test_from_scenario_keeps_the_nonzero_terms():
+    s = Scenario(fa1=0.3, ta1=4.0, fa2=0.0, loss2=0.2, ta2=10.0)
+    assert FaultModel.from_scenario(s).terms == (ActuatorFault(1, "step", 0.3, 4.0),
+                                                 ActuatorFault(2, "loss", 0.2, 10.0))
+
+
+@pytest.mark.parametrize("bad, match", [((3, "step", 0.1, 1.0), "actuator"), ((1, "spike", 0.1, 1.0), "kind"),
+                                        ((1, "step", np.nan, 1.0), "finite")])
+def test_invalid_terms_are_rejected(bad, match):
+    with pytest.raises(ValueError, match=match):
+        ActuatorFault(*bad)
+
+
+@pytest.mark.parametrize("kind, amplitude", [("step", 0.2), ("drift", 0.05), ("loss", 0.3)])
+def test_closed_loop_records_and_estimates_each_kind(kind, amplitude):
+    # sim.fault is the fault at the sample times; the kernel estimate follows it one window later
+    s = Scenario(fa1=0.0, fa2=0.0, noise=0.0, T_end=12.0)
+    faults = FaultModel((ActuatorFault(1, kind, amplitude, 3.0),))
+    sim = follow(s, scenario_reference(s), faults)
+    k = np.searchsorted(sim.t, 3.0)
+    assert np.all(sim.fault[:k] == 0.0) and np.all(sim.fault[k + 1 : k + 3, 0] != 0.0)
+    expected = [fault_value(faults.packed, 0, t, u, t) for t, u in zip(sim.t, sim.u[:, 0])]
+    assert sim.fault[:, 0] == pytest.approx(expected, abs=1e-15)
+    settled = sim.t > 4.0
+    lag = int(round(0.05 / s.Ts))                              # the g-weighted mean lags by half a window
+    err = sim.fault_estimate[settled, 0] - sim.fault[np.nonzero(settled)[0] - lag, 0]
+    assert np.max(np.abs(err)) < 0.02 * max(1.0, np.max(np.abs(sim.fault[:, 0])))
+
+
+def test_kinds_are_listed():
+    assert set(KINDS) == {"step", "loss", "drift", "stuck"}
