@@ -11,6 +11,7 @@ from .classification import (ACCOMMODABLE, DYNAMICALLY_SEVERE, FAULT_CLASSES, SE
 from .derivative import DerivativeEstimator, derivative_weights, jacobi_estimator
 from .detection import Detection, detect_faults
 from .fault_estimation import estimate_faults
+from .outcome import FAILED, SATURATED, TRACKED, VERDICTS, Outcome, outcome
 from .reference import Reference, bezier_reference, quintic_reference
 from .regions import min_transfer_time, nominal_limits, scenario_min_transfer_time
 from .scenario import Scenario
@@ -21,6 +22,7 @@ __all__ = [
     "ACCOMMODABLE", "DYNAMICALLY_SEVERE", "SEVERE", "FAULT_CLASSES", "Classification", "classify",
     "DerivativeEstimator", "derivative_weights", "jacobi_estimator",
     "Detection", "detect_faults", "estimate_faults",
+    "TRACKED", "SATURATED", "FAILED", "VERDICTS", "Outcome", "outcome",
     "Reference", "bezier_reference", "quintic_reference",
     "min_transfer_time", "nominal_limits", "scenario_min_transfer_time",
     "Scenario", "Simulation", "simulate",
