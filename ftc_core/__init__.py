@@ -13,6 +13,7 @@ from .detection import Detection, detect_faults
 from .fault_estimation import ESTIMATORS, FaultEstimator, estimate_faults, fault_estimator
 from .faults import KINDS, ActuatorFault, FaultModel
 from .model import PAPER_BODY, RigidBody
+from .outcome import FAILED, SATURATED, TRACKED, VERDICTS, Outcome, outcome
 from .reference import BEZIER, FAMILIES, QUINTIC, Reference, ReferenceFamily, bezier_reference, quintic_reference
 from .regions import min_transfer_time, nominal_limits, scenario_min_transfer_time
 from .run import classify, simulate
@@ -24,6 +25,7 @@ __all__ = [
     "ACCOMMODABLE", "DYNAMICALLY_SEVERE", "SEVERE", "NO_FAULT", "FAULT_CLASSES", "Classification", "classify",
     "DerivativeEstimator", "derivative_weights", "jacobi_estimator",
     "Detection", "detect_faults", "ESTIMATORS", "FaultEstimator", "estimate_faults", "fault_estimator",
+    "TRACKED", "SATURATED", "FAILED", "VERDICTS", "Outcome", "outcome",
     "KINDS", "ActuatorFault", "FaultModel", "PAPER_BODY", "RigidBody",
     "BEZIER", "QUINTIC", "FAMILIES", "Reference", "ReferenceFamily", "bezier_reference", "quintic_reference",
     "min_transfer_time", "nominal_limits", "scenario_min_transfer_time",
