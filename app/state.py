@@ -11,6 +11,7 @@ sets :attr:`DashboardState.message` and keeps the last good result.
 from __future__ import annotations
 
 import logging
+import math
 import time
 from dataclasses import dataclass
 from functools import lru_cache
@@ -19,9 +20,9 @@ import numpy as np
 import panel as pn
 import param
 
-from ftc_core import (FaultToleranceMap, FaultToleranceMargins, Scenario, Simulation, classify,
+from ftc_core import (FaultToleranceMap, FaultToleranceMargins, Outcome, Scenario, Simulation, classify,
                       fault_tolerance_map, fault_tolerance_margins, jacobi_estimator, min_transfer_time,
-                      nominal_limits, simulate)
+                      nominal_limits, outcome, simulate)
 
 log = logging.getLogger(__name__)
 
@@ -84,6 +85,8 @@ class Result:
         Fault class over a grid of amplitudes ``(F_a1, F_a2)``.
     margins : ftc_core.FaultToleranceMargins
         Largest tolerated single faults per actuator and sign.
+    outcome : ftc_core.Outcome
+        What the shown run did: tracked, saturated or failed.
     delay, cutoff : float
         Delay [s] and cutoff [Hz] of the derivative estimator eq. (1).
     run_time : float
@@ -97,6 +100,7 @@ class Result:
     region: RegionMap
     tolerance: FaultToleranceMap
     margins: FaultToleranceMargins
+    outcome: Outcome
     delay: float
     cutoff: float
     run_time: float
@@ -223,24 +227,30 @@ def compute(scenario: Scenario) -> Result:
     delay, cutoff = estimator_figures(scenario.T_win, scenario.Ts)
     return Result(values=scenario_values(scenario), sim=sim, unadapted=unadapted,
                   classification=classification, region=region, tolerance=tolerance, margins=margins,
-                  delay=delay, cutoff=cutoff, run_time=time.perf_counter() - t0)
+                  outcome=outcome(sim), delay=delay, cutoff=cutoff, run_time=time.perf_counter() - t0)
 
 
 class DashboardState(param.Parameterized):
     """One session's scenario and its latest good :class:`Result`.
 
-    Every change of a scenario parameter (or a batch of them) triggers one
-    :func:`compute`; success publishes :attr:`result` and clears
-    :attr:`message`, failure sets :attr:`message` and keeps :attr:`result`.
+    Every accepted change of the scenario (one parameter, or a batch from a
+    preset, a click or a link) triggers one :func:`compute`. A change that
+    :mod:`ftc_core` rejects, or whose run diverges or fails, is rolled back: the
+    scenario returns to the values of the shown result, :attr:`message` says
+    what was refused (by the slider's label) and why, and :attr:`rejected` fires
+    so that the widgets show the restored values. The page therefore never
+    stays on a value that it does not plot.
     """
 
     scenario = param.ClassSelector(class_=Scenario, constant=True,
                                    doc="The single source of truth of this session.")
-    auto_replan = param.Boolean(False, doc="Replan automatically as soon as a fault is classified.")
+    auto_replan = param.Boolean(False, label="Replan automatically once classified",
+                                doc="Replan automatically as soon as a fault is classified.")
     result = param.ClassSelector(class_=Result, default=None, allow_None=True, constant=True,
                                  doc="Latest good result.")
     message = param.String("", constant=True,
                            doc="Why the latest change was not applied (empty when it was).")
+    rejected = param.Event(doc="Fires after a rejected change has been rolled back.")
 
     def __init__(self, scenario: Scenario | None = None, **params):
         super().__init__(scenario=scenario if scenario is not None else Scenario(), **params)
@@ -252,18 +262,33 @@ class DashboardState(param.Parameterized):
     # -- user actions -------------------------------------------------------------
     def apply_replanning(self) -> None:
         """Rerun the current scenario with the adapted reference (``Scenario.replan``)."""
-        self.scenario.replan = True
+        self.update(replan=True)
 
-    def update(self, **values) -> None:
-        """Set several scenario parameters at once (one run).
+    def update(self, **values) -> bool:
+        """Set several scenario parameters at once (one run); ``True`` if applied.
 
-        A value outside a parameter's bounds is not applied; it sets
-        :attr:`message` instead.
+        The values are checked on a copy first (each parameter's range and the
+        combinations of :meth:`Scenario.validate`); a rejected change leaves the
+        scenario as it was and sets :attr:`message`. Unless ``replan`` is among
+        the values, a change runs the original plan (or replans, with
+        :attr:`auto_replan`).
         """
+        values = {"replan": self.auto_replan, **values}
+        if self.auto_replan:
+            values["replan"] = True
+        try:
+            probe = self.scenario.copy()
+            probe.param.update(**values)
+            probe.validate()
+        except (ValueError, TypeError) as exc:
+            self._reject(str(exc))
+            return False
+        self._adjusting = True
         try:
             self.scenario.param.update(**values)
-        except ValueError as exc:
-            self._fail(str(exc))
+        finally:
+            self._adjusting = False
+        return self.recompute()
 
     def apply_each(self, values: dict) -> None:
         """Apply the acceptable ones of ``values`` (one run) and report the others.
@@ -279,34 +304,36 @@ class DashboardState(param.Parameterized):
                 bad.append(str(exc))
             else:
                 good[k] = v
-        self.update(**good)
+        applied = self.update(**good)
         if bad:
-            self._fail("Some values of the link were ignored: " + "; ".join(bad) + ".")
+            self._reject("Some values of the link were ignored: " + "; ".join(bad), roll_back=False)
+        elif not applied:
+            self._reject(f"The link's values were not applied: {self.message}", roll_back=False)
 
-    def load(self, values: dict) -> None:
+    def load(self, values: dict) -> bool:
         """Reset the scenario to its defaults, then apply ``values`` (one run)."""
         defaults = {k: p.default for k, p in Scenario.param.objects("existing").items() if k != "name"}
-        self.update(**{**defaults, **values})
+        return self.update(**{**defaults, **values})
 
-    def set_target(self, F1: float, F2: float) -> None:
-        """Move the target, rounded to the sliders' step and clipped to their bounds."""
-        new = {}
+    def set_target(self, F1: float, F2: float) -> bool:
+        """Move the target, rounded to the sliders' step and clipped to their ranges.
+
+        If the run to the new target is refused (it diverges, say), the target
+        stays where it was and :attr:`message` says why.
+        """
+        new, values = {}, scenario_values(self.scenario)
         for name, v in (("F1_target", F1), ("F2_target", F2)):
-            p = self.scenario.param[name]
-            lo, hi = p.softbounds or p.bounds
-            step = p.step or 0.01
-            new[name] = float(np.clip(round(v / step) * step, max(lo, step), hi))
-        self.update(**new)
+            step = self.scenario.param[name].step or 0.01
+            new[name] = float(np.clip(round(v / step) * step, *slider_range(values, name)))
+        return self.update(**new)
 
     # -- machinery -----------------------------------------------------------------
     @param.depends("auto_replan", watch=True)
     def _on_auto(self) -> None:
-        if self.scenario.replan != self.auto_replan:
-            self.scenario.replan = self.auto_replan
-        else:
-            self.recompute()
+        self.update(replan=self.auto_replan)
 
     def _on_scenario(self, *events: param.parameterized.Event) -> None:
+        """A parameter was set directly (not through :meth:`update`): run it, or roll it back."""
         if self._adjusting:
             return
         names = {e.name for e in events}
@@ -317,22 +344,97 @@ class DashboardState(param.Parameterized):
                 self.scenario.replan = want
             finally:
                 self._adjusting = False
+        try:
+            self.scenario.validate()
+        except ValueError as exc:
+            self._reject(str(exc))
+            return
         self.recompute()
 
-    def recompute(self) -> None:
-        """Compute the current scenario; publish the result or the reason it failed."""
+    def recompute(self) -> bool:
+        """Compute the current scenario; publish the result, or roll back and say why."""
         try:
             result = compute(self.scenario)
         except (ValueError, RunDiverged) as exc:
-            self._fail(str(exc))
-            return
+            self._reject(str(exc))
+            return False
         except Exception as exc:        # never a traceback in the page; the log keeps it
             log.exception("computation failed")
-            self._fail(f"The computation failed ({type(exc).__name__}: {exc}).")
-            return
+            self._reject(f"The computation failed ({type(exc).__name__}: {exc})")
+            return False
         with pn.io.hold(), param.edit_constant(self):
             self.param.update(result=result, message="")
+        return True
 
-    def _fail(self, text: str) -> None:
+    def _reject(self, text: str, roll_back: bool = True) -> None:
+        """Say why a change was refused; restore the shown result's values (or the defaults)."""
+        changed = self._roll_back() if roll_back else []
+        back = ""
+        if changed:
+            labels = ", ".join(f"{label_of(k)} = {v:g}" if isinstance(v, float) else f"{label_of(k)} = {v}"
+                               for k, v in changed)
+            back = f" Back to {labels}."
         with param.edit_constant(self):
-            self.message = f"{text.rstrip('.')}. The plots still show the last good result."
+            self.message = f"{text.rstrip('.')}.{back}"
+        self.param.trigger("rejected")
+
+    def _roll_back(self) -> list[tuple[str, object]]:
+        """Put the scenario back to the values of the shown result; return what changed."""
+        good = self.result.values if self.result is not None else None
+        if good is None:                                    # nothing shown yet: the defaults
+            good = {k: p.default for k, p in Scenario.param.objects("existing").items() if k != "name"}
+        now = scenario_values(self.scenario)
+        changed = {k: v for k, v in good.items() if now.get(k) != v}
+        if changed:
+            self._adjusting = True
+            try:
+                self.scenario.param.update(**changed)
+            finally:
+                self._adjusting = False
+        if self.result is None and changed:
+            self.recompute()
+        return [(k, v) for k, v in changed.items() if k != "replan"]
+
+
+def _dynamic_limits(v: dict, name: str) -> tuple[float, float, bool, bool]:
+    """Limits of parameter ``name`` set by the other values ``v`` (``lo, hi`` and whether each is
+    inclusive), from :meth:`Scenario.validate`."""
+    limits = {
+        "Tf": (-math.inf, min(v["T_end"] - v["t_start"], v["Tf_max"]), True, True),
+        "Tf_max": (v["Tf"], math.inf, True, True),
+        "T_end": (v["t_start"] + v["Tf"], math.inf, True, True),
+        "t_start": (-math.inf, v["T_end"] - v["Tf"], True, True),
+        "T_win": (2 * v["Ts"], math.inf, True, True),
+        "Ts": (-math.inf, v["T_win"] / 2, True, True),
+        "eps1": (-math.inf, v["S1"], True, False), "eps2": (-math.inf, v["S2"], True, False),
+        "S1": (v["eps1"], math.inf, False, True), "S2": (v["eps2"], math.inf, False, True),
+    }
+    return limits.get(name, (-math.inf, math.inf, True, True))
+
+
+def _on_grid(b: float, step: float, up: bool, inclusive: bool) -> float:
+    """The grid value ``k * step`` nearest to ``b`` on the valid side (beyond ``b`` if not inclusive)."""
+    k = math.ceil(b / step - 1e-9) if up else math.floor(b / step + 1e-9)
+    if not inclusive and abs(k * step - b) <= 1e-9 * step:
+        k += 1 if up else -1
+    return k * step
+
+
+def slider_range(values: dict, name: str) -> tuple[float, float]:
+    """Start and end of the slider of parameter ``name``: its soft bounds, narrowed to what its own
+    bounds and the other ``values`` allow, on the grid of its step. Both ends are valid values
+    (the current value is kept inside, should it lie off the grid)."""
+    p = Scenario.param[name]
+    step = p.step or 0.01
+    lo, hi = p.softbounds if p.softbounds is not None else p.bounds
+    (blo, bhi), (ilo, ihi) = p.bounds, p.inclusive_bounds
+    dlo, dhi, idlo, idhi = _dynamic_limits(values, name)
+    start = max(_on_grid(b, step, True, inc) for b, inc in ((lo, True), (blo, ilo), (dlo, idlo)) if math.isfinite(b))
+    end = min(_on_grid(b, step, False, inc) for b, inc in ((hi, True), (bhi, ihi), (dhi, idhi)) if math.isfinite(b))
+    value = values[name]
+    return float(min(start, value)), float(max(end, value))
+
+
+def label_of(name: str) -> str:
+    """The page's label of scenario parameter ``name``."""
+    return Scenario.param[name].label or name

@@ -27,6 +27,10 @@ CLASS_SYMBOLS = {ftc_core.NO_FAULT: "\u25CB",                  # white circle
                  ftc_core.DYNAMICALLY_SEVERE: "\u25B2",        # triangle
                  ftc_core.SEVERE: "\u2716"}                    # heavy cross
 
+INFEASIBLE = "plan infeasible"                       # the badge's word for a plan that saturates without a fault
+INFEASIBLE_COLOR = "#c2a5cf"
+VERDICT_COLORS = {ftc_core.TRACKED: "#a6dba0", ftc_core.SATURATED: "#fdb863", ftc_core.FAILED: "#f4a582"}
+
 TITLE_SIZE, LABEL_SIZE, TICK_SIZE, LEGEND_SIZE = "15pt", "13pt", "12pt", "11pt"
 TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
 TEXT_STYLE = {"font-size": "15px", "line-height": "1.45"}            # explanations beside the plots

@@ -73,14 +73,15 @@ class Classification:
     new_target : (2,) proposed target, if the reference to follow ends elsewhere, else ``None``
     arrival : time the reference to follow comes to rest [s]
     detected : whether a fault was detected (online) / is present (offline)
-    reference : the reference to follow: kept, postponed or re-targeted (for a run, as
-        proposed at its last event, which knows all faults)
+    reference : the reference to follow: kept, postponed or re-targeted (for a run, the
+        adaptation of its last event that proposed one, else the original)
     events : for a run, per detection event its own Classification (online)
     note : why no adaptation was found, if so
     t_d : detection time of the event (online) or ``None``
     decisive : for a run, the event that set ``fault_class`` (the earliest of the worst)
     plan_feasible : whether the fault-free plan keeps ``u*`` inside the limits within ``Tf``
     T_min_fault_free : smallest fault-free transfer time of the designated transfer
+    adapted : whether ``reference`` differs from the reference the event was classified on
     """
 
     fault_class: str
@@ -101,6 +102,7 @@ class Classification:
     decisive: "Classification | None" = None
     plan_feasible: bool = True
     T_min_fault_free: float = 0.0
+    adapted: bool = False
 
     @property
     def code(self) -> int:
@@ -197,7 +199,8 @@ def classify_event(scenario, ref: Reference, t_r: float, Fa_hat, metric=(1.0, 1.
         else:
             note = _no_target_note(st, u_min, u_max, body)
     return Classification(FAULT_CLASSES[code], T_min, s.Tf, s.Tf_max, "online", t_r, Fa_hat, target,
-                          new_target, new_ref.arrival, True, new_ref, note=note, t_d=t_d)
+                          new_target, new_ref.arrival, True, new_ref, note=note, t_d=t_d,
+                          adapted=new_ref is not ref)
 
 
 def _no_target_note(st, u_min, u_max, body: RigidBody) -> str:
@@ -244,9 +247,11 @@ def summarize(scenario, events: list, ref: Reference, body: RigidBody = PAPER_BO
 
     The class is the worst over ``events``, set by the decisive event (the earliest
     of the worst), whose ``t_d``, ``t_r``, ``T_min`` and note the run reports. The
-    amplitudes and the reference to follow are those of the last event, which knows
-    all faults. Without events the class is :data:`NO_FAULT`. ``plan_feasible`` and
-    ``T_min_fault_free`` come from the fault-free transfer in either case.
+    amplitudes are those of the last event, which knows all faults; the reference
+    to follow is the adaptation of the last event that proposed one (replanned, the
+    chain of adaptations the run followed), else ``ref``. Without events the class
+    is :data:`NO_FAULT`. ``plan_feasible`` and ``T_min_fault_free`` come from the
+    fault-free transfer in either case.
     """
     s = scenario
     T_free = fault_free_T_min(s, body)
@@ -256,10 +261,10 @@ def summarize(scenario, events: list, ref: Reference, body: RigidBody = PAPER_BO
                               ref.arrival, False, ref, plan_feasible=T_free <= s.Tf, T_min_fault_free=T_free)
     worst = max(ev.code for ev in events)
     decisive = next(ev for ev in events if ev.code == worst)
-    last = events[-1]
-    goal = last.reference.target
+    follow = next((ev.reference for ev in reversed(events) if ev.adapted), ref)
+    goal = follow.target
     new_target = None if np.allclose(goal, target, rtol=0, atol=1e-9) else goal
     return Classification(decisive.fault_class, decisive.T_min, s.Tf, s.Tf_max, "online", decisive.t_r,
-                          last.Fa_hat, target, new_target, last.reference.arrival, True, last.reference,
+                          events[-1].Fa_hat, target, new_target, follow.arrival, True, follow,
                           events=list(events), note=decisive.note, t_d=decisive.t_d, decisive=decisive,
-                          plan_feasible=T_free <= s.Tf, T_min_fault_free=T_free)
+                          plan_feasible=T_free <= s.Tf, T_min_fault_free=T_free, adapted=follow is not ref)

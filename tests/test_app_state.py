@@ -97,28 +97,51 @@ def test_auto_replan_keeps_replanning(state):
     assert not state.result.replanned
 
 
-def test_bad_combination_sets_message_keeps_result(state):
+def test_bad_combination_is_rolled_back(state):
     good = state.result
     state.scenario.Tf = state.scenario.Tf_max + 1.0
-    assert "Tf" in state.message and "Tf_max" in state.message
-    assert "last good result" in state.message
-    assert state.result is good
-    state.scenario.Tf = 6.0                                  # back to valid: message clears
-    assert state.message == "" and state.result is not good
+    assert "Tf" in state.message and "Tf_max" in state.message and "Back to" in state.message
+    assert state.scenario.Tf == 6.0 and state.result is good           # the scenario shows what is plotted
+    state.scenario.Tf = 7.0                                             # the next change is not blocked
+    assert state.message == "" and state.result.values["Tf"] == 7.0
+
+
+def test_a_rejected_value_does_not_freeze_the_page(state):
+    # issue 7, item 4: T_f at its end (t_start + Tf > T_end) used to block every later change
+    assert not state.update(Tf=19.5)
+    assert "T_end" in state.message and state.scenario.Tf == 6.0
+    assert state.update(fa1=0.2)
+    assert state.message == "" and state.result.values["fa1"] == 0.2 and state.result.values["Tf"] == 6.0
 
 
 def test_out_of_bounds_sets_message(state):
     good = state.result
-    state.update(fa1=100.0)
+    assert not state.update(fa1=100.0, fa2=0.1)
     assert "fa1" in state.message
-    assert state.result is good
+    assert state.result is good and state.scenario.fa1 == 0.3 and state.scenario.fa2 == -0.2   # nothing half-applied
 
 
-def test_diverged_run_sets_message(state):
+def test_diverged_run_is_rolled_back(state):
     good = state.result
-    state.update(fa1=-0.95, ta1=0.5, fa2=0.0)
+    assert not state.update(fa1=-0.95, ta1=0.5, fa2=0.0)
     assert "diverged" in state.message
     assert state.result is good
+    assert (state.scenario.fa1, state.scenario.ta1, state.scenario.fa2) == (0.3, 4.0, -0.2)
+
+
+def test_rejection_fires_the_event(state):
+    fired = []
+    state.param.watch(lambda e: fired.append(e), "rejected")
+    state.update(Tf=19.5)
+    assert len(fired) == 1
+
+
+def test_diverging_click_keeps_the_target(state):
+    # issue 7, item 6: a click that would diverge leaves the target (and its marker) where it was
+    assert not state.set_target(1.25, 5.0)                   # u2* far beyond S2: F1 is driven to 0
+    assert "diverged" in state.message and "Back to" in state.message
+    assert (state.scenario.F1_target, state.scenario.F2_target) == (2.0, 2.5)
+    assert (state.result.values["F1_target"], state.result.values["F2_target"]) == (2.0, 2.5)
 
 
 def test_unexpected_failure_is_a_message(state, monkeypatch):
@@ -130,7 +153,7 @@ def test_unexpected_failure_is_a_message(state, monkeypatch):
     monkeypatch.setattr(state_module, "simulate", broken)
     state.scenario.fa1 = 0.2
     assert "RuntimeError" in state.message and "boom" in state.message
-    assert state.result is good
+    assert state.result is good and state.scenario.fa1 == 0.3
 
 
 def test_link_values_applied_one_by_one(state):
@@ -141,10 +164,10 @@ def test_link_values_applied_one_by_one(state):
 
 
 def test_set_target_rounds_and_clips(state):
-    state.set_target(1.234, 99.0)
+    assert state.set_target(1.234, -99.0)
     lo, hi = state.scenario.param.F2_target.softbounds
     assert state.scenario.F1_target == pytest.approx(1.25)
-    assert state.scenario.F2_target == pytest.approx(hi)
+    assert state.scenario.F2_target == pytest.approx(lo)
 
 
 @pytest.mark.parametrize("key, expected", [("accommodable", ftc_core.ACCOMMODABLE),
@@ -203,7 +226,8 @@ def test_message_shown_in_page():
     d = Dashboard()
     d.state.scenario.eps1 = 2.0
     assert d.status.alert.visible and "eps1" in d.status.alert.object
-    d.state.scenario.eps1 = 0.05
+    assert d.state.scenario.eps1 == 0.05                      # rolled back
+    d.state.scenario.eps1 = 0.1                               # the next accepted change clears it
     assert not d.status.alert.visible
 
 

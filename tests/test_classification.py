@@ -123,3 +123,36 @@ def test_nearest_reachable_on_a_disc():
 def test_bad_mode():
     with pytest.raises(ValueError, match="mode"):
         classify(Scenario(), mode="sometimes")
+
+
+# --- the class of a run (issue 7): all events count, the plan's own feasibility is said apart -------
+
+def test_the_worst_event_decides_not_the_last():
+    # a severe fault on u2 at 3 s, then a small fault on u1 at 12 s (after the arrival, accommodable)
+    c = classify(Scenario(fa2=0.3, ta2=3.0, fa1=0.1, ta1=12.0))
+    assert [e.fault_class for e in c.events] == [SEVERE, ACCOMMODABLE]
+    assert c.fault_class == SEVERE and c.decisive is c.events[0]
+    assert c.t_r == pytest.approx(3.23, abs=0.02) and c.t_d == c.events[0].t_d
+    assert c.new_target is not None                     # the severe event's proposal is kept
+    assert c.Fa_hat == pytest.approx([0.1, 0.3], abs=0.02)   # all faults known at the last event
+
+
+def test_the_earliest_of_the_worst_events_is_decisive():
+    c = classify(Scenario(fa2=0.3, ta2=3.0, fa1=-1.0, ta1=12.0))
+    assert [e.fault_class for e in c.events] == [SEVERE, SEVERE]
+    assert c.decisive is c.events[0] and c.t_r == pytest.approx(3.23, abs=0.02)
+
+
+def test_a_plan_that_saturates_without_fault_is_infeasible():
+    # (1, 2) -> (2, 2.5): u2* jumps to 2.2*12*0.5/Tf^2 - 0.05*1*2 at the start; <= S2 - eps2 = 0.55 needs
+    # Tf >= sqrt(13.2/0.65) = 4.5064 (the binding constraint); Tf = 3 gives 1.37, far above
+    c = classify(Scenario(Tf=3.0))
+    assert not c.plan_feasible and c.T_min_fault_free == pytest.approx(np.sqrt(13.2 / 0.65), rel=1e-4)
+    free = classify(Scenario(Tf=3.0, fa1=0.0, fa2=0.0))
+    assert free.fault_class == NO_FAULT and not free.plan_feasible        # not "dynamically severe"
+    assert classify(Scenario()).plan_feasible
+
+
+def test_offline_reports_the_plan_feasibility_too():
+    c = classify(Scenario(Tf=3.0), mode="offline")
+    assert not c.plan_feasible and c.T_min_fault_free == pytest.approx(4.51, abs=0.01)

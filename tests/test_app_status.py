@@ -1,0 +1,79 @@
+"""The words of the page against the data: badge, observed outcome, disagreement, timeline (issue 7)."""
+from __future__ import annotations
+
+import pytest
+
+import ftc_core
+from app.state import DashboardState
+from app.style import INFEASIBLE
+from app.views.status import FTC_OFF, badge_text, disagreement, headline, timeline_rows, verdict_words
+
+
+def result(**values):
+    state = DashboardState()
+    assert state.update(**values), state.message
+    return state.result
+
+
+def test_two_events_badge_names_the_decisive_one():
+    r = result(fa2=0.3, ta2=3.0, fa1=0.1, ta1=12.0)
+    assert headline(r) == ftc_core.SEVERE
+    assert "SEVERE" in badge_text(r) and f"t_r = {r.classification.events[0].t_r:.2f} s" in badge_text(r)
+    rows = timeline_rows(r)
+    assert [row["class"] for row in rows] == [ftc_core.SEVERE, ftc_core.ACCOMMODABLE]
+    assert [row["decisive"] for row in rows] == [True, False]
+    assert rows[0]["action"].startswith("proposed: new target")
+    assert rows[1]["action"] == "plan kept"
+    # the run did saturate: the prediction (severe) and the outcome agree, no contradiction sentence
+    assert r.outcome.verdict == ftc_core.SATURATED and "saturated" in verdict_words(r)
+    assert disagreement(r) == ""
+
+
+def test_infeasible_plan_is_said_before_any_class():
+    r = result(Tf=3.0)
+    assert headline(r) == INFEASIBLE
+    assert "PLAN INFEASIBLE" in badge_text(r) and "4.51 s" in badge_text(r)
+    assert "ACCOMMODABLE" not in badge_text(r)
+    assert r.outcome.verdict != ftc_core.TRACKED
+
+
+def test_ftc_off_is_said_plainly():
+    r = result(ftc=False)
+    assert headline(r) == FTC_OFF and badge_text(r).startswith("FTC OFF")
+    assert "ACCOMMODABLE" not in badge_text(r)
+    assert r.outcome.verdict == ftc_core.FAILED and "missed by 0.30" in verdict_words(r)
+
+
+def test_no_fault():
+    r = result(fa1=0.0, fa2=0.0)
+    assert headline(r) == ftc_core.NO_FAULT and "NO FAULT" in badge_text(r)
+    assert timeline_rows(r) == [] and verdict_words(r) == "observed: tracked" and disagreement(r) == ""
+
+
+def test_replanned_dynamically_severe_says_what_it_did():
+    r = result(F1_target=3.5, fa1=-0.7, ta1=1.0, fa2=0.0, replan=True)
+    assert headline(r) == ftc_core.DYNAMICALLY_SEVERE
+    assert "replanned: arrival 7.0 s" in badge_text(r)
+    assert timeline_rows(r)[0]["action"].startswith("arrival postponed to")
+    assert r.outcome.verdict == ftc_core.TRACKED and disagreement(r) == ""
+
+
+def test_predicted_accommodable_but_not_tracked_is_said_in_words():
+    # the fault is accommodable for u*, but noise of 0.05 on the measurements cuts u' all the same
+    r = result(noise=0.05)
+    assert headline(r) == ftc_core.ACCOMMODABLE and r.outcome.verdict != ftc_core.TRACKED
+    assert disagreement(r).startswith("The prediction (accommodable) and the run disagree")
+
+
+@pytest.mark.parametrize("values", [{}, {"Tf": 3.0}, {"ftc": False}, {"fa2": 0.3, "ta2": 3.0, "fa1": 0.0},
+                                    {"fa1": 0.0, "fa2": 0.0}])
+def test_badge_class_matches_the_data(values):
+    r = result(**values)
+    c = r.classification
+    kind = headline(r)
+    if not c.plan_feasible:
+        assert kind == INFEASIBLE
+    elif not r.values["ftc"]:
+        assert kind == FTC_OFF
+    else:
+        assert kind == c.fault_class == max(c.events, key=lambda e: e.code, default=c).fault_class
