@@ -6,6 +6,7 @@ import io
 import numpy as np
 
 from app.state import Result
+from app.words import badge_text, disagreement, timeline_rows, verdict_words
 
 
 def run_table(result: Result) -> tuple[list[str], np.ndarray]:
@@ -31,13 +32,24 @@ def run_table(result: Result) -> tuple[list[str], np.ndarray]:
 
 
 def run_csv(result: Result) -> io.StringIO:
-    """The run as CSV; leading ``#`` lines record the scenario and the classification."""
+    """The run as CSV; leading ``#`` lines record the scenario, the classification, every fault
+    event, the observed outcome and what the page says of them."""
     names, table = run_table(result)
-    c = result.classification
+    c, o = result.classification, result.outcome
     buf = io.StringIO()
     for k, v in result.values.items():
         buf.write(f"# {k} = {v}\n")
-    buf.write(f"# fault_class = {c.fault_class}\n# T_min = {c.T_min}\n# replanned = {result.replanned}\n")
+    buf.write(f"# fault_class = {c.fault_class}\n# plan_feasible = {c.plan_feasible}\n"
+              f"# T_min_fault_free = {c.T_min_fault_free}\n# T_min = {c.T_min}\n# replanned = {result.replanned}\n")
+    for r in timeline_rows(result):
+        buf.write(f"# event {r['event']}: t_d = {r['t_d']:.4f}, t_r = {r['t_r']:.4f}, "
+                  f"Fa_hat = ({r['Fa_hat'][0]:.4f}, {r['Fa_hat'][1]:.4f}), class = {r['class']}, "
+                  f"action = {r['action']}{', decisive' if r['decisive'] else ''}\n")
+    buf.write(f"# verdict = {o.verdict}\n# saturated_share = {o.saturated_share}\n# final_error = {o.final_error}\n"
+              f"# outcome = {o.reason}\n# badge = {badge_text(result)} | {verdict_words(result)}\n")
+    note = disagreement(result)
+    if note:
+        buf.write(f"# disagreement = {note}\n")
     buf.write(",".join(names) + "\n")
     np.savetxt(buf, table, delimiter=",", fmt="%.9g")
     buf.seek(0)

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ftc_core.examples import FIG6_SCENARIO
+
 
 @dataclass(frozen=True)
 class Preset:
@@ -47,10 +49,10 @@ PRESETS: dict[str, Preset] = {
         {"fa1": 0.0, "fa2": 0.3, "ta2": 3.0}),
     "figs_6_7": Preset(
         "Figs. 6–7",
-        "Replanning after a dynamically severe fault during the transfer: the arrival is "
-        "postponed and the free input u1 stays off the saturation, unlike the original "
-        "plan (dashed, bottom).",
-        {"fa1": -0.7, "ta1": 1.5, "fa2": 0.0, "replan": True}),
+        "Replanning after a dynamically severe fault during the transfer (the set-up of the "
+        "README's Figs. 6–7): the arrival is postponed and the free input u1 stays off the "
+        "saturation, unlike the original plan (dashed, bottom).",
+        dict(FIG6_SCENARIO, replan=True)),
     "no_fault": Preset(
         "No fault",
         "The fault-free transfer: the reference (9) is tracked; the reachable region is the "

@@ -28,7 +28,8 @@ CLASS_SYMBOLS = {ftc_core.NO_FAULT: "\u25CB",                  # white circle
                  ftc_core.SEVERE: "\u2716"}                    # heavy cross
 
 INFEASIBLE = "plan infeasible"                       # the badge's word for a plan that saturates without a fault
-INFEASIBLE_COLOR = "#c2a5cf"
+CLASS_COLORS[INFEASIBLE], CLASS_MARKERS[INFEASIBLE], CLASS_SYMBOLS[INFEASIBLE] = "#c2a5cf", "diamond", "\u26A0"
+OFF_COLOR = "#bdbdbd"                                # FTC switched off
 VERDICT_COLORS = {ftc_core.TRACKED: "#a6dba0", ftc_core.SATURATED: "#fdb863", ftc_core.FAILED: "#f4a582"}
 
 TITLE_SIZE, LABEL_SIZE, TICK_SIZE, LEGEND_SIZE = "15pt", "13pt", "12pt", "11pt"

@@ -6,7 +6,7 @@ import pytest
 import ftc_core
 from app.state import DashboardState
 from app.style import INFEASIBLE
-from app.views.status import FTC_OFF, badge_text, disagreement, headline, timeline_rows, verdict_words
+from app.words import FTC_OFF, badge_text, disagreement, headline, timeline_rows, verdict_words
 
 
 def result(**values):

@@ -11,8 +11,8 @@ from bokeh.models import (Arrow, ColumnDataSource, Label, LabelSet, LegendItem, 
 from bokeh.palettes import Blues256
 
 from app.state import DashboardState, RegionMap, Result
-from app.style import (CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, NEUTRAL, TEXT_STYLE, add_hover, make_figure,
-                       style_legend)
+from app.style import (CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, INFEASIBLE, NEUTRAL, TEXT_STYLE, add_hover,
+                       make_figure, style_legend)
 
 # T_f ... T_f,max: hues apart from the class colours, visible on light and dark backgrounds
 LEVEL_PALETTE = ("#2c7fb8", "#7b61ff", "#b15fc9", "#e377c2")
@@ -20,15 +20,34 @@ BACKGROUND = Blues256[40:230]                                      # T_min shadi
 MOVE_COLOR = "#CC79A7"                                             # arrow to the proposed target
 
 
-def level_labels(lines: dict[str, list]) -> dict[str, list]:
-    """One in-plot label ``"6 s"`` per level, two thirds along the level's longest piece."""
-    best: dict[float, tuple[int, float, float]] = {}
+def level_labels(lines: dict[str, list], avoid: list[tuple[float, float]], span: tuple[float, float],
+                 n_candidates: int = 24) -> dict[str, list]:
+    """One in-plot label ``"6 s"`` per level, placed on the level's longest piece where it is
+    farthest from the other labels and from the points in ``avoid`` (the start and the target).
+
+    Distances are measured in units of the plot's ``span = (width, height)``, so labels keep
+    apart on screen; levels are labelled in order, each avoiding the ones before it.
+    """
+    longest: dict[float, tuple[np.ndarray, np.ndarray]] = {}
     for xs, ys, level in zip(lines["xs"], lines["ys"], lines["level"]):
-        if len(xs) > best.get(level, (0, 0.0, 0.0))[0]:
-            k = int(len(xs) * 2 / 3)
-            best[level] = (len(xs), float(xs[k]), float(ys[k]))
-    return {"x": [v[1] for v in best.values()], "y": [v[2] for v in best.values()],
-            "text": [f"{level:g} s" for level in best]}
+        if len(xs) > len(longest.get(level, ((), ()))[0]):
+            longest[level] = (np.asarray(xs), np.asarray(ys))
+    placed = [np.array(p, dtype=float) for p in avoid]
+    scale = np.array(span, dtype=float)
+    out = {"x": [], "y": [], "text": []}
+    for level, (xs, ys) in longest.items():
+        idx = np.unique(np.linspace(0, len(xs) - 1, n_candidates).round().astype(int))
+        cands = np.column_stack([xs[idx], ys[idx]])
+        if placed:
+            d = np.min(np.linalg.norm((cands[:, None, :] - np.array(placed)[None]) / scale, axis=2), axis=1)
+            best = cands[int(np.argmax(d))]
+        else:
+            best = cands[len(cands) * 2 // 3]
+        placed.append(best)
+        out["x"].append(float(best[0]))
+        out["y"].append(float(best[1]))
+        out["text"].append(f"{level:.3g} s")
+    return out
 
 
 def level_lines(F1: np.ndarray, F2: np.ndarray, T_min: np.ndarray, levels) -> dict[str, list]:
@@ -43,11 +62,11 @@ def level_lines(F1: np.ndarray, F2: np.ndarray, T_min: np.ndarray, levels) -> di
     xs, ys, labels, colors, widths, values = [], [], [], [], [], []
     for k, level in enumerate(levels):
         if k == 0:
-            label = f"T_f = {level:g} s (desired)"
+            label = f"T_f = {level:.3g} s (desired)"
         elif k == len(levels) - 1:
-            label = f"T_f = {level:g} s (maximum)"
+            label = f"T_f = {level:.3g} s (maximum)"
         else:
-            label = f"T_f = {level:g} s"
+            label = f"T_f = {level:.3g} s"
         for piece in gen.lines(level):
             xs.append(piece[:, 0])
             ys.append(piece[:, 1])
@@ -96,8 +115,8 @@ class RegionsView(pn.viewable.Viewer):
         p.scatter("x", "y", source=self.start, size=16, marker="square", fill_color="white",
                   line_color="black", line_width=2.5, legend_label="start point")
         self.new_target = ColumnDataSource(data={"x": [], "y": []}, name="regions_new_target")
-        p.scatter("x", "y", source=self.new_target, size=24, marker="star", fill_color="white",
-                  line_color="black", line_width=2.5, legend_label="proposed new target")
+        star = dict(marker="star", fill_color="white", line_color="black", line_width=2.5)
+        p.scatter("x", "y", source=self.new_target, size=24, **star)
         self.arrow = Arrow(end=VeeHead(size=16, fill_color=MOVE_COLOR, line_color=MOVE_COLOR),
                            line_color=MOVE_COLOR, line_width=3, visible=False,
                            x_start=0, y_start=0, x_end=0, y_end=0, name="regions_arrow")
@@ -110,10 +129,13 @@ class RegionsView(pn.viewable.Viewer):
                                   x_offset=14, y_offset=8, background_fill_color="white",
                                   background_fill_alpha=0.75, name="regions_target_label")
         p.add_layout(self.target_label)
+        # legend keys drawn from one point outside the data, so a symbol shows while the data is empty
         keys = [p.scatter([np.nan], [np.nan], marker=CLASS_MARKERS[c], size=16, fill_color=CLASS_COLORS[c],
                           line_color="black") for c in CLASS_NAMES]
         p.legend[0].items.extend(LegendItem(label=f"target {c}", renderers=[r])
                                  for c, r in zip(CLASS_NAMES, keys))
+        p.legend[0].items.append(LegendItem(label="proposed new target",
+                                            renderers=[p.scatter([np.nan], [np.nan], size=18, **star)]))
         style_legend(p, place="below", ncols=3)
         self.limits = Title(text="", text_font_size="12pt", text_font_style="normal", name="regions_limits")
         p.add_layout(self.limits, "above")
@@ -143,15 +165,22 @@ class RegionsView(pn.viewable.Viewer):
                              "dw": [F1[-1] - F1[0]], "dh": [F2[-1] - F2[0]]}
         lines = level_lines(F1, F2, region.T_min, region.levels)
         self.contours.data = lines
-        self.level_text.data = level_labels(lines)
+        target = (v["F1_target"], v["F2_target"])
+        self.level_text.data = level_labels(lines, [(v["F1_start"], v["F2_start"]), target],
+                                            (F1[-1] - F1[0], F2[-1] - F2[0]))
         free = level_lines(F1, F2, region.T_min_fault_free, region.levels[:1])
         self.fault_free.data = {"xs": free["xs"], "ys": free["ys"]}
         self.start.data = {"x": [v["F1_start"]], "y": [v["F2_start"]]}
-        cls = c.fault_class
+        cls = c.fault_class if c.plan_feasible else INFEASIBLE
         self.target.data = {"x": [v["F1_target"]], "y": [v["F2_target"]], "color": [CLASS_COLORS[cls]],
                             "marker": [CLASS_MARKERS[cls]], "label": [cls]}
-        self.target_label.x, self.target_label.y = v["F1_target"], v["F2_target"]
+        self.target_label.x, self.target_label.y = target
         self.target_label.text = cls
+        right = target[0] > F1[0] + 0.6 * (F1[-1] - F1[0])            # keep the label inside the plot
+        top = target[1] > F2[0] + 0.85 * (F2[-1] - F2[0])
+        self.target_label.text_align = "right" if right else "left"
+        self.target_label.x_offset = -16 if right else 14
+        self.target_label.y_offset = -30 if top else 8
         if c.new_target is not None:
             nx, ny = (float(a) for a in c.new_target)
             self.new_target.data = {"x": [nx], "y": [ny]}

@@ -144,10 +144,12 @@ class OutputsView(TimeSeriesView):
                         location=0, visible=False, name="outputs_t_r")
         self.arrival = Span(dimension="height", line_color=NEUTRAL, line_dash="dashed", line_width=2,
                             location=0, visible=False, name="outputs_arrival")
-        self.t_r_label = Label(x=0, y=8, y_units="screen", text="t_r", text_font_size="12pt",
+        # t_r labelled right of its line, the arrival left of its own, at different heights: a line
+        # never strikes through the other's label unless the two times nearly coincide
+        self.t_r_label = Label(x=0, y=28, y_units="screen", text="t_r", text_font_size="12pt",
                                text_color=NEUTRAL, visible=False, x_offset=4)
-        self.arrival_label = Label(x=0, y=28, y_units="screen", text="arrival", text_font_size="12pt",
-                                   text_color=NEUTRAL, visible=False, x_offset=4)
+        self.arrival_label = Label(x=0, y=8, y_units="screen", text="arrival", text_font_size="12pt",
+                                   text_color=NEUTRAL, visible=False, x_offset=-4, text_align="right")
         for a in (self.t_r, self.arrival, self.t_r_label, self.arrival_label):
             p.add_layout(a)
 
@@ -162,6 +164,9 @@ class OutputsView(TimeSeriesView):
         sim, c = result.sim, result.classification
         for r in self.original:
             r.visible = result.replanned
+        for item in self.figure.legend[0].items:                  # no legend entry for what is not drawn
+            if any(r in self.original for r in item.renderers):
+                item.visible = result.replanned
         t_r = c.t_r if c.t_r is not None else None
         self.t_r.visible = self.t_r_label.visible = t_r is not None
         if t_r is not None:
@@ -243,7 +248,7 @@ class ComparisonView(TimeSeriesView):
     """Free inputs with and without replanning (Fig. 7)."""
 
     name_prefix = "compare"
-    title = "Replanning: free inputs with (solid) and without (dashed) adaptation"
+    title = "Free inputs u': replanned (solid), original plan (dashed)"
     y_label = "free input u'"
     explanation = ("**With vs. without replanning** (Fig. 7), filled by *Apply replanning*. Dashed: the "
                    "free inputs of the original plan; solid: of the adapted one. Replanning keeps *u'* "
@@ -274,6 +279,6 @@ class ComparisonView(TimeSeriesView):
     def annotate(self, result):
         _show_limits(self.limits, self.figure, result.values)
         if result.replanned:
-            self.figure.title.text = "Replanning: free inputs with (solid) and without (dashed) adaptation"
+            self.figure.title.text = self.title
         else:
-            self.figure.title.text = "Press \u201cApply replanning\u201d to compare with the original plan"
+            self.figure.title.text = "Press \u201cApply replanning\u201d to compare"

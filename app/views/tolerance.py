@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import panel as pn
 import param
-from bokeh.models import ColumnDataSource, LegendItem, LinearColorMapper, Range1d
+from bokeh.models import ColumnDataSource, Legend, LegendItem, LinearColorMapper, Range1d
 
 from app.state import DashboardState, Result
 from app.style import CLASS_COLORS, CLASS_NAMES, TEXT_STYLE, add_hover, make_figure, style_legend
@@ -41,8 +41,8 @@ class ToleranceView(pn.viewable.Viewer):
     state = param.ClassSelector(class_=DashboardState)
 
     explanation = ("**Fault-tolerance map.** For the current start, target, limits and times: the "
-                   "class a step fault of amplitudes *(F_a,1, F_a,2)* would have. White circled cross: the "
-                   "injected fault; white diamond: its estimate.")
+                   "class a step fault of amplitudes *(F_a,1, F_a,2)* would have if known from the start. "
+                   "Circled cross: the injected fault; diamond: its estimate.")
 
     def __init__(self, **params):
         super().__init__(**params)
@@ -56,15 +56,17 @@ class ToleranceView(pn.viewable.Viewer):
                         alpha=0.85)
         add_hover(p, [image], [("F_a", "($x{0.00}, $y{0.00})"), ("class", "@class_name"),
                                ("T_min", "@T_min{0.0} s")], mode="mouse")
+        injected = dict(marker="circle_x", fill_color="white", line_color="black", line_width=2.5)
+        estimated = dict(marker="diamond", fill_color="white", line_color="black", line_width=2)
         self.current = ColumnDataSource(data={"x": [], "y": []}, name="tolerance_current")
-        p.scatter("x", "y", source=self.current, marker="circle_x", size=22, line_width=3, fill_color="white",
-                  line_color="black", legend_label="injected fault")
+        p.scatter("x", "y", source=self.current, size=22, **injected)
         self.estimate = ColumnDataSource(data={"x": [], "y": []}, name="tolerance_estimate")
-        p.scatter("x", "y", source=self.estimate, marker="diamond", size=18, fill_color="white",
-                  line_color="black", line_width=2, legend_label="estimated fault")
-        keys = [p.scatter([np.nan], [np.nan], marker="square", size=16, fill_color=CLASS_COLORS[c], line_color="black")
-                for c in CLASS_NAMES]
-        p.legend[0].items.extend(LegendItem(label=c, renderers=[r]) for c, r in zip(CLASS_NAMES, keys))
+        p.scatter("x", "y", source=self.estimate, size=18, **estimated)
+        # legend keys drawn from one point outside the data, so each shows its symbol
+        keys = [(c, dict(marker="square", fill_color=CLASS_COLORS[c], line_color="black")) for c in CLASS_NAMES]
+        keys += [("injected fault", injected), ("estimated fault", estimated)]
+        p.add_layout(Legend(items=[LegendItem(label=label, renderers=[p.scatter([np.nan], [np.nan], size=16, **style)])
+                                   for label, style in keys]))
         style_legend(p, place="below", ncols=3)
         self._map = None
         self.margins = pn.pane.Markdown("", margin=(0, 10), sizing_mode="stretch_width")

@@ -7,14 +7,13 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from ..scenario import Scenario
+from ..examples import FIG6_SCENARIO
 from ..run import simulate
+from ..scenario import Scenario
 from ..simulation import Simulation
 from .style import COLORS, LIMIT, REFERENCE, axes_for, moving_mean, styled
 
-# a large increase of F1 (u1* peaks at 0.5 * 2.5 * 16/9 / 6 = 0.37) and a fault F_a1 = -0.7 at
-# t = 1 s, which leaves u1* <= 1 - 0.7 - 0.05 = 0.25: dynamically severe
-FIG6_SCENARIO = dict(F1_target=3.5, F2_target=2.5, fa1=-0.7, ta1=1.0, fa2=0.0, T_end=20.0)
+__all__ = ["FIG6_SCENARIO", "fig_adaptation", "fig_postponed"]
 
 
 def _runs(scenario: Scenario) -> tuple[Simulation, Simulation]:
