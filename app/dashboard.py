@@ -20,7 +20,8 @@ INTRO = ("A rigid body (2) is steered from a start to a target along the Bézier
          "later) or **severe** (choose a new target).")
 URL_EXCLUDE = frozenset({"name"})
 HEADER = "#0b3d62"
-COLUMN_MIN_WIDTH = 520          # below two such columns the views stack
+COLUMN_MIN_WIDTH = 300          # below two such columns the views stack (a 1024 px projector keeps two)
+SIDEBAR_WIDTH = 320
 
 
 def theme_switch() -> pn.widgets.Button:
@@ -57,19 +58,20 @@ class Dashboard(pn.viewable.Viewer):
         self.tolerance = ToleranceView(state=s)
 
     def main_area(self) -> pn.Column:
-        """Status on top; time series left, regions and tolerance map right (stacked when the
-        window is narrow); the comparison below."""
+        """Status on top; time series left, regions and tolerance map right, so that the badge,
+        the outputs and the regions are in sight together down to a 1024 x 768 projector (the
+        columns stack only on narrower windows)."""
         column = {"sizing_mode": "stretch_width", "min_width": COLUMN_MIN_WIDTH, "styles": {"flex": "1 1 0"}}
-        left = pn.Column(self.outputs, self.inputs, self.faults, **column)
+        left = pn.Column(self.outputs, self.inputs, self.faults, self.compare, **column)
         right = pn.Column(self.regions, self.tolerance, **column)
         return pn.Column(self.status, pn.FlexBox(left, right, flex_wrap="wrap", sizing_mode="stretch_width"),
-                         self.compare, sizing_mode="stretch_width")
+                         sizing_mode="stretch_width")
 
     def template(self) -> pn.template.BootstrapTemplate:
         """The servable page, with a light/dark switch in the header (no external resources)."""
         return pn.template.BootstrapTemplate(
             title=TITLE, sidebar=[pn.pane.Markdown(INTRO), self.controls], main=[self.main_area()],
-            header=[pn.layout.HSpacer(), theme_switch()], sidebar_width=370, header_background=HEADER,
+            header=[pn.layout.HSpacer(), theme_switch()], sidebar_width=SIDEBAR_WIDTH, header_background=HEADER,
             busy_indicator=None)
 
     def sync_url(self) -> None:

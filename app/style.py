@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 
+import panel as pn
 from bokeh.models import HoverTool, Range1d
 from bokeh.plotting import figure
 
@@ -32,7 +33,7 @@ CLASS_COLORS[INFEASIBLE], CLASS_MARKERS[INFEASIBLE], CLASS_SYMBOLS[INFEASIBLE] =
 OFF_COLOR = "#bdbdbd"                                # FTC switched off
 VERDICT_COLORS = {ftc_core.TRACKED: "#a6dba0", ftc_core.SATURATED: "#fdb863", ftc_core.FAILED: "#f4a582"}
 
-TITLE_SIZE, LABEL_SIZE, TICK_SIZE, LEGEND_SIZE = "15pt", "13pt", "12pt", "11pt"
+TITLE_SIZE, LABEL_SIZE, TICK_SIZE, LEGEND_SIZE = "13pt", "12pt", "11pt", "11pt"
 TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
 TEXT_STYLE = {"font-size": "15px", "line-height": "1.45"}            # explanations beside the plots
 
@@ -85,6 +86,13 @@ def style_legend(p, place: str = "right", ncols: int = 1) -> None:
     legend.glyph_width = 30
     legend.inactive_fill_color = NEUTRAL          # hidden series: greyed, in either theme
     legend.inactive_fill_alpha = 0.35
+
+
+def explained(*panes, text: str) -> pn.Column:
+    """A view: its plot(s) first, so they stay in sight on a projector, and the sentence that
+    explains them below."""
+    return pn.Column(*panes, pn.pane.Markdown(text, margin=(0, 10), styles=TEXT_STYLE, css_classes=["ftc-explain"]),
+                     sizing_mode="stretch_width")
 
 
 def nice_bounds(lo: float, hi: float, pad: float = 0.08) -> tuple[float, float]:

@@ -11,22 +11,24 @@ from bokeh.models import (Arrow, ColumnDataSource, Label, LabelSet, LegendItem, 
 from bokeh.palettes import Blues256
 
 from app.state import DashboardState, RegionMap, Result
-from app.style import (CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, INFEASIBLE, NEUTRAL, TEXT_STYLE, add_hover,
+from app.style import (CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, INFEASIBLE, NEUTRAL, add_hover, explained,
                        make_figure, style_legend)
 
 # T_f ... T_f,max: hues apart from the class colours, visible on light and dark backgrounds
 LEVEL_PALETTE = ("#2c7fb8", "#7b61ff", "#b15fc9", "#e377c2")
 BACKGROUND = Blues256[40:230]                                      # T_min shading, short = dark
 MOVE_COLOR = "#CC79A7"                                             # arrow to the proposed target
+SHORT_NAMES = dict(zip(CLASS_NAMES, ("accommodable", "dyn. severe", "severe")))   # legend: fits 2 columns
 
 
-def level_labels(lines: dict[str, list], avoid: list[tuple[float, float]], span: tuple[float, float],
-                 n_candidates: int = 24) -> dict[str, list]:
+def level_labels(lines: dict[str, list], avoid: list[tuple[float, float]], corner: tuple[float, float],
+                 span: tuple[float, float], n_candidates: int = 24) -> dict[str, list]:
     """One in-plot label ``"6 s"`` per level, placed on the level's longest piece where it is
-    farthest from the other labels and from the points in ``avoid`` (the start and the target).
+    farthest from the other labels, from the points in ``avoid`` (the start and the target)
+    and from the plot's edges (lower left ``corner``, size ``span``).
 
-    Distances are measured in units of the plot's ``span = (width, height)``, so labels keep
-    apart on screen; levels are labelled in order, each avoiding the ones before it.
+    Distances are measured in units of the plot's size, so labels keep apart on screen;
+    levels are labelled in order, each avoiding the ones before it.
     """
     longest: dict[float, tuple[np.ndarray, np.ndarray]] = {}
     for xs, ys, level in zip(lines["xs"], lines["ys"], lines["level"]):
@@ -34,15 +36,17 @@ def level_labels(lines: dict[str, list], avoid: list[tuple[float, float]], span:
             longest[level] = (np.asarray(xs), np.asarray(ys))
     placed = [np.array(p, dtype=float) for p in avoid]
     scale = np.array(span, dtype=float)
+    lo, hi = np.asarray(corner, dtype=float), np.asarray(corner, dtype=float) + scale
     out = {"x": [], "y": [], "text": []}
     for level, (xs, ys) in longest.items():
         idx = np.unique(np.linspace(0, len(xs) - 1, n_candidates).round().astype(int))
         cands = np.column_stack([xs[idx], ys[idx]])
+        edge = np.min(np.concatenate([(cands - lo) / scale, (hi - cands) / scale], axis=1), axis=1)
+        d = 2.0 * edge                                          # an edge counts double: labels are wide
         if placed:
-            d = np.min(np.linalg.norm((cands[:, None, :] - np.array(placed)[None]) / scale, axis=2), axis=1)
-            best = cands[int(np.argmax(d))]
-        else:
-            best = cands[len(cands) * 2 // 3]
+            d = np.minimum(d, np.min(np.linalg.norm((cands[:, None, :] - np.array(placed)[None]) / scale,
+                                                    axis=2), axis=1))
+        best = cands[int(np.argmax(d))]
         placed.append(best)
         out["x"].append(float(best[0]))
         out["y"].append(float(best[1]))
@@ -62,11 +66,11 @@ def level_lines(F1: np.ndarray, F2: np.ndarray, T_min: np.ndarray, levels) -> di
     xs, ys, labels, colors, widths, values = [], [], [], [], [], []
     for k, level in enumerate(levels):
         if k == 0:
-            label = f"T_f = {level:.3g} s (desired)"
+            label = f"{level:.3g} s (T_f)"
         elif k == len(levels) - 1:
-            label = f"T_f = {level:.3g} s (maximum)"
+            label = f"{level:.3g} s (T_f,max)"
         else:
-            label = f"T_f = {level:.3g} s"
+            label = f"{level:.3g} s"
         for piece in gen.lines(level):
             xs.append(piece[:, 0])
             ys.append(piece[:, 1])
@@ -91,7 +95,7 @@ class RegionsView(pn.viewable.Viewer):
     def __init__(self, **params):
         super().__init__(**params)
         p = make_figure("regions_fig", "Reachable regions from the start point", "target F1(T_f) [rad/s]",
-                        "target F2(T_f) [rad/s]", height=560, tools="pan,wheel_zoom,box_zoom,reset,save,tap",
+                        "target F2(T_f) [rad/s]", height=470, tools="pan,wheel_zoom,box_zoom,reset,save,tap",
                         x_range=Range1d(0, 1), y_range=Range1d(0, 1))
         self.figure = p
         self.shading = ColumnDataSource(data={"image": [], "x": [], "y": [], "dw": [], "dh": []},
@@ -110,10 +114,10 @@ class RegionsView(pn.viewable.Viewer):
                               background_fill_alpha=0.8, x_offset=-14, y_offset=-9))
         self.fault_free = ColumnDataSource(data={"xs": [], "ys": []}, name="regions_fault_free")
         p.multi_line("xs", "ys", source=self.fault_free, line_color=NEUTRAL, line_width=2,
-                     line_dash="dashed", legend_label="fault-free, T_f desired")
+                     line_dash="dashed", legend_label="fault-free, T_f")
         self.start = ColumnDataSource(data={"x": [], "y": []}, name="regions_start")
         p.scatter("x", "y", source=self.start, size=16, marker="square", fill_color="white",
-                  line_color="black", line_width=2.5, legend_label="start point")
+                  line_color="black", line_width=2.5, legend_label="start")
         self.new_target = ColumnDataSource(data={"x": [], "y": []}, name="regions_new_target")
         star = dict(marker="star", fill_color="white", line_color="black", line_width=2.5)
         p.scatter("x", "y", source=self.new_target, size=24, **star)
@@ -132,16 +136,15 @@ class RegionsView(pn.viewable.Viewer):
         # legend keys drawn from one point outside the data, so a symbol shows while the data is empty
         keys = [p.scatter([np.nan], [np.nan], marker=CLASS_MARKERS[c], size=16, fill_color=CLASS_COLORS[c],
                           line_color="black") for c in CLASS_NAMES]
-        p.legend[0].items.extend(LegendItem(label=f"target {c}", renderers=[r])
+        p.legend[0].items.extend(LegendItem(label=SHORT_NAMES[c], renderers=[r])
                                  for c, r in zip(CLASS_NAMES, keys))
-        p.legend[0].items.append(LegendItem(label="proposed new target",
+        p.legend[0].items.append(LegendItem(label="new target",
                                             renderers=[p.scatter([np.nan], [np.nan], size=18, **star)]))
-        style_legend(p, place="below", ncols=3)
-        self.limits = Title(text="", text_font_size="12pt", text_font_style="normal", name="regions_limits")
+        style_legend(p, place="below", ncols=2)
+        self.limits = Title(text="", text_font_size="11pt", text_font_style="normal", name="regions_limits")
         p.add_layout(self.limits, "above")
         p.on_event(Tap, self._on_tap)
-        self._layout = pn.Column(pn.pane.Markdown(self.explanation, margin=(0, 10), styles=TEXT_STYLE),
-                                 pn.pane.Bokeh(p, sizing_mode="stretch_width"), sizing_mode="stretch_width")
+        self._layout = explained(pn.pane.Bokeh(p, sizing_mode="stretch_width"), text=self.explanation)
         if self.state.result is not None:
             self.refresh()
 
@@ -167,7 +170,7 @@ class RegionsView(pn.viewable.Viewer):
         self.contours.data = lines
         target = (v["F1_target"], v["F2_target"])
         self.level_text.data = level_labels(lines, [(v["F1_start"], v["F2_start"]), target],
-                                            (F1[-1] - F1[0], F2[-1] - F2[0]))
+                                            (F1[0], F2[0]), (F1[-1] - F1[0], F2[-1] - F2[0]))
         free = level_lines(F1, F2, region.T_min_fault_free, region.levels[:1])
         self.fault_free.data = {"xs": free["xs"], "ys": free["ys"]}
         self.start.data = {"x": [v["F1_start"]], "y": [v["F2_start"]]}
@@ -191,9 +194,8 @@ class RegionsView(pn.viewable.Viewer):
             self.new_target.data = {"x": [], "y": []}
             self.arrow.visible = False
         Fa, lo, hi = region.Fa_hat, region.u_min, region.u_max
-        p.title.text = f"Reachable regions for F̂a = ({Fa[0]:+.2f}, {Fa[1]:+.2f})"
-        self.limits.text = (f"admissible u1* \u2208 [{lo[0]:+.2f}, {hi[0]:+.2f}],  "
-                            f"u2* \u2208 [{lo[1]:+.2f}, {hi[1]:+.2f}]")
+        p.title.text = f"Regions, F̂a = ({Fa[0]:+.2f}, {Fa[1]:+.2f})"
+        self.limits.text = f"u1* \u2208 [{lo[0]:+.2f}, {hi[0]:+.2f}], u2* \u2208 [{lo[1]:+.2f}, {hi[1]:+.2f}]"
 
     def __panel__(self):
         return self._layout

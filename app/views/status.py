@@ -16,8 +16,10 @@ BADGE_CSS = """
 .ftc-outcome {font-size: 1.1em; font-weight: 600; padding: 3px 10px; border-radius: 6px;
               color: #111; border: 2px solid #111; display: inline-block;}
 .ftc-disagree {font-size: 1.05em; font-weight: 600; margin-top: 4px; color: #a50026;}
-.ftc-status {font-size: 0.98em; line-height: 1.5; margin-top: 4px;}
-.ftc-timeline {border-collapse: collapse; font-size: 0.95em; margin-top: 4px;}
+.ftc-status {font-size: 0.9em; line-height: 1.4; margin-top: 3px;}
+.ftc-timeline {border-collapse: collapse; font-size: 0.92em; margin-top: 4px;}
+.ftc-timeline td {white-space: nowrap;}
+.ftc-timeline td:last-child {white-space: normal;}
 .ftc-timeline td, .ftc-timeline th {border: 1px solid #999; padding: 1px 6px; text-align: left;}
 .ftc-timeline th {font-weight: 600;}
 """
@@ -28,12 +30,11 @@ def timeline_html(result: Result) -> str:
     rows = timeline_rows(result)
     if not rows:
         return ""
-    head = ("<tr><th>fault event (★ decisive)</th><th>detected</th><th>t_r</th><th>F̂a (1, 2)</th><th>class</th>"
-            "<th>action</th></tr>")
+    head = "<tr><th>event</th><th>detected → t_r</th><th>F̂a</th><th>class</th><th>action</th></tr>"
     body = "".join(
         f'<tr data-class="{html.escape(r["class"])}" data-decisive="{int(r["decisive"])}">'
-        f'<td>{r["event"]}{" ★" if r["decisive"] else ""}</td><td>{r["t_d"]:.2f} s</td><td>{r["t_r"]:.2f} s</td>'
-        f'<td>({r["Fa_hat"][0]:+.2f}, {r["Fa_hat"][1]:+.2f})</td>'
+        f'<td>{r["event"]}{" ★ decisive" if r["decisive"] else ""}</td>'
+        f'<td>{r["t_d"]:.2f} → {r["t_r"]:.2f} s</td><td>({r["Fa_hat"][0]:+.2f}, {r["Fa_hat"][1]:+.2f})</td>'
         f'<td style="background:{CLASS_COLORS[r["class"]]}">{html.escape(r["class"])}</td>'
         f'<td>{html.escape(r["action"])}</td></tr>' for r in rows)
     return f'<table class="ftc-timeline">{head}{body}</table>'

@@ -13,7 +13,7 @@ from bokeh.models import ColumnDataSource, Label, Range1d, Span
 
 from app.downsample import minmax_decimate
 from app.state import DashboardState, Result
-from app.style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, TEXT_STYLE, add_hover, make_figure,
+from app.style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, add_hover, explained, make_figure,
                        style_legend, update_range)
 
 
@@ -42,10 +42,9 @@ class TimeSeriesView(pn.viewable.Viewer):
         self.figure = make_figure(f"{self.name_prefix}_fig", self.title, "time t [s]", self.y_label,
                                   x_range=self.x_range, y_range=Range1d(-1, 1))
         self.draw(self.figure)
-        style_legend(self.figure)
+        style_legend(self.figure, place="below", ncols=3)
         self._pane = pn.pane.Bokeh(self.figure, sizing_mode="stretch_width")
-        self._layout = pn.Column(pn.pane.Markdown(self.explanation, margin=(0, 10), styles=TEXT_STYLE), self._pane,
-                                 sizing_mode="stretch_width")
+        self._layout = explained(self._pane, text=self.explanation)
         if self.state.result is not None:
             self.refresh()
 
@@ -121,7 +120,7 @@ class OutputsView(TimeSeriesView):
     """Flat outputs ``F1, F2`` and their references (Figs. 3 and 6)."""
 
     name_prefix = "outputs"
-    title = "Outputs F1, F2 and references F1*, F2*"
+    title = "Outputs F and references F*"
     y_label = "F1 = x1, F2 = x3 [rad/s]"
     explanation = ("**Outputs.** Thick lines: the angular velocities *F1*, *F2*. Thin solid: the "
                    "reference they follow; dashed: the original reference, shown once replanning "
@@ -144,8 +143,8 @@ class OutputsView(TimeSeriesView):
                         location=0, visible=False, name="outputs_t_r")
         self.arrival = Span(dimension="height", line_color=NEUTRAL, line_dash="dashed", line_width=2,
                             location=0, visible=False, name="outputs_arrival")
-        # t_r labelled right of its line, the arrival left of its own, at different heights: a line
-        # never strikes through the other's label unless the two times nearly coincide
+        # t_r and the arrival are labelled on the sides of their lines facing away from each other
+        # (see annotate), at different heights: a line never strikes through the other's label
         self.t_r_label = Label(x=0, y=28, y_units="screen", text="t_r", text_font_size="12pt",
                                text_color=NEUTRAL, visible=False, x_offset=4)
         self.arrival_label = Label(x=0, y=8, y_units="screen", text="arrival", text_font_size="12pt",
@@ -169,9 +168,13 @@ class OutputsView(TimeSeriesView):
                 item.visible = result.replanned
         t_r = c.t_r if c.t_r is not None else None
         self.t_r.visible = self.t_r_label.visible = t_r is not None
+        arrival = sim.ref.arrival
         if t_r is not None:
             self.t_r.location = self.t_r_label.x = float(t_r)
-        arrival = sim.ref.arrival
+        # each label on the side of its line away from the other line
+        after = t_r is not None and t_r > arrival
+        self.t_r_label.text_align, self.t_r_label.x_offset = ("left", 4) if after else ("right", -4)
+        self.arrival_label.text_align, self.arrival_label.x_offset = ("right", -4) if after else ("left", 4)
         self.arrival.location = self.arrival_label.x = arrival
         self.arrival_label.text = f"arrival {arrival:.1f} s"
         self.arrival.visible = self.arrival_label.visible = True
@@ -184,7 +187,7 @@ class InputsView(TimeSeriesView):
     """Applied and free inputs with the saturation limits (Fig. 2)."""
 
     name_prefix = "inputs"
-    title = "Inputs u1, u2: applied (solid) and free u' (dashed)"
+    title = "Inputs u (solid), free u' (dashed)"
     y_label = "input"
     explanation = ("**Inputs.** Solid: what the actuators apply, *sat(u')*; dashed: the free input "
                    "*u'* the controller asks for. Dotted: saturation limits *±S1*, *±S2*. Where a "
@@ -214,7 +217,7 @@ class FaultsView(TimeSeriesView):
     """True and estimated actuator faults (Fig. 1)."""
 
     name_prefix = "faults"
-    title = "Actuator faults: true f_a and estimated f̂_a"
+    title = "Faults f_a (thick), estimates f̂_a"
     y_label = "fault"
     explanation = ("**Faults.** Thick: the injected step faults *f_a,1*, *f_a,2*; thin: their "
                    "estimates (10)-(11) from algebraic derivatives, eq. (1). The estimate settles "
@@ -248,7 +251,7 @@ class ComparisonView(TimeSeriesView):
     """Free inputs with and without replanning (Fig. 7)."""
 
     name_prefix = "compare"
-    title = "Free inputs u': replanned (solid), original plan (dashed)"
+    title = "u': replanned vs. original plan"
     y_label = "free input u'"
     explanation = ("**With vs. without replanning** (Fig. 7), filled by *Apply replanning*. Dashed: the "
                    "free inputs of the original plan; solid: of the adapted one. Replanning keeps *u'* "

@@ -7,7 +7,7 @@ import param
 from bokeh.models import ColumnDataSource, Legend, LegendItem, LinearColorMapper, Range1d
 
 from app.state import DashboardState, Result
-from app.style import CLASS_COLORS, CLASS_NAMES, TEXT_STYLE, add_hover, make_figure, style_legend
+from app.style import CLASS_COLORS, CLASS_NAMES, add_hover, explained, make_figure, style_legend
 
 
 def tolerance_image(tmap) -> dict[str, list]:
@@ -47,7 +47,7 @@ class ToleranceView(pn.viewable.Viewer):
     def __init__(self, **params):
         super().__init__(**params)
         p = make_figure("tolerance_fig", "Fault-tolerance map", "fault amplitude F_a,1",
-                        "fault amplitude F_a,2", height=480, x_range=Range1d(-1, 1), y_range=Range1d(-1, 1))
+                        "fault amplitude F_a,2", height=430, x_range=Range1d(-1, 1), y_range=Range1d(-1, 1))
         self.figure = p
         self.cells = ColumnDataSource(data={k: [] for k in ("image", "T_min", "class_name", "x", "y", "dw", "dh")},
                                       name="tolerance_cells")
@@ -67,12 +67,10 @@ class ToleranceView(pn.viewable.Viewer):
         keys += [("injected fault", injected), ("estimated fault", estimated)]
         p.add_layout(Legend(items=[LegendItem(label=label, renderers=[p.scatter([np.nan], [np.nan], size=16, **style)])
                                    for label, style in keys]))
-        style_legend(p, place="below", ncols=3)
+        style_legend(p, place="below", ncols=2)
         self._map = None
         self.margins = pn.pane.Markdown("", margin=(0, 10), sizing_mode="stretch_width")
-        self._layout = pn.Column(pn.pane.Markdown(self.explanation, margin=(0, 10), styles=TEXT_STYLE),
-                                 pn.pane.Bokeh(p, sizing_mode="stretch_width"), self.margins,
-                                 sizing_mode="stretch_width")
+        self._layout = explained(pn.pane.Bokeh(p, sizing_mode="stretch_width"), self.margins, text=self.explanation)
         if self.state.result is not None:
             self.refresh()
 
