@@ -1,7 +1,23 @@
-"""Scenario: defaults of the paper, single-parameter bounds and combined checks."""
+"""Scenario: defaults of the paper, labels, types and single-parameter bounds, combined checks."""
+import decimal
+import math
+
+import numpy as np
+import param
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from ftc_core import Scenario
+
+NAMES = [n for n in Scenario.param if n != "name"]
+REAL = [n for n in NAMES if isinstance(Scenario.param[n], param.Number)
+        and not isinstance(Scenario.param[n], param.Integer)]
+FUZZ = settings(max_examples=150, deadline=None)
+
+
+def _described(name):
+    return f"{name} ({Scenario.param[name].label})"
 
 
 def test_defaults_are_the_papers_example():
@@ -11,6 +27,13 @@ def test_defaults_are_the_papers_example():
     assert (s.S1, s.S2, s.noise) == (1.0, 0.6, 0.01)
     assert (s.ftc, s.estimator) == (True, "kernel")
     s.validate()
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_every_parameter_has_its_own_label_and_doc(name):
+    p = Scenario.param[name]
+    assert p.label != param.parameterized.label_formatter(name), "label not set: param derived it from the name"
+    assert p.doc
 
 
 @pytest.mark.parametrize("name, value", [("F1_start", 0.0), ("F1_target", -1.0), ("Tf", 0.0), ("T_win", 0.0),
@@ -28,20 +51,81 @@ def test_estimator_must_be_known():
         Scenario(estimator="spline")
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(eps1=1.0), r"eps1"), (dict(eps2=0.7), r"eps2"), (dict(T_win=0.001), r"T_win"),
-    (dict(t_start=15.0), r"t_start \+ Tf"), (dict(Tf=16.0, T_end=30.0), r"Tf must be <= Tf_max"),
-    (dict(T_end=1000.0, Ts=1e-5), r"T_end/Ts")])
-def test_validate_checks_combinations(kwargs, match):
-    with pytest.raises(ValueError, match=match):
+@pytest.mark.parametrize("kwargs, match, named", [
+    (dict(eps1=1.0), r"eps1 must be in \[0, S1\) = \[0, 1\), got eps1 = 1", ("eps1", "S1")),
+    (dict(eps2=0.7), r"eps2", ("eps2", "S2")),
+    (dict(T_win=0.001), r"T_win must be >= 2\*Ts", ("T_win", "Ts")),
+    (dict(t_start=15.0), r"t_start \+ Tf must be <= T_end = 20 s", ("t_start", "Tf", "T_end")),
+    (dict(Tf=16.0, T_end=30.0), r"Tf must be <= Tf_max = 15 s, got Tf = 16 s", ("Tf", "Tf_max")),
+    (dict(T_end=1000.0, Ts=1e-5), r"T_end/Ts", ("T_end", "Ts"))])
+def test_validate_checks_combinations_naming_the_labels(kwargs, match, named):
+    with pytest.raises(ValueError, match=match) as info:
         Scenario(**kwargs).validate()
+    for name in named:
+        assert f"{name}: {Scenario.param[name].label}" in str(info.value)
 
 
 @pytest.mark.parametrize("name, value, message", [
-    ("Tf", 0.0, r"Tf must be in \(0, 100\], got 0"),
-    ("F1_target", -1.0, r"F1_target must be in \(0, 10\], got -1"),
-    ("loss2", 1.0, r"loss2 must be in \[0, 1\), got 1"),
+    ("Tf", 0.0, r"^Tf \(Desired transfer time T_f \[s\]\) must be in \(0, 100\], got 0$"),
+    ("F1_target", -1.0, r"^F1_target \(Target F1\(T_f\)\) must be in \(0, 10\], got -1$"),
+    ("loss2", 1.0, r"^loss2 \(Loss of effectiveness of u2 \(from T_a,2\)\) must be in \[0, 1\), got 1$"),
+    ("Ts", 1e-6, r"must be in \[1e-05, 0.05\], got 1e-06$"),
+    ("fa1", float("nan"), r"^fa1 \(Fault amplitude F_a,1\) must be in \[-10, 10\], got nan$"),
+    ("seed", -1, r"^seed \(Noise seed\) must be in \[0, 4294967295\], got -1$"),
 ])
-def test_out_of_range_message_states_the_whole_range(name, value, message):
+def test_out_of_range_message_names_the_label_and_states_the_whole_range(name, value, message):
     with pytest.raises(ValueError, match=message):
         Scenario(**{name: value})
+
+
+NOT_REAL = st.one_of(
+    st.booleans(), st.builds(np.bool_, st.booleans()), st.complex_numbers(), st.decimals(), st.text(max_size=5),
+    st.none(), st.floats().map(np.array), st.integers(-5, 5).map(np.array), st.lists(st.floats(), max_size=2))
+
+
+@FUZZ
+@given(name=st.sampled_from(REAL), value=NOT_REAL)
+def test_real_parameters_reject_other_types_by_name(name, value):
+    s = Scenario()
+    before = getattr(s, name)
+    for attempt in (lambda: setattr(s, name, value), lambda: Scenario(**{name: value})):
+        with pytest.raises(TypeError) as info:
+            attempt()
+        assert isinstance(info.value, ValueError)            # caught like any other rejected value
+        assert str(info.value).startswith(f"{_described(name)} must be a real number")
+    assert getattr(s, name) == before
+
+
+def _inside(p, v):
+    (lo, hi), (ilo, ihi) = p.bounds, p.inclusive_bounds
+    return (lo <= v if ilo else lo < v) and (v <= hi if ihi else v < hi)
+
+
+REAL_NUMBERS = st.one_of(st.floats(), st.integers(), st.floats().map(np.float64), st.floats(width=32).map(np.float32),
+                         st.integers(-2**63, 2**63 - 1).map(np.int64))
+
+
+@FUZZ
+@given(name=st.sampled_from(REAL), value=REAL_NUMBERS)
+def test_real_parameters_take_numbers_as_python_floats_within_bounds(name, value):
+    p, s = Scenario.param[name], Scenario()
+    if math.isfinite(value) and _inside(p, value):
+        setattr(s, name, value)
+        assert type(getattr(s, name)) is float and getattr(s, name) == float(value)
+    else:
+        with pytest.raises(ValueError) as info:
+            setattr(s, name, value)
+        assert str(info.value).startswith(f"{_described(name)} must be in ")
+
+
+@pytest.mark.parametrize("value", [True, 1.0, 2.5, np.float64(3.0), "3", None, decimal.Decimal(3)])
+def test_seed_rejects_bools_and_floats_by_name(value):
+    with pytest.raises(TypeError, match=r"^seed \(Noise seed\) must be an integer"):
+        Scenario(seed=value)
+
+
+@FUZZ
+@given(st.one_of(st.integers(0, 2**32 - 1), st.integers(0, 2**32 - 1).map(np.uint32)))
+def test_seed_takes_integers_as_python_ints(value):
+    s = Scenario(seed=value)
+    assert type(s.seed) is int and s.seed == value
