@@ -6,30 +6,18 @@ Every widget is bound both ways to one parameter of the session's
 """
 from __future__ import annotations
 
+from decimal import Decimal
+
 import panel as pn
 import param
+
+from ftc_core import Scenario
 
 from app.export import run_csv
 from app.presets import PRESETS
 from app.state import DashboardState
 from app.widgets import ReleaseSlider
 
-# parameter -> (label, number format) of the generated sliders
-LABELS = {
-    "fa1": ("Fault amplitude F_a,1", "0[.]00"), "ta1": ("Fault time T_a,1 [s]", "0[.]0"),
-    "fa2": ("Fault amplitude F_a,2", "0[.]00"), "ta2": ("Fault time T_a,2 [s]", "0[.]0"),
-    "loss1": ("Loss of effectiveness of u1 (from T_a,1)", "0[.]00"),
-    "loss2": ("Loss of effectiveness of u2 (from T_a,2)", "0[.]00"),
-    "F1_target": ("Target F1(T_f)", "0[.]00"), "F2_target": ("Target F2(T_f)", "0[.]00"),
-    "Tf": ("Desired transfer time T_f [s]", "0[.]0"), "Tf_max": ("Maximum transfer time T_f,max [s]", "0[.]0"),
-    "S1": ("Saturation S1 of u1", "0[.]00"), "S2": ("Saturation S2 of u2", "0[.]00"),
-    "eps1": ("Margin ε1 of u1", "0[.]00"), "eps2": ("Margin ε2 of u2", "0[.]00"),
-    "T_win": ("Estimator window T_win [s]", "0[.]000"), "noise": ("Measurement noise ±", "0[.]000"),
-    "K1": ("Gain K1", "0[.]0"), "K2": ("Gain K2", "0[.]0"), "K3": ("Gain K3", "0[.]0"),
-    "Ts": ("Sampling period Ts [s]", "0[.]0000"), "F1_start": ("Start F1(0)", "0[.]00"),
-    "F2_start": ("Start F2(0)", "0[.]00"), "t_start": ("Transfer start [s]", "0[.]0"),
-    "T_end": ("Simulated time [s]", "0"),
-}
 SECTIONS = {
     "Faults": ["fa1", "ta1", "fa2", "ta2", "loss1", "loss2", "ftc"],
     "Target and transfer time": ["F1_target", "F2_target", "Tf", "Tf_max"],
@@ -37,20 +25,26 @@ SECTIONS = {
     "Measurement and estimation": ["T_win", "noise"],
 }
 ADVANCED = ["K1", "K2", "K3", "Ts", "F1_start", "F2_start", "t_start", "T_end", "seed", "estimator"]
-OTHER_LABELS = {"ftc": "Fault compensation (FTC) on", "seed": "Noise seed", "estimator": "Fault estimator form"}
+
+
+def step_format(step: float) -> str:
+    """Slider number format with as many decimals as ``step``: 0.005 -> ``0[.]000``, 1.0 -> ``0``."""
+    decimals = max(0, -Decimal(repr(step)).normalize().as_tuple().exponent)
+    return "0[.]" + "0" * decimals if decimals else "0"
 
 
 def widget_specs(names: list[str]) -> dict[str, dict]:
-    """``pn.Param`` widget options: throttled sliders with labels and formats."""
+    """``pn.Param`` widget options: throttled sliders for real parameters, an input for integers.
+
+    The labels are the parameters' own (``pn.Param`` shows ``label``).
+    """
     specs = {}
     for n in names:
-        if n in LABELS:
-            label, fmt = LABELS[n]
-            specs[n] = {"type": ReleaseSlider, "throttled": True, "name": label, "format": fmt}
-        elif n == "seed":
-            specs[n] = {"type": pn.widgets.IntInput, "name": OTHER_LABELS[n]}
-        else:
-            specs[n] = {"name": OTHER_LABELS[n]}
+        p = Scenario.param[n]
+        if isinstance(p, param.Integer):
+            specs[n] = {"type": pn.widgets.IntInput}
+        elif isinstance(p, param.Number):
+            specs[n] = {"type": ReleaseSlider, "throttled": True, "format": step_format(p.step)}
     return specs
 
 
@@ -69,23 +63,23 @@ class Controls(pn.viewable.Viewer):
         super().__init__(**params)
         self.preset_buttons = []
         for key, preset in PRESETS.items():
-            b = pn.widgets.Button(name=preset.label, description=preset.description,
-                                  button_type="light", sizing_mode="stretch_width", margin=(2, 3))
+            b = pn.widgets.Button(label=preset.label, description=preset.description,
+                                  color="light", sizing_mode="stretch_width", margin=(2, 3))
             b.on_click(lambda _event, key=key: self.load_preset(key))
             self.preset_buttons.append(b)
         self.note = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10),
                                      css_classes=["ftc-preset-note"])
-        self.replan_button = pn.widgets.Button(name="Apply replanning", button_type="primary",
+        self.replan_button = pn.widgets.Button(label="Apply replanning", color="primary",
                                                sizing_mode="stretch_width",
                                                description="Rerun with the reference adapted to the "
                                                            "classified fault (postponed arrival or new target).")
         self.replan_button.on_click(lambda _event: self.state.apply_replanning())
         self.auto = pn.widgets.Checkbox.from_param(self.state.param.auto_replan,
-                                                   name="Replan automatically once classified",
+                                                   label="Replan automatically once classified",
                                                    margin=(8, 10))
         self.download = pn.widgets.FileDownload(callback=lambda: run_csv(self.state.result),
                                                 filename="ftc_run.csv", label="Download the run (CSV)",
-                                                button_type="default", sizing_mode="stretch_width")
+                                                color="default", sizing_mode="stretch_width")
         sections = [pn.Card(param_section(self.state, names), title=title, collapsible=True,
                             sizing_mode="stretch_width", margin=(4, 2))
                     for title, names in SECTIONS.items()]

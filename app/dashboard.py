@@ -26,7 +26,7 @@ COLUMN_MIN_WIDTH = 520          # below two such columns the views stack
 def theme_switch() -> pn.widgets.Button:
     """A header button that reloads the page in the other theme (``?theme=dark``), URL state kept."""
     dark = pn.config.theme == "dark"
-    button = pn.widgets.Button(name="\u2600 Light theme" if dark else "\u263E Dark theme", button_type="light",
+    button = pn.widgets.Button(label="\u2600 Light theme" if dark else "\u263E Dark theme", color="light",
                                width=150, margin=(5, 10), css_classes=["ftc-theme"])
     other = "default" if dark else "dark"
     button.js_on_click(code=f"""
