@@ -1,8 +1,13 @@
-"""The sidebar: presets, replanning, and widgets generated from the scenario's parameters.
+"""The sidebar: presets, replanning, and one widget per scenario parameter.
 
-Every widget is bound both ways to one parameter of the session's
-:class:`ftc_core.Scenario` (``pn.Param``); sliders report on release
-(``value_throttled``), so a drag costs one run.
+Each widget is built from its parameter of :class:`ftc_core.Scenario` (label,
+doc, bounds, step). A change made in a widget goes through
+:meth:`DashboardState.update`, which checks it and runs it, or refuses it and
+says why; the widgets always show the scenario's values, and the sliders'
+ranges follow the other parameters (``T_f <= T_end - t_start``,
+``T_f <= T_f,max``, ``T_win >= 2 Ts``, ``eps < S``, ...), so that every slider
+position is a valid value. Sliders act on release (``value_throttled``), so a
+drag costs one run.
 """
 from __future__ import annotations
 
@@ -11,12 +16,11 @@ from decimal import Decimal
 import panel as pn
 import param
 
-from ftc_core import Scenario
-
 from app.export import run_csv
 from app.presets import PRESETS
-from app.state import DashboardState
+from app.state import DashboardState, scenario_values, slider_range
 from app.widgets import ReleaseSlider
+from ftc_core import Scenario
 
 SECTIONS = {
     "Faults": ["fa1", "ta1", "fa2", "ta2", "loss1", "loss2", "ftc"],
@@ -33,25 +37,79 @@ def step_format(step: float) -> str:
     return "0[.]" + "0" * decimals if decimals else "0"
 
 
-def widget_specs(names: list[str]) -> dict[str, dict]:
-    """``pn.Param`` widget options: throttled sliders for real parameters, an input for integers.
+def toggle_label(label: str, on: bool) -> str:
+    """A toggle's text says its state, so its accessible name does too."""
+    return f"{label}: {'on' if on else 'off'}"
 
-    The labels are the parameters' own (``pn.Param`` shows ``label``).
+
+def make_widget(name: str, values: dict) -> pn.widgets.Widget:
+    """The widget of scenario parameter ``name``, from the parameter's label, doc, range and step,
+    showing its value in ``values`` (all the scenario's values: they set the slider's range)."""
+    p, value = Scenario.param[name], values[name]
+    if isinstance(p, param.Boolean):                 # a toggle: its text, with the state, is its accessible name
+        cls, kw = pn.widgets.Toggle, {"label": toggle_label(p.label, value), "color": "light"}
+    elif isinstance(p, param.Selector):
+        cls, kw = pn.widgets.Select, {"name": p.label, "options": list(p.objects)}
+    elif isinstance(p, param.Integer):
+        cls, kw = pn.widgets.IntInput, {"name": p.label, "start": p.bounds[0], "end": p.bounds[1]}
+    else:
+        start, end = slider_range(values, name)
+        cls, kw = ReleaseSlider, {"name": p.label, "start": start, "end": end, "step": p.step,
+                                  "format": step_format(p.step)}
+    if "description" in cls.param:                   # the parameter's doc as the widget's tooltip
+        kw["description"] = p.doc
+    return cls(value=value, sizing_mode="stretch_width", margin=(2, 10), **kw)
+
+
+class ScenarioWidgets:
+    """The widgets of the scenario parameters ``names``, kept in step with the state.
+
+    Attributes
+    ----------
+    widgets : dict
+        Parameter name to widget.
     """
-    specs = {}
-    for n in names:
-        p = Scenario.param[n]
-        if isinstance(p, param.Integer):
-            specs[n] = {"type": pn.widgets.IntInput}
-        elif isinstance(p, param.Number):
-            specs[n] = {"type": ReleaseSlider, "throttled": True, "format": step_format(p.step)}
-    return specs
+
+    def __init__(self, state: DashboardState, names: list[str]):
+        self.state = state
+        self._syncing = False
+        values = scenario_values(state.scenario)
+        self.widgets = {n: make_widget(n, values) for n in names}
+        for n, w in self.widgets.items():
+            event = "value_throttled" if isinstance(w, ReleaseSlider) else "value"
+            w.param.watch(lambda e, n=n: self._changed(n, e.new), event)
+        state.scenario.param.watch(lambda *_e: self.sync(), list(names) + [p for p in _RANGE_DEPENDS if p not in names])
+        state.param.watch(lambda *_e: self.sync(), "rejected")
+        self.sync()
+
+    def _changed(self, name: str, value) -> None:
+        if not self._syncing and value != getattr(self.state.scenario, name):
+            self.state.update(**{name: value})
+
+    def sync(self) -> None:
+        """Show the scenario's values, and the ranges they leave each slider."""
+        values = scenario_values(self.state.scenario)
+        self._syncing = True
+        try:
+            for n, w in self.widgets.items():
+                updates = {"value": values[n]}
+                if isinstance(w, ReleaseSlider):
+                    updates["start"], updates["end"] = slider_range(values, n)
+                    updates["value_throttled"] = values[n]
+                elif isinstance(w, pn.widgets.Toggle):
+                    updates["label"] = toggle_label(Scenario.param[n].label, values[n])
+                with param.edit_constant(w):
+                    w.param.update(**updates)
+        finally:
+            self._syncing = False
+
+    def column(self) -> pn.Column:
+        """The widgets, one below the other."""
+        return pn.Column(*self.widgets.values(), sizing_mode="stretch_width")
 
 
-def param_section(state: DashboardState, names: list[str]) -> pn.Param:
-    """Widgets for ``names`` of the state's scenario, bound both ways."""
-    return pn.Param(state.scenario, parameters=names, widgets=widget_specs(names), show_name=False,
-                    sizing_mode="stretch_width", default_layout=pn.Column)
+# every parameter another slider's range depends on (see app.state.slider_range)
+_RANGE_DEPENDS = ("T_end", "t_start", "Tf", "Tf_max", "T_win", "Ts", "S1", "S2", "eps1", "eps2")
 
 
 class Controls(pn.viewable.Viewer):
@@ -69,40 +127,58 @@ class Controls(pn.viewable.Viewer):
             self.preset_buttons.append(b)
         self.note = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10),
                                      css_classes=["ftc-preset-note"])
+        self._preset = None
         self.replan_button = pn.widgets.Button(label="Apply replanning", color="primary",
                                                sizing_mode="stretch_width",
                                                description="Rerun with the reference adapted to the "
                                                            "classified fault (postponed arrival or new target).")
         self.replan_button.on_click(lambda _event: self.state.apply_replanning())
-        self.auto = pn.widgets.Checkbox.from_param(self.state.param.auto_replan,
-                                                   label="Replan automatically once classified",
-                                                   margin=(8, 10))
+        auto = self.state.param.auto_replan
+        self.auto = pn.widgets.Toggle(label=toggle_label(auto.label, self.state.auto_replan),
+                                      value=self.state.auto_replan, color="light",
+                                      sizing_mode="stretch_width", margin=(6, 10))
+        self.auto.param.watch(lambda e: setattr(self.state, "auto_replan", e.new), "value")
         self.download = pn.widgets.FileDownload(callback=lambda: run_csv(self.state.result),
                                                 filename="ftc_run.csv", label="Download the run (CSV)",
                                                 color="default", sizing_mode="stretch_width")
-        sections = [pn.Card(param_section(self.state, names), title=title, collapsible=True,
-                            sizing_mode="stretch_width", margin=(4, 2))
-                    for title, names in SECTIONS.items()]
-        advanced = pn.Card(param_section(self.state, ADVANCED), title="Advanced: gains, sampling, start",
-                           collapsed=True, sizing_mode="stretch_width", margin=(4, 2))
+        self.sections = {title: ScenarioWidgets(self.state, names) for title, names in SECTIONS.items()}
+        self.sections["Advanced: gains, sampling, start"] = ScenarioWidgets(self.state, ADVANCED)
+        cards = [pn.Card(w.column(), title=title, collapsed=title.startswith("Advanced"),
+                         sizing_mode="stretch_width", margin=(4, 2)) for title, w in self.sections.items()]
         self._layout = pn.Column(
             pn.pane.Markdown("### Presets"), pn.GridBox(*self.preset_buttons, ncols=2, sizing_mode="stretch_width"),
             self.note,
             pn.pane.Markdown("### Replanning"),
             self.replan_button, self.auto,
-            *sections, advanced, self.download, sizing_mode="stretch_width")
-        self._sync_button()
+            *cards, self.download, sizing_mode="stretch_width")
+        self._sync_buttons()
+
+    @property
+    def widgets(self) -> dict[str, pn.widgets.Widget]:
+        """Every scenario widget by parameter name."""
+        return {n: w for section in self.sections.values() for n, w in section.widgets.items()}
 
     def load_preset(self, key: str) -> None:
-        """Load preset ``key`` and show what to look at."""
+        """Load preset ``key`` and show what to look at (until the scenario leaves the preset)."""
         preset = PRESETS[key]
-        self.state.load(preset.values)
-        self.note.object = f"**{preset.label}:** {preset.description}"
+        if self.state.load(preset.values):
+            self._preset = preset
+            self.note.object = f"**{preset.label}:** {preset.description}"
 
     @param.depends("state.result", "state.auto_replan", watch=True)
-    def _sync_button(self) -> None:
+    def _sync_buttons(self) -> None:
         result = self.state.result
         self.replan_button.disabled = self.state.auto_replan or (result is not None and result.replanned)
+        self.auto.param.update(value=self.state.auto_replan,
+                               label=toggle_label(self.state.param.auto_replan.label, self.state.auto_replan))
+        if self._preset is not None and result is not None and not self._on_preset(result.values):
+            self._preset, self.note.object = None, ""
+
+    def _on_preset(self, values: dict) -> bool:
+        """Whether ``values`` are still those of the loaded preset (replanning aside)."""
+        defaults = {k: p.default for k, p in Scenario.param.objects("existing").items() if k != "name"}
+        want = {**defaults, **self._preset.values}
+        return all(values[k] == v for k, v in want.items() if k != "replan")
 
     def __panel__(self):
         return self._layout

@@ -244,7 +244,7 @@ class DashboardState(param.Parameterized):
 
     scenario = param.ClassSelector(class_=Scenario, constant=True,
                                    doc="The single source of truth of this session.")
-    auto_replan = param.Boolean(False, label="Replan automatically once classified",
+    auto_replan = param.Boolean(False, label="Replan automatically",
                                 doc="Replan automatically as soon as a fault is classified.")
     result = param.ClassSelector(class_=Result, default=None, allow_None=True, constant=True,
                                  doc="Latest good result.")
@@ -273,6 +273,7 @@ class DashboardState(param.Parameterized):
         the values, a change runs the original plan (or replans, with
         :attr:`auto_replan`).
         """
+        asked = values
         values = {"replan": self.auto_replan, **values}
         if self.auto_replan:
             values["replan"] = True
@@ -281,7 +282,7 @@ class DashboardState(param.Parameterized):
             probe.param.update(**values)
             probe.validate()
         except (ValueError, TypeError) as exc:
-            self._reject(str(exc))
+            self._reject(self._refusal(asked, exc))
             return False
         self._adjusting = True
         try:
@@ -366,6 +367,16 @@ class DashboardState(param.Parameterized):
             self.param.update(result=result, message="")
         return True
 
+    def _refusal(self, asked: dict, exc: Exception) -> str:
+        """Why ``asked`` was refused; for one slider, its label and the range it allows now."""
+        if len(asked) == 1:
+            (name, value), = asked.items()
+            p = Scenario.param[name]
+            if isinstance(p, param.Number) and not isinstance(p, param.Integer) and isinstance(value, (int, float)):
+                lo, hi = slider_range(scenario_values(self.scenario), name, soft=False)
+                return f"{label_of(name)} = {value:g} is not allowed: it must be in [{lo:g}, {hi:g}] now ({exc})"
+        return str(exc)
+
     def _reject(self, text: str, roll_back: bool = True) -> None:
         """Say why a change was refused; restore the shown result's values (or the defaults)."""
         changed = self._roll_back() if roll_back else []
@@ -420,13 +431,14 @@ def _on_grid(b: float, step: float, up: bool, inclusive: bool) -> float:
     return k * step
 
 
-def slider_range(values: dict, name: str) -> tuple[float, float]:
+def slider_range(values: dict, name: str, soft: bool = True) -> tuple[float, float]:
     """Start and end of the slider of parameter ``name``: its soft bounds, narrowed to what its own
     bounds and the other ``values`` allow, on the grid of its step. Both ends are valid values
-    (the current value is kept inside, should it lie off the grid)."""
+    (the current value is kept inside, should it lie off the grid). With ``soft=False``, the whole
+    range the scenario accepts now (a link may go beyond the sliders)."""
     p = Scenario.param[name]
     step = p.step or 0.01
-    lo, hi = p.softbounds if p.softbounds is not None else p.bounds
+    lo, hi = p.softbounds if soft and p.softbounds is not None else p.bounds
     (blo, bhi), (ilo, ihi) = p.bounds, p.inclusive_bounds
     dlo, dhi, idlo, idhi = _dynamic_limits(values, name)
     start = max(_on_grid(b, step, True, inc) for b, inc in ((lo, True), (blo, ilo), (dlo, idlo)) if math.isfinite(b))

@@ -143,11 +143,12 @@ class Scenario(param.Parameterized):
     replan = param.Boolean(False, label="Replanning (adapted reference from t_r)",
                            doc="Classify detected faults online and switch to the adapted "
                                "reference at the replanning instant t_r (Section 6).")
-    ftc = param.Boolean(True, label="Fault compensation (FTC) on",
+    ftc = param.Boolean(True, label="Fault compensation (FTC)",
                         doc="Compensate the estimated faults in (15); False runs the same loop without.")
     estimator = param.Selector(default="kernel", objects=list(ESTIMATORS), label="Fault estimator form",
-                               doc="Discrete form of (10)-(11): 'kernel' (one kernel for every term) "
-                                   "or 'literal' (shows the algebraic loop).")
+                               doc="Discrete form of (10)-(11): 'kernel' (one kernel for every term), "
+                                   "'literal' (shows the algebraic loop) or 'jacobi1' (the Jacobi N = 1 "
+                                   "differentiator: less delay, more noise).")
     family = param.Selector(default="bezier", objects=list(FAMILIES), label="Reference family",
                             doc="Shape of the rest-to-rest reference: 'bezier' (9) or 'quintic' "
                                 "(C2: u* does not jump at the start).")
