@@ -18,7 +18,9 @@ import param
 
 from app.export import run_csv
 from app.presets import PRESETS
-from app.state import DashboardState, scenario_values, slider_range
+from app.compute import scenario_defaults, scenario_values
+from app.ranges import slider_range
+from app.state import DashboardState
 from app.widgets import ReleaseSlider
 from ftc_core import Scenario
 
@@ -176,8 +178,7 @@ class Controls(pn.viewable.Viewer):
 
     def _on_preset(self, values: dict) -> bool:
         """Whether ``values`` are still those of the loaded preset (replanning aside)."""
-        defaults = {k: p.default for k, p in Scenario.param.objects("existing").items() if k != "name"}
-        want = {**defaults, **self._preset.values}
+        want = {**scenario_defaults(), **self._preset.values}
         return all(values[k] == v for k, v in want.items() if k != "replan")
 
     def __panel__(self):

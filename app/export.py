@@ -5,7 +5,7 @@ import io
 
 import numpy as np
 
-from app.state import Result
+from app.compute import Result
 from app.words import badge_text, disagreement, timeline_rows, verdict_words
 
 

@@ -23,7 +23,7 @@ def warm_up() -> float:
     global _warm
     if _warm:
         return 0.0
-    from app.state import RunDiverged, compute
+    from app.compute import RunDiverged, compute
 
     t0 = time.perf_counter()
     for fa1, ta1 in WARM_FAULTS:

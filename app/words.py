@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 import ftc_core
-from app.state import Result
+from app.compute import Result
 from app.style import CLASS_SYMBOLS, INFEASIBLE
 
 FTC_OFF = "ftc off"

@@ -3,7 +3,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from bokeh.document import Document
 
+import app.compute as compute_module
 import app.state as state_module
 import ftc_core
 from app.dashboard import Dashboard
@@ -22,15 +24,15 @@ def state():
 
 @pytest.fixture
 def count_computes(monkeypatch):
-    """Number of :func:`app.state.compute` calls so far."""
+    """The runs :class:`DashboardState` computed so far (calls of :func:`app.compute.compute_run`)."""
     calls = []
-    real = state_module.compute
+    real = state_module.compute_run
 
     def counting(scenario):
         calls.append(scenario.param.values())
         return real(scenario)
 
-    monkeypatch.setattr(state_module, "compute", counting)
+    monkeypatch.setattr(state_module, "compute_run", counting)
     return calls
 
 
@@ -150,7 +152,7 @@ def test_unexpected_failure_is_a_message(state, monkeypatch):
     def broken(scenario):
         raise RuntimeError("boom")
 
-    monkeypatch.setattr(state_module, "simulate", broken)
+    monkeypatch.setattr(compute_module, "simulate", broken)
     state.scenario.fa1 = 0.2
     assert "RuntimeError" in state.message and "boom" in state.message
     assert state.result is good and state.scenario.fa1 == 0.3
@@ -280,3 +282,114 @@ def test_loss_of_effectiveness_changes_the_run(state):
     state.scenario.loss1 = 0.3
     assert state.message == ""
     assert not np.allclose(state.result.sim.u[:, 0], before.sim.u[:, 0])
+
+
+# --- in the background (a served page): off the event loop, latest wins, two phases (issue 8) -------
+
+class ManualPool:
+    """Stands in for the worker pool: runs the submitted jobs when told to."""
+
+    def __init__(self):
+        self.jobs = []
+
+    def submit(self, fn):
+        self.jobs.append(fn)
+
+    def run_next(self):
+        self.jobs.pop(0)()
+
+
+class LoopDocument(Document):
+    """A Bokeh document whose event-loop callbacks are queued in order and run by :func:`run_loop`."""
+
+    def __init__(self):
+        super().__init__()
+        self.next_ticks, self.timeouts = [], []
+
+    def add_next_tick_callback(self, callback):
+        self.next_ticks.append(callback)
+
+    def add_timeout_callback(self, callback, timeout_milliseconds):
+        self.timeouts.append(callback)
+
+
+def run_loop(doc: LoopDocument, timeouts: bool = False) -> None:
+    """Run the queued next-tick callbacks in order (and the time-outs first, if asked)."""
+    while timeouts and doc.timeouts:
+        doc.timeouts.pop(0)()
+    while doc.next_ticks:
+        doc.next_ticks.pop(0)()
+
+
+@pytest.fixture
+def served(monkeypatch):
+    """A background DashboardState on a bare Bokeh document, with a manual worker pool."""
+    pool = ManualPool()
+    monkeypatch.setattr(state_module, "WORKERS", pool)
+    doc = LoopDocument()
+    state = DashboardState(background=True, doc=doc)
+    assert state.result is None and len(pool.jobs) == 1     # the first run is queued, not computed
+    pool.run_next()
+    run_loop(doc)
+    assert state.result is not None and state.result.complete
+    return state, pool, doc
+
+
+def test_background_publishes_the_run_then_the_regions(served, monkeypatch):
+    state, pool, doc = served
+    phases = []
+    state.param.watch(lambda e: phases.append(e.new.complete), "result")
+    state.update(fa1=0.1)
+    assert state.result.values["fa1"] == 0.3                 # nothing computed on the caller's thread
+    pool.run_next()
+    run_loop(doc)
+    assert phases == [False, True]                           # time series first, regions after
+    assert state.result.values["fa1"] == 0.1 and state.result.complete
+
+
+def test_changes_during_a_run_are_coalesced_latest_wins(served, count_computes):
+    state, pool, doc = served
+    for k in range(10):                                      # a fast drag: ten releases while the first runs
+        state.update(fa1=0.01 * (k + 1))
+    assert len(pool.jobs) == 1                               # one computation in flight, none queued behind it
+    pool.run_next()
+    run_loop(doc)
+    assert len(pool.jobs) == 1                               # then only the latest is started
+    pool.run_next()
+    run_loop(doc)
+    assert [c["fa1"] for c in count_computes] == [pytest.approx(0.01), pytest.approx(0.1)]
+    assert state.result.values["fa1"] == pytest.approx(0.1) and state.scenario.fa1 == pytest.approx(0.1)
+
+
+def test_a_stale_result_is_never_published(served):
+    state, pool, doc = served
+    shown = []
+    state.param.watch(lambda e: shown.append(e.new.values["fa1"]), "result")
+    state.update(fa1=0.11)
+    state.update(fa1=0.22)                                   # arrives while 0.11 runs
+    pool.run_next()
+    run_loop(doc)
+    pool.run_next()
+    run_loop(doc)
+    assert 0.11 not in shown and shown[-1] == 0.22
+
+
+def test_a_diverging_latest_change_is_rolled_back_in_the_background(served):
+    state, pool, doc = served
+    good = state.result
+    assert state.update(F1_target=1.25, F2_target=5.0)        # accepted for computing ...
+    pool.run_next()
+    run_loop(doc)
+    assert "diverged" in state.message                        # ... refused once it diverged
+    assert state.result is good and (state.scenario.F1_target, state.scenario.F2_target) == (2.0, 2.5)
+    assert not state.updating_run and not state.updating_regions
+
+
+def test_a_late_run_shows_busy_views(served):
+    state, pool, doc = served
+    state.update(fa1=0.15)
+    run_loop(doc, timeouts=True)                             # the busy delay passes before the run is done
+    assert state.updating_run and state.updating_regions
+    pool.run_next()
+    run_loop(doc)
+    assert not state.updating_run and not state.updating_regions

@@ -10,7 +10,8 @@ from bokeh.models import (Arrow, ColumnDataSource, Label, LabelSet, LegendItem, 
                           Title, VeeHead)
 from bokeh.palettes import Blues256
 
-from app.state import DashboardState, RegionMap, Result
+from app.compute import RegionMap, Result
+from app.state import DashboardState
 from app.style import (CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, INFEASIBLE, NEUTRAL, add_hover, explained,
                        make_figure, style_legend)
 
@@ -148,13 +149,20 @@ class RegionsView(pn.viewable.Viewer):
         if self.state.result is not None:
             self.refresh()
 
+    @param.depends("state.updating_regions", watch=True)
+    def _busy(self) -> None:
+        self._layout.loading = self.state.updating_regions
+
     def _on_tap(self, event: Tap) -> None:
         self.state.set_target(event.x, event.y)
 
     @param.depends("state.result", watch=True)
     def refresh(self) -> None:
-        """Redraw the region map, the points and the labels of the current result, in place."""
+        """Redraw the region map, the points and the labels of the current result, in place
+        (once its second phase has computed the map)."""
         result: Result = self.state.result
+        if not result.complete:
+            return
         region: RegionMap = result.region
         v, c = result.values, result.classification
         F1, F2 = region.F1, region.F2

@@ -6,7 +6,8 @@ import html
 import panel as pn
 import param
 
-from app.state import DashboardState, Result
+from app.compute import Result
+from app.state import DashboardState
 from app.style import CLASS_COLORS, OFF_COLOR, VERDICT_COLORS
 from app.words import FTC_OFF, badge_text, disagreement, headline, seconds, timeline_rows, verdict_words
 
@@ -43,7 +44,8 @@ def timeline_html(result: Result) -> str:
 def status_text(result: Result) -> str:
     """One line: T_min, estimated faults, estimator delay and cutoff, run time, note."""
     c, v = result.classification, result.values
-    parts = [f"<b>T_min</b> {seconds(c.T_min)} (T_f = {v['Tf']:g} s, T_f,max = {v['Tf_max']:g} s)",
+    parts = [f"<b>T_min</b> {seconds(c.T_min)} with the faults, {seconds(c.T_min_fault_free)} without "
+             f"(T_f = {v['Tf']:g} s, T_f,max = {v['Tf_max']:g} s)",
              f"<b>F̂a</b> ({c.Fa_hat[0]:+.3f}, {c.Fa_hat[1]:+.3f})",
              f"<b>estimator</b> delay {result.delay * 1e3:.0f} ms, cutoff {result.cutoff:.1f} Hz",
              f"<b>run</b> {result.run_time * 1e3:.0f} ms"]

@@ -12,7 +12,8 @@ import param
 from bokeh.models import ColumnDataSource, Label, Range1d, Span
 
 from app.downsample import minmax_decimate
-from app.state import DashboardState, Result
+from app.compute import Result
+from app.state import DashboardState
 from app.style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, add_hover, explained, make_figure,
                        style_legend, update_range)
 
@@ -66,6 +67,10 @@ class TimeSeriesView(pn.viewable.Viewer):
     def shows(self, result: Result) -> bool:
         """Whether the view has data for ``result`` (else it stays empty)."""
         return True
+
+    @param.depends("state.updating_run", watch=True)
+    def _busy(self) -> None:
+        self._layout.loading = self.state.updating_run
 
     @param.depends("state.result", watch=True)
     def refresh(self) -> None:

@@ -6,7 +6,8 @@ import panel as pn
 import param
 from bokeh.models import ColumnDataSource, Legend, LegendItem, LinearColorMapper, Range1d
 
-from app.state import DashboardState, Result
+from app.compute import Result
+from app.state import DashboardState
 from app.style import CLASS_COLORS, CLASS_NAMES, add_hover, explained, make_figure, style_legend
 
 
@@ -74,10 +75,16 @@ class ToleranceView(pn.viewable.Viewer):
         if self.state.result is not None:
             self.refresh()
 
+    @param.depends("state.updating_regions", watch=True)
+    def _busy(self) -> None:
+        self._layout.loading = self.state.updating_regions
+
     @param.depends("state.result", watch=True)
     def refresh(self) -> None:
         """Redraw the map (only when it changed) and move the markers."""
         result: Result = self.state.result
+        if not result.complete:
+            return
         tmap, v = result.tolerance, result.values
         if tmap is not self._map:
             self._map = tmap

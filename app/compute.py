@@ -1,0 +1,276 @@
+"""What a page computes for one scenario: the run, its classification and outcome, the regions.
+
+:func:`compute_run` (the first phase: what a slider visibly changes) and
+:func:`complete` (the second: the region and fault-tolerance maps) are pure
+functions of a :class:`ftc_core.Scenario`; :class:`app.state.DashboardState`
+runs them, in the background on a server. :func:`check_budget` keeps a page's
+work bounded.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+from functools import lru_cache
+
+import numpy as np
+
+from ftc_core import (FaultToleranceMap, FaultToleranceMargins, Outcome, Scenario, Simulation, classify,
+                      fault_tolerance_map, fault_tolerance_margins, jacobi_estimator, min_transfer_time,
+                      nominal_limits, outcome, simulate)
+from ftc_core.scenario import MAX_SAMPLES
+
+PAGE_MAX_SAMPLES = 200_000   # samples of one run on the page: T_end / Ts (60 s at 0.3 ms)
+PAGE_MAX_WINDOW = 2_000      # samples of one estimator window on the page: T_win / Ts
+REGION_GRID = 100        # targets per axis of the reachable-region map
+TOLERANCE_GRID = 61      # fault amplitudes per axis of the fault-tolerance map
+N_LEVELS = 4             # T_min contours drawn: Tf and evenly spaced times up to Tf_max
+FAULT_RANGE = 1.25       # the tolerance map spans |F_a,i| <= FAULT_RANGE * S_i (at least the softbounds)
+# parameters the offline fault-tolerance map does not depend on
+TOLERANCE_IGNORES = frozenset({"name", "fa1", "fa2", "ta1", "ta2", "noise", "seed", "ftc", "estimator",
+                               "replan", "K1", "K2", "K3", "Ts", "T_win", "T_end"})
+
+
+@dataclass(frozen=True)
+class RegionMap:
+    """Minimal transfer times over a grid of targets (paper, Fig. 5).
+
+    Attributes
+    ----------
+    F1, F2 : (m,), (p,) arrays
+        Grid of targets ``F1(Tf)``, ``F2(Tf)``.
+    T_min : (p, m) array
+        Smallest transfer time from the start with the limits shifted by ``Fa_hat``
+        (``inf`` where unreachable).
+    T_min_fault_free : (p, m) array
+        The same with the fault-free limits.
+    levels : tuple of float
+        Transfer times whose regions are drawn: ``Tf`` first, ``Tf_max`` last.
+    Fa_hat : (2,) array
+        Estimated fault amplitudes that shift the limits.
+    u_min, u_max : (2,) arrays
+        The shifted admissible intervals of the nominal inputs.
+    """
+
+    F1: np.ndarray
+    F2: np.ndarray
+    T_min: np.ndarray
+    T_min_fault_free: np.ndarray
+    levels: tuple
+    Fa_hat: np.ndarray
+    u_min: np.ndarray
+    u_max: np.ndarray
+
+
+@dataclass(frozen=True)
+class Result:
+    """Everything the views draw, computed once per change.
+
+    Attributes
+    ----------
+    values : dict
+        The scenario's parameter values of this run.
+    sim : ftc_core.Simulation
+        The run shown (with the adapted reference when ``replanned``).
+    unadapted : ftc_core.Simulation or None
+        The same scenario without replanning, for comparison (only when ``replanned``).
+    classification : ftc_core.classification.Classification
+        Fault class, ``T_min``, replanning instant, estimated amplitudes, new target.
+    region : RegionMap or None
+        ``None`` until the second phase (:func:`complete`) has run.
+    tolerance : ftc_core.FaultToleranceMap or None
+        Fault class over a grid of amplitudes ``(F_a1, F_a2)`` (second phase).
+    margins : ftc_core.FaultToleranceMargins or None
+        Largest tolerated single faults per actuator and sign (second phase).
+    outcome : ftc_core.Outcome
+        What the shown run did: tracked, saturated or failed.
+    delay, cutoff : float
+        Delay [s] and cutoff [Hz] of the derivative estimator eq. (1).
+    run_time : float
+        Wall time of the whole computation [s].
+    """
+
+    values: dict
+    sim: Simulation
+    unadapted: Simulation | None
+    classification: object
+    outcome: Outcome
+    delay: float
+    cutoff: float
+    run_time: float
+    region: RegionMap | None = None
+    tolerance: FaultToleranceMap | None = None
+    margins: FaultToleranceMargins | None = None
+
+    @property
+    def complete(self) -> bool:
+        """Whether the regions and the fault-tolerance map are computed too."""
+        return self.region is not None
+
+    @property
+    def replanned(self) -> bool:
+        """Whether the shown run switched to an adapted reference."""
+        return self.unadapted is not None
+
+
+class RunDiverged(RuntimeError):
+    """The closed loop left the domain of the model; the message says where."""
+
+
+def scenario_values(scenario: Scenario) -> dict:
+    """The parameter values of ``scenario`` without its name."""
+    return {k: v for k, v in scenario.param.values().items() if k != "name"}
+
+
+def region_axes(values: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Target grid of the reachable-region map.
+
+    It covers the scenario's soft bounds of the target sliders, widened to
+    contain the start and the target, so the axes stay put while faults,
+    limits or times change.
+    """
+    lo1, hi1 = Scenario.param.F1_target.softbounds
+    lo2, hi2 = Scenario.param.F2_target.softbounds
+    F1s = (values["F1_start"], values["F1_target"])
+    F2s = (values["F2_start"], values["F2_target"])
+    lo1, hi1 = min(lo1, *F1s), max(hi1, *F1s)
+    lo2, hi2 = min(lo2, *F2s), max(hi2, *F2s)
+    pad1, pad2 = 0.05 * (hi1 - lo1), 0.05 * (hi2 - lo2)
+    return (np.linspace(max(lo1 - pad1, 0.02), hi1 + pad1, REGION_GRID),
+            np.linspace(lo2 - pad2, hi2 + pad2, REGION_GRID))
+
+
+def transfer_levels(Tf: float, Tf_max: float, n: int = N_LEVELS) -> tuple:
+    """``Tf`` and ``n - 1`` evenly spaced larger transfer times up to ``Tf_max``."""
+    if Tf_max <= Tf:
+        return (float(Tf),)
+    return tuple(float(v) for v in np.linspace(Tf, Tf_max, n))
+
+
+def _key(values: dict, ignore: frozenset = frozenset({"name"})) -> tuple:
+    return tuple(sorted((k, v) for k, v in values.items() if k not in ignore))
+
+
+@lru_cache(maxsize=64)
+def _fault_free_T_min(start: tuple, lo: tuple, hi: tuple, axes_key: tuple) -> np.ndarray:
+    G1, G2 = np.meshgrid(np.linspace(*axes_key[0]), np.linspace(*axes_key[1]))
+    out = min_transfer_time(start, G1, G2, lo, hi)
+    out.setflags(write=False)
+    return out
+
+
+def compute_region(scenario: Scenario, Fa_hat) -> RegionMap:
+    """:class:`RegionMap` of ``scenario`` with the limits shifted by ``Fa_hat``."""
+    v = scenario_values(scenario)
+    F1, F2 = region_axes(v)
+    G1, G2 = np.meshgrid(F1, F2)
+    Fa_hat = np.asarray(Fa_hat, dtype=float)
+    u_min, u_max = nominal_limits(scenario, Fa_hat)
+    start = (v["F1_start"], v["F2_start"])
+    T_min = min_transfer_time(start, G1, G2, u_min, u_max)
+    lo, hi = (tuple(float(a) for a in lim) for lim in nominal_limits(scenario))
+    free = _fault_free_T_min(start, lo, hi, ((F1[0], F1[-1], len(F1)), (F2[0], F2[-1], len(F2))))
+    return RegionMap(F1=F1, F2=F2, T_min=T_min, T_min_fault_free=free,
+                     levels=transfer_levels(v["Tf"], v["Tf_max"]), Fa_hat=Fa_hat,
+                     u_min=np.asarray(u_min), u_max=np.asarray(u_max))
+
+
+def tolerance_axes(values: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Fault amplitudes spanned by the fault-tolerance map."""
+    axes = []
+    for i in (1, 2):
+        lo, hi = getattr(Scenario.param, f"fa{i}").softbounds
+        half = max(FAULT_RANGE * values[f"S{i}"], -lo, hi)
+        axes.append(np.linspace(-half, half, TOLERANCE_GRID))
+    return axes[0], axes[1]
+
+
+@lru_cache(maxsize=32)
+def _tolerance(key: tuple) -> tuple[FaultToleranceMap, FaultToleranceMargins]:
+    values = dict(key)
+    scenario = Scenario(**values)
+    return fault_tolerance_map(scenario, *tolerance_axes(values)), fault_tolerance_margins(scenario)
+
+
+def compute_tolerance(scenario: Scenario) -> tuple[FaultToleranceMap, FaultToleranceMargins]:
+    """Fault-tolerance map and margins of ``scenario``, cached on the parameters they depend on
+    (start, target, limits, margins, transfer times)."""
+    return _tolerance(_key(scenario_values(scenario), TOLERANCE_IGNORES))
+
+
+@lru_cache(maxsize=64)
+def estimator_figures(T_win: float, Ts: float) -> tuple[float, float]:
+    """Delay [s] and cutoff [Hz] of the derivative estimator eq. (1) (cached: the cutoff is a search)."""
+    est = jacobi_estimator(T_win, Ts)
+    return est.delay, est.cutoff
+
+
+def check_budget(scenario: Scenario) -> None:
+    """Refuse a run beyond the page's work budget, naming the sliders that set it.
+
+    A page serves a whole class from one machine: at most :data:`PAGE_MAX_SAMPLES`
+    samples (``T_end / Ts``) and :data:`PAGE_MAX_WINDOW` samples per estimator window
+    (``T_win / Ts``), which keeps one run within about a second and ~100 MB. The
+    library's own limit (``ftc_core.scenario.MAX_SAMPLES``) is larger: such runs
+    belong in a script or a campaign.
+    """
+    s = scenario
+    samples, window = s.T_end / s.Ts, s.T_win / s.Ts
+    if samples > PAGE_MAX_SAMPLES * (1 + 1e-9):
+        raise ValueError(f"{label_of('T_end')} / {label_of('Ts')} = {samples:.0f} samples exceeds the page's "
+                         f"budget of {PAGE_MAX_SAMPLES} (T_end = {s.T_end:g} s, Ts = {s.Ts:g} s); "
+                         f"longer runs belong in a script: ftc_core allows {MAX_SAMPLES}")
+    if window > PAGE_MAX_WINDOW * (1 + 1e-9):
+        raise ValueError(f"{label_of('T_win')} / {label_of('Ts')} = {window:.0f} samples per window exceeds the "
+                         f"page's budget of {PAGE_MAX_WINDOW} (T_win = {s.T_win:g} s, Ts = {s.Ts:g} s)")
+
+
+def compute_run(scenario: Scenario) -> Result:
+    """First phase: the run, its classification and its outcome (what the time series and the
+    badge show); the regions and the tolerance map are left to :func:`complete`.
+
+    Raises
+    ------
+    ValueError
+        If :mod:`ftc_core` or the page's budget rejects the parameters (the message names them).
+    RunDiverged
+        If the shown run diverged.
+    """
+    t0 = time.perf_counter()
+    scenario.validate()
+    check_budget(scenario)
+    sim = simulate(scenario)
+    if sim.status != "ok":
+        raise RunDiverged(f"The run diverged at t = {sim.diverged_at:.2f} s ({sim.reason}).")
+    classification = classify(scenario, sim)          # a replanned run carries its own
+    unadapted = None
+    if scenario.replan:                               # the run without adaptation (itself if none was needed)
+        unadapted = sim if sim.unadapted is None else sim.unadapted
+    delay, cutoff = estimator_figures(scenario.T_win, scenario.Ts)
+    return Result(values=scenario_values(scenario), sim=sim, unadapted=unadapted,
+                  classification=classification, outcome=outcome(sim), delay=delay, cutoff=cutoff,
+                  run_time=time.perf_counter() - t0)
+
+
+def complete(result: Result, scenario: Scenario) -> Result:
+    """Second phase: ``result`` with the region map (limits shifted by the estimated faults)
+    and the fault-tolerance map and margins."""
+    t0 = time.perf_counter()
+    region = compute_region(scenario, result.classification.Fa_hat)
+    tolerance, margins = compute_tolerance(scenario)
+    return replace(result, region=region, tolerance=tolerance, margins=margins,
+                   run_time=result.run_time + time.perf_counter() - t0)
+
+
+def compute(scenario: Scenario) -> Result:
+    """Both phases: everything the views need for ``scenario``, once."""
+    return complete(compute_run(scenario), scenario)
+
+
+def scenario_defaults() -> dict:
+    """The default values of every scenario parameter."""
+    return {k: p.default for k, p in Scenario.param.objects("existing").items() if k != "name"}
+
+
+def label_of(name: str) -> str:
+    """The page's label of scenario parameter ``name``."""
+    return Scenario.param[name].label or name
