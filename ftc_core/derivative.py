@@ -25,11 +25,18 @@ quadratics.
 """
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 from numpy.polynomial import legendre as leg
+
+_HALF_POWER = 1 / np.sqrt(2)    # -3 dB
+_SCAN_STEP = 1 / 16             # cutoff scan step, in units of 1 / T_win
+_BLOCK = 16                     # frequencies evaluated at once by the cutoff search ...
+_BLOCK_TAPS = 2**19             # ... and at most this many frequencies x taps (4 MiB per array)
 
 
 @dataclass(frozen=True)
@@ -88,8 +95,29 @@ def causal_fir(y: np.ndarray, weights: np.ndarray) -> np.ndarray:
     return np.stack([np.convolve(padded[:, i], weights, mode="valid") for i in range(y.shape[1])], axis=1)
 
 
+def _finite(name: str, value) -> float:
+    """``value`` as a float; ``ValueError`` naming ``name`` unless it is a finite real number (not a bool)."""
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        try:
+            x = float(value)
+        except OverflowError:               # an int beyond float range
+            x = math.inf
+        if math.isfinite(x):
+            return x
+    raise ValueError(f"{name} must be a finite real number, got {value!r}")
+
+
+def _integer(name: str, value, least: int) -> int:
+    """``value`` as an int; ``ValueError`` naming ``name`` unless it is an integer ``>= least`` (not a bool)."""
+    if (isinstance(value, numbers.Real) and not isinstance(value, bool)
+            and (isinstance(value, numbers.Integral) or float(value).is_integer()) and value >= least):
+        return int(value)
+    raise ValueError(f"{name} must be an integer >= {least}, got {value!r}")
+
+
 def window_samples(T_win: float, Ts: float) -> int:
-    """Number of sampling intervals ``L`` in a window; requires ``T_win >= 2 Ts``."""
+    """Number of sampling intervals ``L`` in a window; requires finite ``T_win >= 2 Ts``, ``Ts > 0``."""
+    T_win, Ts = _finite("T_win", T_win), _finite("Ts", Ts)
     if not Ts > 0:
         raise ValueError(f"Ts must be > 0, got {Ts}")
     if not T_win >= 2 * Ts * (1 - 1e-9):
@@ -141,42 +169,79 @@ def _weights(L: int, Ts: float, alpha: float, beta: float, N: int, n: int, tau: 
     return w, tau_e
 
 
+def _gain_ratio(weights: np.ndarray, Ts: float, n: int, f: np.ndarray) -> np.ndarray:
+    """``|H(f)| / (2 pi f)^n`` at the frequencies ``f`` [Hz]; memory ``len(f) * len(weights)``."""
+    arg = np.multiply.outer(f, 2 * np.pi * Ts * np.arange(len(weights)))
+    return np.hypot(np.cos(arg) @ weights, np.sin(arg) @ weights) / (2 * np.pi * f) ** n
+
+
 def _cutoff(weights: np.ndarray, Ts: float, n: int) -> float:
-    """-3 dB frequency of ``|H(f)| / (2 pi f)^n`` (first crossing, Hz)."""
-    j = np.arange(len(weights))
+    """-3 dB frequency of ``|H(f)| / (2 pi f)^n`` (first crossing, Hz; Nyquist if none).
+
+    The response is scanned from 0 in steps of ``1 / (16 T)`` (the main lobe is
+    about ``1 / T`` wide), a bounded block of frequencies at a time, up to the first
+    sample at or below -3 dB; the crossing in that step is found by regula falsi.
+    Time and memory grow linearly with the window.
+    """
     fny = 0.5 / Ts
+    m = max(1, min(_BLOCK, _BLOCK_TAPS // len(weights)))      # frequencies per block
+    step = _SCAN_STEP / ((len(weights) - 1) * Ts)
 
-    def ratio(f):
-        H = np.abs(np.exp(-2j * np.pi * np.outer(np.atleast_1d(f), j) * Ts) @ weights)
-        return H / (2 * np.pi * np.atleast_1d(f)) ** n
+    def excess(f):                                   # > 0 above -3 dB
+        return _gain_ratio(weights, Ts, n, np.atleast_1d(f)) - _HALF_POWER
 
-    grid = np.linspace(fny / 4000, fny, 4000)
-    below = np.nonzero(ratio(grid) <= 1 / np.sqrt(2))[0]
-    if below.size == 0:
-        return fny
-    lo, hi = (grid[below[0] - 1] if below[0] > 0 else 0.0), grid[below[0]]
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if ratio(mid)[0] > 1 / np.sqrt(2) else (lo, mid)
-    return float(0.5 * (lo + hi))
+    a, ga = 0.0, 1.0 - _HALF_POWER                   # the limit at f -> 0: exact on t^n
+    while a < fny:
+        f = np.minimum(a + step * np.arange(1, m + 1), fny)
+        g = excess(f)
+        k = int(np.argmax(g <= 0))
+        if g[k] <= 0:
+            if k:
+                a, ga = f[k - 1], g[k - 1]
+            return _regula_falsi(excess, a, ga, f[k], g[k])
+        a, ga = f[-1], g[-1]
+    return fny
 
 
-def _check(T_win, Ts, alpha, beta, N, n, tau) -> int:
-    """Validate estimator parameters; return the window length in samples."""
-    if int(n) != n or n < 1:
-        raise ValueError(f"n (derivative order) must be an integer >= 1, got {n}")
-    if int(N) != N or N < 0:
-        raise ValueError(f"N (truncation order) must be an integer >= 0, got {N}")
+def _regula_falsi(g, a: float, ga: float, b: float, gb: float, rtol: float = 1e-12) -> float:
+    """Root of ``g`` in ``(a, b]`` given ``g(a) = ga > 0 >= g(b) = gb`` (Illinois variant:
+    an end kept twice in a row has its value halved, so both ends converge)."""
+    kept = 0                                         # +1: ``b`` kept last time, -1: ``a``
+    while gb < 0 and b - a > rtol * b:
+        c = (a * gb - b * ga) / (gb - ga)
+        gc = float(g(c)[0])
+        if gc > 0:
+            a, ga = c, gc
+            gb = gb / 2 if kept > 0 else gb
+            kept = 1
+        else:
+            b, gb = c, gc
+            ga = ga / 2 if kept < 0 else ga
+            kept = -1
+    return float(b)
+
+
+def _check(T_win, Ts, alpha, beta, N, n, tau) -> tuple:
+    """Validate estimator parameters (``ValueError`` naming the first bad one); return them
+    normalized, with the window in samples: ``(L, Ts, alpha, beta, N, n, tau)`` for :func:`_weights`."""
+    n = _integer("n (derivative order)", n, 1)
+    N = _integer("N (truncation order)", N, 0)
+    alpha, beta = _finite("alpha", alpha), _finite("beta", beta)
     if alpha < n or beta < n:
-        raise ValueError(f"alpha and beta must be >= n = {n}, got alpha={alpha}, beta={beta}")
+        raise ValueError(f"alpha and beta must be >= n = {n}, got alpha={alpha:g}, beta={beta:g}")
+    if tau is not None:
+        tau = _finite("tau", tau)
+        if not 0.0 <= tau <= 1.0:
+            raise ValueError(f"tau must be in [0, 1], got {tau:g}")
     L = window_samples(T_win, Ts)
-    q = int(n) + int(N)
-    if L < q + 1:
-        raise ValueError(f"T_win must span at least {q + 1} samples for a degree-{q} fit, "
-                         f"got {L + 1} (T_win={T_win:g}, Ts={Ts:g})")
-    if tau is not None and not 0.0 <= tau <= 1.0:
-        raise ValueError(f"tau must be in [0, 1], got {tau}")
-    return L
+    q = n + N
+    support = L + 1 - (alpha > n) - (beta > n)       # the weight vanishes at an end where alpha (beta) > n
+    needed = q + 1 + (tau is None)                   # the fit, and its residual to find the reading age
+    if support < needed:
+        raise ValueError(f"T_win must span at least {needed} samples of nonzero weight for a degree-{q} fit"
+                         f"{'' if tau is None else f' read at tau={tau:g}'}, got {support} "
+                         f"(T_win={T_win:g}, Ts={Ts:g}, alpha={alpha:g}, beta={beta:g})")
+    return L, float(Ts), alpha, beta, N, n, tau
 
 
 def jacobi_estimator(T_win: float, Ts: float, alpha: float = 1.0, beta: float = 1.0,
@@ -204,14 +269,20 @@ def jacobi_estimator(T_win: float, Ts: float, alpha: float = 1.0, beta: float = 
     Returns
     -------
     DerivativeEstimator
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter, if one is not a finite real number (bools
+        excluded), out of range, or the window holds too few samples.
     """
-    L = _check(T_win, Ts, alpha, beta, N, n, tau)
-    n, N, q = int(n), int(N), int(n) + int(N)
+    args = _check(T_win, Ts, alpha, beta, N, n, tau)
+    L, Ts, alpha, beta, N, n, tau = args
     T = L * Ts
-    w, tau_e = _weights(L, float(Ts), float(alpha), float(beta), N, n, tau)
+    w, tau_e = _weights(*args)
     w = w.copy()
-    exactness = q + 1 if tau is None else q
-    return DerivativeEstimator(weights=w, T_win=T, Ts=Ts, alpha=float(alpha), beta=float(beta),
+    exactness = n + N + 1 if tau is None else n + N
+    return DerivativeEstimator(weights=w, T_win=T, Ts=Ts, alpha=alpha, beta=beta,
                                N=N, n=n, delay=tau_e * T, exactness=exactness,
                                cutoff=_cutoff(w, Ts, n), noise_gain=float(np.sqrt(np.sum(w**2))))
 
@@ -223,5 +294,4 @@ def derivative_weights(T_win: float, Ts: float, alpha: float = 1.0, beta: float 
     ``y^(n)_k ~ sum_j w[j] * y[k - j]``, ``j = 0 .. T_win/Ts``. The defaults are
     eq. (1): ``y'(t - T_win/2)``, exact on quadratics. See :func:`jacobi_estimator`.
     """
-    L = _check(T_win, Ts, alpha, beta, N, n, None)
-    return _weights(L, float(Ts), float(alpha), float(beta), int(N), int(n), None)[0].copy()
+    return _weights(*_check(T_win, Ts, alpha, beta, N, n, None))[0].copy()

@@ -1,6 +1,10 @@
 """Eq. (1) as a sampled FIR filter and the Jacobi family of algebraic derivative estimators."""
+import re
+
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from ftc_core.derivative import derivative_weights, jacobi_estimator
 
@@ -108,22 +112,35 @@ def test_zero_delay_costs_one_degree():
     assert _fir(est.weights, 4 * t - 1) == pytest.approx(4.0, abs=1e-10)
 
 
+def _gain_ratio(est, f):
+    """|H(f)| / (2 pi f)^n of the estimator, straight from its weights."""
+    j = np.arange(len(est.weights))
+    return np.abs(np.exp(-2j * np.pi * np.outer(np.atleast_1d(f), j) * est.Ts) @ est.weights) / (2 * np.pi * f) ** est.n
+
+
 def test_cutoff_positive_and_increasing_with_N():
     cutoffs = [jacobi_estimator(TW, TS, N=N).cutoff for N in range(4)]
-    assert cutoffs[0] > 0 and np.all(np.diff(cutoffs) > 0)
+    assert cutoffs == pytest.approx([5.78, 10.1, 15.4, 21.0], abs=0.05)
     assert cutoffs[-1] < 0.5 / TS                                     # below Nyquist
 
 
-def test_cutoff_is_the_3db_point():
-    # |H(f)| / (2 pi f) = 1/sqrt(2) at the cutoff, ~1 at low frequency
-    est = jacobi_estimator(TW, TS)
-    j = np.arange(len(est.weights))
+@pytest.mark.parametrize("N", range(4))
+def test_cutoff_is_the_first_3db_point(N):
+    # |H(f)| / (2 pi f) = 1/sqrt(2) at the cutoff, ~1 at low frequency, above 1/sqrt(2) everywhere below
+    est = jacobi_estimator(TW, TS, N=N)
+    assert _gain_ratio(est, est.cutoff)[0] == pytest.approx(1 / np.sqrt(2), rel=1e-9)
+    assert _gain_ratio(est, 0.01)[0] == pytest.approx(1.0, rel=1e-4)
+    assert np.all(_gain_ratio(est, np.linspace(0.001, 0.999, 500) * est.cutoff) > 1 / np.sqrt(2))
 
-    def ratio(f):
-        return abs(np.exp(-2j * np.pi * f * j * TS) @ est.weights) / (2 * np.pi * f)
 
-    assert ratio(est.cutoff) == pytest.approx(1 / np.sqrt(2), rel=1e-6)
-    assert ratio(0.01) == pytest.approx(1.0, rel=1e-4)
+@pytest.mark.parametrize("T_win", [0.5, 5.0])
+def test_long_windows_design_in_bounded_memory(T_win):
+    # 50 001 and 500 001 taps at Ts = 10 us (the cutoff search once held 4000 frequencies x taps, 15 GiB
+    # for 5 s); eq. (1) scales with the window: delay T/2, cutoff 5.7755 Hz * 0.1 s / T in the continuous limit
+    est = jacobi_estimator(T_win, 1e-5)
+    assert len(est.weights) == round(T_win / 1e-5) + 1
+    assert est.delay == pytest.approx(T_win / 2, rel=1e-12)
+    assert est.cutoff == pytest.approx(5.7755 * 0.1 / T_win, rel=1e-3)
 
 
 def test_apply_pads_with_the_first_sample_and_handles_columns():
@@ -138,8 +155,40 @@ def test_apply_pads_with_the_first_sample_and_handles_columns():
 @pytest.mark.parametrize("kwargs, name", [
     (dict(n=0), "n"), (dict(n=1.5), "n"), (dict(N=-1), "N"), (dict(N=0.5), "N"),
     (dict(alpha=0.5), "alpha"), (dict(beta=0.5), "beta"), (dict(tau=1.5), "tau"),
-    (dict(T_win=0.001), "T_win"), (dict(Ts=0.0), "Ts"), (dict(T_win=0.003, N=3), "T_win")])
+    (dict(T_win=0.001), "T_win"), (dict(Ts=0.0), "Ts"), (dict(T_win=0.003, N=3), "T_win"),
+    (dict(T_win=0.002, alpha=2, beta=2), "T_win")])       # 3 samples, the 2 at the ends of weight 0
 def test_invalid_parameters_raise_naming_them(kwargs, name):
     args = dict(T_win=TW, Ts=TS) | kwargs
     with pytest.raises(ValueError, match=rf"\b{name}\b"):
         jacobi_estimator(**args)
+
+
+PARAMETERS = ["T_win", "Ts", "alpha", "beta", "N", "n", "tau"]
+NOT_FINITE_REAL = st.one_of(st.sampled_from([np.nan, np.inf, -np.inf, True, False, np.True_, None, "0.1"]),
+                            st.complex_numbers(), st.floats(0.01, 1).map(np.array))
+
+
+@settings(max_examples=100, deadline=None)
+@given(name=st.sampled_from(PARAMETERS), value=NOT_FINITE_REAL)
+def test_non_finite_or_non_real_parameters_raise_naming_them(name, value):
+    if name == "tau" and value is None:
+        return                                       # tau = None: the default reading age
+    for build in (jacobi_estimator, derivative_weights):
+        if name == "tau" and build is derivative_weights:
+            continue                                 # derivative_weights reads at the default age
+        with pytest.raises(ValueError) as info:
+            build(**(dict(T_win=TW, Ts=TS) | {name: value}))
+        assert re.match(rf"{name}\b", str(info.value)), str(info.value)
+
+
+@settings(max_examples=60, deadline=None)
+@given(n=st.integers(1, 2), N=st.integers(0, 3), extra=st.tuples(st.floats(0, 4), st.floats(0, 4)),
+       taps=st.integers(8, 400), Ts=st.floats(1e-4, 1e-2), tau=st.one_of(st.none(), st.floats(0, 1)))
+def test_any_valid_design_differentiates_t_n_and_has_its_3db_cutoff(n, N, extra, taps, Ts, tau):
+    est = jacobi_estimator(taps * Ts, Ts, alpha=n + extra[0], beta=n + extra[1], N=N, n=n, tau=tau)
+    ages = np.arange(len(est.weights)) * Ts
+    # t^n / n! sampled at t = -age has the n-th derivative 1 everywhere
+    assert est.weights @ (-ages) ** n / np.prod(np.arange(1, n + 1)) == pytest.approx(1.0, rel=1e-6)
+    assert 0 < est.cutoff <= 0.5 / Ts
+    if est.cutoff < 0.5 / Ts:
+        assert _gain_ratio(est, est.cutoff)[0] == pytest.approx(1 / np.sqrt(2), rel=1e-6)
