@@ -135,6 +135,28 @@ def _t_min(F10, F20, F1t, F2t, lo1, lo2, hi1, hi2):
     return out
 
 
+def _finite(name: str, value) -> np.ndarray:
+    """``value`` as a float array; ``ValueError`` naming ``name`` unless every entry is a finite number."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be real numbers, got {value!r}") from None
+    bad = a[~np.isfinite(a)]
+    if bad.size:
+        where = f" ({bad.size} of {a.size} entries)" if a.size > 1 else ""
+        raise ValueError(f"{name} must be finite, got {bad[0]:g}{where}")
+    return a
+
+
+def _pair(name: str, value) -> tuple:
+    """The two per-actuator (or per-coordinate) entries of ``value``; ``ValueError`` naming ``name`` otherwise."""
+    try:
+        first, second = value
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a pair, got {value!r}") from None
+    return first, second
+
+
 def min_transfer_time(start, F1_target, F2_target, u_min, u_max) -> np.ndarray:
     """Smallest transfer time ``T_min`` of the Bezier (9) keeping ``u*`` within limits.
 
@@ -147,21 +169,34 @@ def min_transfer_time(start, F1_target, F2_target, u_min, u_max) -> np.ndarray:
     u_min, u_max : (lo1, lo2), (hi1, hi2)
         Interval the nominal inputs must stay in, already narrowed by the
         margins and shifted by faults (see :func:`nominal_limits`). Each entry
-        may be an array broadcasting with the targets.
+        may be an array broadcasting with the targets; ``lo <= hi``.
 
     Returns
     -------
     ndarray
         ``T_min`` [s] with the broadcast shape; ``np.inf`` where no transfer time
         works. The reachable region for ``Tf`` is ``T_min <= Tf``.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument, if an entry is NaN or infinite, the start is not a
+        pair with ``F1_0 > 0``, or a lower limit exceeds its upper limit.
     """
-    F10, F20 = (float(v) for v in start)
+    F10, F20 = (float(v) for v in _finite("start", _pair("start", start)))
     if not F10 > 0:
         raise ValueError(f"start F1 must be > 0, got {F10:g}")
-    lo1, lo2 = u_min
-    hi1, hi2 = u_max
-    arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float)
-                                   for a in (F1_target, F2_target, lo1, lo2, hi1, hi2)))
+    targets = [_finite(name, v) for name, v in (("F1_target", F1_target), ("F2_target", F2_target))]
+    limits = [_finite(f"{side}[{i}]", v) for side, pair in (("u_min", u_min), ("u_max", u_max))
+              for i, v in enumerate(_pair(side, pair))]
+    arrays = np.broadcast_arrays(*targets, *limits)
+    for i in (0, 1):
+        lo, hi = arrays[2 + i], arrays[4 + i]
+        crossed = lo > hi
+        if np.any(crossed):
+            k = np.argmax(crossed)
+            raise ValueError(f"u_min[{i}] must be <= u_max[{i}], got {lo.flat[k]:g} > {hi.flat[k]:g}"
+                             + (f" ({np.count_nonzero(crossed)} of {crossed.size} entries)" if crossed.size > 1 else ""))
     shape = arrays[0].shape
     flat = [np.ascontiguousarray(a).ravel() for a in arrays]
     return _t_min(F10, F20, *flat).reshape(shape)
@@ -169,9 +204,9 @@ def min_transfer_time(start, F1_target, F2_target, u_min, u_max) -> np.ndarray:
 
 def nominal_limits(scenario, Fa=(0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
     """Admissible interval of ``u*`` for ``scenario`` under step faults ``Fa``:
-    ``[-S + Fa + eps, S + Fa - eps]`` per actuator (Section 5)."""
+    ``[-S + Fa + eps, S + Fa - eps]`` per actuator (Section 5). ``Fa`` must be finite."""
     s = scenario
-    return admissible_interval(np.array([s.S1, s.S2]), np.array([s.eps1, s.eps2]), np.asarray(Fa, dtype=float))
+    return admissible_interval(np.array([s.S1, s.S2]), np.array([s.eps1, s.eps2]), _finite("Fa", Fa))
 
 
 def scenario_min_transfer_time(scenario, F1_target, F2_target, Fa=(0.0, 0.0)) -> np.ndarray:

@@ -1,6 +1,8 @@
 """Reachable regions: T_min of the Bezier (9) under saturation (paper, Section 5)."""
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from ftc_core import Scenario, bezier_reference, min_transfer_time, nominal_limits
 from ftc_core.flatness import u1_nominal, u2_nominal
@@ -50,6 +52,71 @@ def test_broadcasts_over_targets_and_limits():
 def test_bad_start_raises():
     with pytest.raises(ValueError, match="start F1"):
         min_transfer_time((0.0, 2.0), 1.0, 3.0, **PAPER)
+
+
+FUZZ = settings(max_examples=100, deadline=None)
+SLOTS = ["start", "F1_target", "F2_target", "u_min[0]", "u_min[1]", "u_max[0]", "u_max[1]"]
+
+
+def _args(start, F1t, F2t, lo, hi):
+    return dict(start=start, F1_target=np.array(F1t), F2_target=np.array(F2t), u_min=tuple(lo), u_max=tuple(hi))
+
+
+@st.composite
+def valid_args(draw):
+    """A start with F1_0 > 0, up to 6 targets (F1 <= 0 among them), limits with lo <= hi (maybe not around 0)."""
+    k = draw(st.integers(1, 6))
+    coords = st.floats(-5, 5)
+    limits = [sorted(draw(st.lists(st.floats(-2, 2), min_size=2, max_size=2))) for _ in range(2)]
+    return _args((draw(st.floats(0.05, 5)), draw(coords)), draw(st.lists(st.floats(-1, 5), min_size=k, max_size=k)),
+                 draw(st.lists(coords, min_size=k, max_size=k)), [lim[0] for lim in limits], [lim[1] for lim in limits])
+
+
+@FUZZ
+@given(valid_args())
+def test_valid_inputs_give_a_time_or_inf_never_nan(args):
+    T = min_transfer_time(**args)
+    assert T.shape == args["F1_target"].shape
+    assert not np.any(np.isnan(T)) and np.all(T >= 0)
+
+
+@FUZZ
+@given(valid_args(), st.sampled_from(SLOTS), st.sampled_from([np.nan, np.inf, -np.inf]), st.integers(0, 5))
+def test_nan_or_inf_anywhere_is_rejected_by_name(args, slot, bad, index):
+    # before, a NaN start or target gave T_min = 0 ("reachable at once")
+    name, _, i = slot.partition("[")
+    if name == "start":
+        args["start"] = tuple(bad if j == index % 2 else v for j, v in enumerate(args["start"]))
+    elif i:
+        entries = list(args[name])
+        entries[int(i[0])] = bad
+        args[name] = tuple(entries)
+    else:
+        args[name][index % args[name].size] = bad
+    with pytest.raises(ValueError) as info:
+        min_transfer_time(**args)
+    assert str(info.value).startswith(f"{slot} must be finite")
+
+
+@FUZZ
+@given(valid_args(), st.integers(0, 1), st.floats(1e-6, 3))
+def test_lower_limit_above_upper_is_rejected_by_name(args, i, gap):
+    lo = list(args["u_min"])
+    lo[i] = args["u_max"][i] + gap
+    args["u_min"] = tuple(lo)
+    with pytest.raises(ValueError, match=rf"^u_min\[{i}\] must be <= u_max\[{i}\]"):
+        min_transfer_time(**args)
+
+
+@pytest.mark.parametrize("start", [(1.0,), (1.0, 2.0, 3.0), 1.0, "ab"])
+def test_start_must_be_a_pair(start):
+    with pytest.raises(ValueError, match="^start must be"):
+        min_transfer_time(start, 1.0, 3.0, **PAPER)
+
+
+def test_nominal_limits_reject_a_nan_fault():
+    with pytest.raises(ValueError, match="^Fa must be finite"):
+        nominal_limits(Scenario(), (np.nan, 0.0))
 
 
 def _feasible_brute(start, target, Tf, lo, hi, n=3001):
