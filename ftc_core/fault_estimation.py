@@ -82,11 +82,23 @@ def estimate_faults(y: np.ndarray, u: np.ndarray, T_win: float, Ts: float,
         (first sample repeated). Identical to what :func:`ftc_core.simulate` computes online
         from sample ``T_win / Ts`` on; inside the first window they differ, because the
         loop starts from a pre-roll window of rest measurements and the rest input.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument: ``y`` or ``u`` of another shape (no broadcasting),
+        ``T_win`` or ``Ts`` not finite or too short a window, an unknown ``estimator``.
     """
     if estimator not in ESTIMATORS:
         raise ValueError(f"estimator must be one of {ESTIMATORS}, got {estimator!r}")
     y = np.asarray(y, dtype=float)
     u = np.asarray(u, dtype=float)
+    if y.ndim != 2 or y.shape[1] != 3 or len(y) == 0:
+        raise ValueError(f"y must be an (n, 3) array of x1, x2, x3 with n >= 1 samples, got shape {y.shape}")
+    if u.ndim != 2 or u.shape[1] != 2:
+        raise ValueError(f"u must be an (n, 2) array of u1, u2, got shape {u.shape}")
+    if len(u) != len(y):
+        raise ValueError(f"y and u must have the same number of samples n, got {len(y)} (y) and {len(u)} (u)")
     w = derivative_weights(T_win, Ts)
     u_prev = np.concatenate([u[:1], u[:-1]])              # input applied during the last sample
     dx1, dx2 = causal_fir(y[:, 0], w), causal_fir(y[:, 1], w)

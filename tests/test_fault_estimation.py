@@ -1,6 +1,9 @@
 """Fault estimation (10), (11): kernel and literal forms, offline and in the closed loop."""
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import array_shapes
 
 from ftc_core import Scenario, estimate_faults, simulate
 from ftc_core.fault_estimation import eq10, eq11, input_kernel_weights, state_kernel_weights
@@ -93,6 +96,31 @@ def test_unknown_estimator_rejected():
     _, x, u = plant_data(1e-3, 0.2)
     with pytest.raises(ValueError, match="estimator"):
         estimate_faults(x, u, TW, 1e-3, "spline")
+
+
+FUZZ = settings(max_examples=100, deadline=None)
+SHAPES = st.one_of(array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=4),
+                   st.tuples(st.integers(0, 4), st.sampled_from([2, 3])))
+
+
+@FUZZ
+@given(y_shape=SHAPES, u_shape=SHAPES, estimator=st.sampled_from(["kernel", "literal"]))
+def test_shapes_of_y_and_u_are_checked_by_name(y_shape, u_shape, estimator):
+    # y (n, 3) and u (n, 2), n >= 1, or a ValueError naming them; before, a (1, 3) y was broadcast silently
+    y, u = np.ones(y_shape), np.zeros(u_shape)
+    if len(y_shape) == 2 and y_shape[0] >= 1 and y_shape[1] == 3 and u_shape == (y_shape[0], 2):
+        assert estimate_faults(y, u, 0.01, 1e-3, estimator).shape == u_shape
+    else:
+        with pytest.raises(ValueError, match=r"^(y|u|y and u) must"):
+            estimate_faults(y, u, 0.01, 1e-3, estimator)
+
+
+@pytest.mark.parametrize("name", ["T_win", "Ts"])
+@pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf, True, None])
+def test_non_finite_window_or_sampling_period_is_rejected_by_name(name, value):
+    _, x, u = plant_data(1e-3, 0.05)
+    with pytest.raises(ValueError, match=rf"^{name} must be a finite real number"):
+        estimate_faults(x, u, **({"T_win": TW, "Ts": 1e-3} | {name: value}))
 
 
 @pytest.mark.parametrize("estimator", ["kernel", "literal"])
