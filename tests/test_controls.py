@@ -1,0 +1,85 @@
+"""The sidebar's widgets come from the scenario's parameters: their labels, the slider formats from the steps."""
+from __future__ import annotations
+
+import panel as pn
+import param
+import pytest
+
+from app.controls import ADVANCED, SECTIONS, Controls, step_format
+from app.state import DashboardState
+from app.widgets import ReleaseSlider
+from ftc_core import Scenario
+
+
+@pytest.mark.parametrize("step, fmt", [(1.0, "0"), (0.5, "0[.]0"), (0.1, "0[.]0"), (0.05, "0[.]00"),
+                                       (0.01, "0[.]00"), (0.005, "0[.]000"), (0.001, "0[.]000"), (1e-4, "0[.]0000")])
+def test_slider_format_has_the_decimals_of_the_step(step, fmt):
+    assert step_format(step) == fmt
+
+
+def test_every_widget_shows_its_parameters_label():
+    controls = Controls(state=DashboardState())
+    assert set(controls.widgets) == {n for names in SECTIONS.values() for n in names} | set(ADVANCED)
+    for name, widget in controls.widgets.items():
+        p = Scenario.param[name]
+        assert (widget.label if isinstance(widget, pn.widgets.Toggle) else widget.name).startswith(p.label)
+        assert widget.value == getattr(controls.state.scenario, name)
+        if isinstance(widget, ReleaseSlider):
+            assert widget.format == step_format(p.step)
+    assert isinstance(controls.widgets["seed"], pn.widgets.IntInput)
+    assert controls.widgets["ftc"].label == "Fault compensation (FTC): on"
+
+
+def release(widget, value) -> None:
+    """What the browser does when a slider is released at ``value``."""
+    with param.edit_constant(widget):
+        widget.param.update(value=value, value_throttled=value)
+
+
+@pytest.mark.parametrize("name", ["Tf", "Tf_max", "T_end", "t_start", "T_win", "Ts", "S1", "S2", "eps1", "eps2",
+                                  "loss1", "loss2", "F1_start", "K3", "noise"])
+def test_both_ends_of_every_slider_are_accepted(name):
+    # issue 7, item 5: no end of a slider is an exclusive bound or a value the combinations refuse
+    controls = Controls(state=DashboardState())
+    w = controls.widgets[name]
+    for end in (w.start, w.end):
+        probe = controls.state.scenario.copy(**{name: end})
+        probe.validate()                                       # raises if the end were invalid
+
+
+def test_ranges_follow_the_other_parameters():
+    controls = Controls(state=DashboardState())
+    w, state = controls.widgets, controls.state
+    assert w["Tf"].end == 15.0                                  # min(T_end - t_start, Tf_max) = min(19, 15)
+    release(w["Tf_max"], 10.0)
+    assert state.result.values["Tf_max"] == 10.0 and w["Tf"].end == 10.0
+    release(w["T_end"], 12.0)
+    assert w["Tf"].end == 10.0 and w["t_start"].end == pytest.approx(6.0)   # T_end - Tf = 12 - 6
+    assert w["eps1"].end == pytest.approx(0.5) and w["S1"].start == pytest.approx(0.1)
+    release(w["S1"], 0.3)
+    assert w["eps1"].end == pytest.approx(0.29)                 # eps1 < S1, on the grid of its step
+
+
+def test_a_refused_release_puts_the_slider_back():
+    controls = Controls(state=DashboardState())
+    w, state = controls.widgets, controls.state
+    release(w["F2_target"], 5.0)                                # u2* far beyond S2: F1 driven to 0, diverges
+    assert "diverged" in state.message
+    assert w["F2_target"].value == state.scenario.F2_target == state.result.values["F2_target"] == 2.5
+    state.update(Tf=30.0)                                       # beyond T_end - t_start: refused
+    assert "Desired transfer time T_f [s]" in state.message and w["Tf"].value == 6.0
+
+
+def test_toggle_turns_ftc_off_and_says_so():
+    controls = Controls(state=DashboardState())
+    controls.widgets["ftc"].value = False
+    assert controls.state.result.values["ftc"] is False
+    assert controls.widgets["ftc"].label == "Fault compensation (FTC): off"
+
+
+def test_preset_note_clears_when_the_scenario_leaves_the_preset():
+    controls = Controls(state=DashboardState())
+    controls.load_preset("severe")
+    assert controls.note.object.startswith("**Severe:**")
+    release(controls.widgets["fa2"], 0.25)
+    assert controls.note.object == ""
