@@ -230,11 +230,12 @@ class ReferenceFamily:
         """The transfer from rest at ``start = (F1, F2)`` at ``t_start`` to rest at ``target``
         at ``t_start + Tf``, for both flat outputs."""
         start, target = np.asarray(start, dtype=float), np.asarray(target, dtype=float)
-        scale = Tf ** -np.arange(DEG + 1.0)                       # tau^k = s^k / Tf^k
         c = np.zeros((1, 2, DEG + 1))
-        for j in range(2):
-            c[0, j] = (target[j] - start[j]) * self.shape * scale
-            c[0, j, 0] = start[j]
+        with np.errstate(over="ignore", invalid="ignore"):       # a tiny Tf: the loop reports the divergence
+            scale = Tf ** -np.arange(DEG + 1.0)                   # tau^k = s^k / Tf^k
+            for j in range(2):
+                c[0, j] = (target[j] - start[j]) * self.shape * scale
+        c[0, :, 0] = start
         return Reference(np.array([t_start, t_start + Tf], dtype=float), c)
 
 

@@ -176,3 +176,71 @@ def test_running_sums_do_not_drift_on_long_runs():
     offline = estimate_faults(sim.y, sim.u, s.T_win, s.Ts)
     tail = slice(len(sim.t) - 5000, None)
     assert np.max(np.abs(offline[tail] - sim.fault_estimate[tail])) < 1e-9
+
+
+# --- the seams and hardened inputs of issue 9 ------------------------------------------------------
+
+SIM_ARRAYS = ("t", "x", "y", "u", "u_free", "u_nominal", "fault", "fault_estimate", "derivative_estimate",
+              "reference")
+
+
+@pytest.mark.parametrize("values", [dict(Tf=1e-100), dict(F1_start=5e-324), dict(F1_target=3e-183)])
+def test_a_diverged_run_holds_no_nan_or_inf(values):
+    sim = simulate(Scenario(**values))
+    assert sim.status == "diverged" and sim.reason
+    for name in SIM_ARRAYS:
+        assert np.all(np.isfinite(getattr(sim, name))), name
+    assert np.all(np.isfinite(sim.reference_original))
+
+
+def test_the_documented_minimum_window_runs():
+    # T_win = 2 Ts: three samples per window; the estimates are very noisy, but the loop runs
+    sim = simulate(Scenario(T_win=2e-3, noise=0.0, fa1=0.0, fa2=0.0))
+    assert sim.status == "ok" and len(sim.t) == 20001
+
+
+def test_jacobi1_runs_in_the_loop_through_the_plain_fir():
+    # the Jacobi N = 1 differentiator is quadratic, its dual kernels cubic: those channels use the plain FIR
+    from ftc_core.fault_estimation import fault_estimator
+    from ftc_core.simulation import channel_kernels
+
+    _, _, _, poly = channel_kernels(fault_estimator("jacobi1", 0.1, 1e-3))
+    assert list(poly) == [True, True, True, False, False, False, False]
+    sim = simulate(Scenario(estimator="jacobi1", noise=0.0))
+    k = np.searchsorted(sim.t, 5.0)                           # one second after the step at 4 s
+    assert sim.fault_estimate[k, 0] == pytest.approx(0.3, abs=2e-3)
+    assert np.max(np.abs(sim.tracking_error[sim.t > 14])) < 2e-3
+
+
+def test_plain_fir_and_moment_sums_agree():
+    # the same kernel through both paths of the loop: identical runs up to rounding
+    from ftc_core import fault_estimation
+    from ftc_core.simulation import MIN_POLY_TAPS
+
+    s = Scenario(noise=0.01)
+    fast = simulate(s)
+    est = fault_estimation.fault_estimator("kernel", s.T_win, s.Ts)
+    slow_kernels = simulation_kernels_without_moments(est)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr("ftc_core.simulation.channel_kernels", lambda e: slow_kernels)
+        slow = simulate(s)
+    assert MIN_POLY_TAPS <= len(est.derivative)
+    np.testing.assert_allclose(slow.x, fast.x, atol=1e-9)
+    np.testing.assert_allclose(slow.fault_estimate, fast.fault_estimate, atol=1e-8)
+
+
+def simulation_kernels_without_moments(est):
+    """The loop's channel kernels of ``est`` with every channel on the plain FIR."""
+    from ftc_core.simulation import channel_kernels
+
+    taps, W, kern, poly = channel_kernels(est)
+    return taps, W, kern, np.zeros_like(poly)
+
+
+def test_quintic_family_is_c2_at_the_start():
+    # the smootherstep has p''(0) = 0: u2* starts from its rest value, unlike the Bezier (p''(0) = 12)
+    bez, quin = simulate(Scenario(noise=0.0)), simulate(Scenario(noise=0.0, family="quintic"))
+    k = np.searchsorted(bez.t, 1.0) + 1                       # just after t_start
+    rest = -0.05 * 1.0 * 2.0
+    assert quin.u_nominal[k, 1] == pytest.approx(rest, abs=1e-3)     # 2.2 * 0.5 * p''(1/6000) / 36 = 3e-4
+    assert bez.u_nominal[k, 1] - rest == pytest.approx(2.2 * 12 * 0.5 / 36, rel=1e-2)

@@ -1,0 +1,55 @@
+"""The package's structure: no import cycle inside ftc_core, no GUI import in the library."""
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import ftc_core
+
+PACKAGE = Path(ftc_core.__file__).parent
+
+
+def _imports() -> dict[str, set[str]]:
+    """Module -> the ftc_core modules it imports at its top level (the figures subpackage counts as one)."""
+    graph = {}
+    for path in PACKAGE.rglob("*.py"):
+        rel = path.relative_to(PACKAGE).with_suffix("").parts
+        name = "figures" if rel[0] == "figures" else rel[0]
+        deps = graph.setdefault(name, set())
+        for node in ast.parse(path.read_text()).body:
+            if not (isinstance(node, ast.ImportFrom) and node.level):
+                continue
+            up = len(rel) - node.level              # 0: ftc_core itself, 1: inside figures
+            target = (node.module or "").split(".")[0] if up == 0 else "figures"
+            if target and target != name:
+                deps.add(target)
+    return graph
+
+
+def test_no_import_cycle():
+    graph = _imports()
+    done, active = set(), []
+
+    def visit(m):
+        assert m not in active, " -> ".join([*active[active.index(m):], m])
+        if m in done or m not in graph:
+            return
+        active.append(m)
+        for d in graph[m]:
+            visit(d)
+        active.pop()
+        done.add(m)
+
+    for m in graph:
+        if m != "__init__":
+            visit(m)
+    assert graph["simulation"] >= {"plant", "faults", "model"} and "classification" not in graph["simulation"]
+    assert {m for m, deps in graph.items() if "run" in deps} == {"__init__", "figures"}   # only users of the core
+
+
+def test_library_imports_no_gui():
+    for path in PACKAGE.rglob("*.py"):
+        tree = ast.parse(path.read_text())
+        names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+        names |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
+        assert not {m for m in names if m.split(".")[0] in ("panel", "bokeh", "holoviews")}, path
