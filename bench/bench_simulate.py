@@ -3,9 +3,9 @@
 The compiled run is the default scenario (20 s at Ts = 1 ms, 20 001 samples),
 timed after JIT warm-up. The plain-Python run calls the *same* loop,
 ``ftc_core.simulation._closed_loop.py_func``, with the arguments that
-``run_closed_loop`` builds (captured from a real call), while every numba
+``follow`` builds (captured from a real call), while every numba
 dispatcher it reaches (tracking law, fault equations, reference evaluation,
-RK4, saturation and their own helpers) is temporarily replaced by its
+RK4, fault model, saturation and their own helpers) is temporarily replaced by its
 ``.py_func`` in its module namespace. Both loops run the full 20 s; the arrays
 are checked equal before any timing.
 
@@ -24,9 +24,9 @@ import numpy as np
 from numba.core.registry import CPUDispatcher
 
 import ftc_core
-from ftc_core import control, fault_estimation, flatness, plant, reference, saturation, simulation
+from ftc_core import control, fault_estimation, faults, flatness, plant, reference, saturation, simulation
 
-MODULES = (simulation, control, fault_estimation, flatness, plant, reference, saturation)
+MODULES = (simulation, control, fault_estimation, faults, flatness, plant, reference, saturation)
 
 
 @contextlib.contextmanager
@@ -42,7 +42,7 @@ def plain_python() -> Iterator[None]:
 
 
 def closed_loop_arguments(scenario: ftc_core.Scenario) -> tuple:
-    """The positional arguments ``run_closed_loop`` passes to ``_closed_loop`` for ``scenario``."""
+    """The positional arguments ``follow`` passes to ``_closed_loop`` for ``scenario``."""
     captured = []
     compiled = simulation._closed_loop
 
@@ -51,7 +51,7 @@ def closed_loop_arguments(scenario: ftc_core.Scenario) -> tuple:
         return compiled(*args)
 
     with mock.patch.object(simulation, "_closed_loop", record):
-        simulation.run_closed_loop(scenario, simulation.scenario_reference(scenario))
+        simulation.follow(scenario, simulation.scenario_reference(scenario))
     return captured[0]
 
 

@@ -111,6 +111,28 @@ def fault_value(F: np.ndarray, i: int, t: float, u: float, t_on: float) -> float
 
 
 @njit(cache=True, error_model="numpy")
+def fault_affine(F: np.ndarray, i: int, t0: float, u: float) -> tuple:
+    """The fault on actuator ``i`` over a (sub)step from ``t0`` on, with input ``u`` held and no
+    switch inside, as ``f(t) = f0 + df (t - t0)``: one pass over the terms serves every stage
+    of the integration step. Equal to :func:`fault_value` there."""
+    f0, df = 0.0, 0.0
+    for r in range(F.shape[0]):
+        if F[r, ACTUATOR] != i or F[r, TIME] > t0:
+            continue
+        kind, A = F[r, KIND], F[r, AMPLITUDE]
+        if kind == STEP:
+            f0 += A
+        elif kind == LOSS:
+            f0 -= A * u
+        elif kind == DRIFT:
+            f0 += A * (t0 - F[r, TIME])
+            df += A
+        else:
+            f0 += A - u
+    return f0, df
+
+
+@njit(cache=True, error_model="numpy")
 def next_switch(F: np.ndarray, t0: float, t1: float) -> float:
     """Earliest fault time in the open interval ``(t0, t1)``, or ``t1`` if there is none."""
     out = t1

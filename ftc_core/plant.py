@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from .faults import fault_value, next_switch
+from .faults import fault_affine, next_switch
 from .model import C1, C2, C3, IM1, IM2, IM3
 
 
@@ -24,13 +24,13 @@ def rhs(mc, x1: float, x2: float, x3: float, u1: float, u2: float, f1: float, f2
 @njit(cache=True, error_model="numpy")
 def _rk4(mc, F, x1, x2, x3, t, h, u1, u2):
     """One classical RK4 step of (2) on ``[t, t + h]``, inside which no fault switches."""
-    th, t1 = t + 0.5 * h, t + h
-    a1, a2, a3 = rhs(mc, x1, x2, x3, u1, u2, fault_value(F, 0, t, u1, t), fault_value(F, 1, t, u2, t))
-    f1, f2 = fault_value(F, 0, th, u1, t), fault_value(F, 1, th, u2, t)
+    f10, df1 = fault_affine(F, 0, t, u1)
+    f20, df2 = fault_affine(F, 1, t, u2)
+    a1, a2, a3 = rhs(mc, x1, x2, x3, u1, u2, f10, f20)
+    f1, f2 = f10 + 0.5 * h * df1, f20 + 0.5 * h * df2
     b1, b2, b3 = rhs(mc, x1 + 0.5 * h * a1, x2 + 0.5 * h * a2, x3 + 0.5 * h * a3, u1, u2, f1, f2)
     c1, c2, c3 = rhs(mc, x1 + 0.5 * h * b1, x2 + 0.5 * h * b2, x3 + 0.5 * h * b3, u1, u2, f1, f2)
-    d1, d2, d3 = rhs(mc, x1 + h * c1, x2 + h * c2, x3 + h * c3, u1, u2,
-                     fault_value(F, 0, t1, u1, t), fault_value(F, 1, t1, u2, t))
+    d1, d2, d3 = rhs(mc, x1 + h * c1, x2 + h * c2, x3 + h * c3, u1, u2, f10 + h * df1, f20 + h * df2)
     return (x1 + h / 6.0 * (a1 + 2.0 * b1 + 2.0 * c1 + d1),
             x2 + h / 6.0 * (a2 + 2.0 * b2 + 2.0 * c2 + d2),
             x3 + h / 6.0 * (a3 + 2.0 * b3 + 2.0 * c3 + d3))

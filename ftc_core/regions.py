@@ -121,7 +121,7 @@ def _t_min_one(mc, shape, table, F10, F20, F1t, F2t, lo1, lo2, hi1, hi2):
     return max(m1, np.sqrt(m2))
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
+@njit(cache=True, parallel=True, nogil=True, error_model="numpy")
 def _t_min(mc, shape, table, F10, F20, F1t, F2t, lo1, lo2, hi1, hi2):
     out = np.empty(F1t.size)
     for i in prange(F1t.size):

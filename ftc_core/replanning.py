@@ -76,7 +76,7 @@ def _min_remaining_one(mc, st, F1t, F2t, T_upper, lo1, lo2, hi1, hi2):
     return np.inf
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
+@njit(cache=True, parallel=True, nogil=True, error_model="numpy")
 def _min_remaining(mc, st, F1t, F2t, T_upper, lo1, lo2, hi1, hi2):
     out = np.empty(F1t.size)
     for i in prange(F1t.size):

@@ -165,7 +165,7 @@ def _resync(M, Z, taps, poly, mask, k):
             M[c, 2] += j * j * z
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")      # nogil: sessions' runs proceed in parallel
 def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, W, kern, poly, gains, S, F, ftc):
     n = len(t)
     X = np.empty((n, 3)); Y = np.empty((n, 3)); U = np.empty((n, 2)); Uf = np.empty((n, 2))
@@ -207,22 +207,23 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
         z[_Y1], z[_Y2], z[_Y3], z[_P1], z[_P2] = y1, y2, y3, y2 * y3, y1 * y3
         z[_U1], z[_U2] = u_prev[0], u_prev[1]
         resync = k & RESYNC == RESYNC           # recompute the sums exactly: no rounding drift
-        for c in range(N_CHANNELS):
-            L = taps[c]
-            if poly[c] and not resync:
-                old = Z[(k - L) & mask, c]
-                M[c, 2] += 2.0 * M[c, 1] + M[c, 0] - L * L * old
-                M[c, 1] += M[c, 0] - L * old
-                M[c, 0] += z[c] - old
-            Z[k & mask, c] = z[c]
         if resync:
+            for c in range(N_CHANNELS):
+                Z[k & mask, c] = z[c]
             _resync(M, Z, taps, poly, mask, k)
         for c in range(N_CHANNELS):
             L = taps[c]
-            if poly[c]:
+            if poly[c]:                           # O(1): slide the moment sums by one sample
+                if not resync:
+                    old = Z[(k - L) & mask, c]
+                    M[c, 2] += 2.0 * M[c, 1] + M[c, 0] - L * L * old
+                    M[c, 1] += M[c, 0] - L * old
+                    M[c, 0] += z[c] - old
+                    Z[k & mask, c] = z[c]
                 fir[c] = (kern[c, 0] * M[c, 0] + kern[c, 1] * M[c, 1] + kern[c, 2] * M[c, 2]
                           + kern[c, 3] * z[c] + kern[c, 4] * Z[(k - L + 1) & mask, c])
-            else:                             # plain FIR over the window
+            else:                                 # plain FIR over the window, O(L)
+                Z[k & mask, c] = z[c]
                 acc = 0.0
                 for j in range(L):
                     acc += W[c, j] * Z[(k - j) & mask, c]
