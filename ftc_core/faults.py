@@ -14,7 +14,7 @@ loop take as one argument. Kinds:
 ``"stuck"``
     the actuator is stuck at ``F_a``: it delivers ``F_a`` whatever ``u``, ``f = F_a - u``.
 
-A new kind is one entry of :data:`KINDS` and one branch of :func:`fault_value`.
+A new kind is one entry of :data:`KINDS` and one branch of :func:`fault_affine`.
 A term is active from its time ``T_a`` on; the plant integrates across ``T_a``
 by splitting the integration step there (:func:`ftc_core.plant.rk4_step`).
 """
@@ -88,48 +88,34 @@ class FaultModel:
 
 
 @njit(cache=True, error_model="numpy")
-def fault_value(F: np.ndarray, i: int, t: float, u: float, t_on: float) -> float:
-    """Additive fault ``f_a,i`` on actuator ``i`` (0 or 1) at time ``t`` for input ``u``.
-
-    A term is active if its ``T_a <= t_on``; the plant passes the start of the
-    (sub)step being integrated, so a term never switches inside one.
-    """
-    f = 0.0
-    for r in range(F.shape[0]):
-        if F[r, ACTUATOR] != i or F[r, TIME] > t_on:
-            continue
-        kind, A = F[r, KIND], F[r, AMPLITUDE]
-        if kind == STEP:                     # (6)
-            f += A
-        elif kind == LOSS:                   # delivers (1 - A) u
-            f -= A * u
-        elif kind == DRIFT:
-            f += A * (t - F[r, TIME])
-        else:                                # STUCK: delivers A
-            f += A - u
-    return f
-
-
-@njit(cache=True, error_model="numpy")
 def fault_affine(F: np.ndarray, i: int, t0: float, u: float) -> tuple:
-    """The fault on actuator ``i`` over a (sub)step from ``t0`` on, with input ``u`` held and no
-    switch inside, as ``f(t) = f0 + df (t - t0)``: one pass over the terms serves every stage
-    of the integration step. Equal to :func:`fault_value` there."""
+    """The fault on actuator ``i`` (0 or 1) over a (sub)step from ``t0`` on, with input ``u`` held and
+    the terms with ``T_a <= t0`` active, as ``f(t) = f0 + df (t - t0)``: one pass over the terms
+    serves every stage of an integration step. The only place that knows what each kind does."""
     f0, df = 0.0, 0.0
     for r in range(F.shape[0]):
         if F[r, ACTUATOR] != i or F[r, TIME] > t0:
             continue
         kind, A = F[r, KIND], F[r, AMPLITUDE]
-        if kind == STEP:
+        if kind == STEP:                     # (6)
             f0 += A
-        elif kind == LOSS:
+        elif kind == LOSS:                   # delivers (1 - A) u
             f0 -= A * u
-        elif kind == DRIFT:
+        elif kind == DRIFT:                  # A (t - T_a)
             f0 += A * (t0 - F[r, TIME])
             df += A
-        else:
+        else:                                # STUCK: delivers A
             f0 += A - u
     return f0, df
+
+
+@njit(cache=True, error_model="numpy")
+def fault_value(F: np.ndarray, i: int, t: float, u: float, t_on: float) -> float:
+    """Additive fault ``f_a,i`` on actuator ``i`` (0 or 1) at time ``t`` for input ``u``, the terms
+    with ``T_a <= t_on`` active (the plant passes the start of the (sub)step being integrated, so a
+    term never switches inside one)."""
+    f0, df = fault_affine(F, i, t_on, u)
+    return f0 + df * (t - t_on)
 
 
 @njit(cache=True, error_model="numpy")
