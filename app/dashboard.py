@@ -22,6 +22,7 @@ URL_EXCLUDE = frozenset({"name"})
 HEADER = "#0b3d62"
 COLUMN_MIN_WIDTH = 300          # below two such columns the views stack (a 1024 px projector keeps two)
 SIDEBAR_WIDTH = 320
+TABS_LEFT = ("faults", "compare")              # the tabs below the inputs
 
 
 def theme_switch() -> pn.widgets.Button:
@@ -56,16 +57,28 @@ class Dashboard(pn.viewable.Viewer):
         self.compare = ComparisonView(state=s, x_range=time_range)
         self.regions = RegionsView(state=s)
         self.tolerance = ToleranceView(state=s)
+        # views off the first screen sit in tabs that build their plots when first shown (lighter pages)
+        self.left_tabs = pn.Tabs(("Faults", self.faults), ("Replanning comparison", self.compare), dynamic=True,
+                                 sizing_mode="stretch_width", name="left_tabs")
+        self.right_tabs = pn.Tabs(("Reachable regions", self.regions), ("Fault-tolerance map", self.tolerance),
+                                  dynamic=True, sizing_mode="stretch_width", name="right_tabs")
 
     def main_area(self) -> pn.Column:
         """Status on top; time series left, regions and tolerance map right, so that the badge,
         the outputs and the regions are in sight together down to a 1024 x 768 projector (the
         columns stack only on narrower windows)."""
         column = {"sizing_mode": "stretch_width", "min_width": COLUMN_MIN_WIDTH, "styles": {"flex": "1 1 0"}}
-        left = pn.Column(self.outputs, self.inputs, self.faults, self.compare, **column)
-        right = pn.Column(self.regions, self.tolerance, **column)
+        left = pn.Column(self.outputs, self.inputs, self.left_tabs, **column)
+        right = pn.Column(self.right_tabs, **column)
         return pn.Column(self.status, pn.FlexBox(left, right, flex_wrap="wrap", sizing_mode="stretch_width"),
                          sizing_mode="stretch_width")
+
+    @param.depends("state.result", watch=True)
+    def _show_comparison(self) -> None:
+        """Once replanning is applied, the comparison (Fig. 7) is what to look at."""
+        result = self.state.result
+        if result is not None and result.replanned and self.left_tabs.active != TABS_LEFT.index("compare"):
+            self.left_tabs.active = TABS_LEFT.index("compare")
 
     def template(self) -> pn.template.BootstrapTemplate:
         """The servable page, with a light/dark switch in the header (no external resources)."""
