@@ -67,6 +67,7 @@ class DashboardState(param.Parameterized):
         # the session's document publishes the results on its event loop (without one: compute at once)
         self._doc = (doc if doc is not None else pn.state.curdoc) if self.background else None
         self._generation = 0          # of the latest request; a result of an older one is stale
+        self._rejected_at = -1        # the generation current when a change was last refused
         self._running = False         # a computation of this session is in the pool
         self._wanted: Scenario | None = None
         names = [p for p in self.scenario.param if p != "name"]
@@ -173,9 +174,9 @@ class DashboardState(param.Parameterized):
         request made while one runs replaces any queued one: only the latest is
         computed next, and a superseded result is never published.
         """
+        self._generation += 1
         if self._doc is None:
             return self._compute_here()
-        self._generation += 1
         self._wanted = self.scenario.copy()
         if not self._running:
             self._launch()
@@ -187,7 +188,7 @@ class DashboardState(param.Parameterized):
         except Exception as exc:
             self._failed(exc)
             return False
-        self._publish(result)
+        self._publish(result, self._generation)
         return True
 
     def _launch(self) -> None:
@@ -224,7 +225,7 @@ class DashboardState(param.Parameterized):
     def _first(self, gen: int, result: Result) -> None:
         """The run of request ``gen`` is ready: show it, unless a newer request came in."""
         if gen == self._generation:
-            self._publish(result)
+            self._publish(result, gen)
 
     def _done(self, gen: int, result: Result | None, exc: Exception | None) -> None:
         """Request ``gen`` finished: publish or report it if it is still the latest, else run the latest."""
@@ -234,11 +235,13 @@ class DashboardState(param.Parameterized):
         elif exc is not None:
             self._failed(exc)
         elif result is not None:
-            self._publish(result)
+            self._publish(result, gen)
 
-    def _publish(self, result: Result) -> None:
+    def _publish(self, result: Result, gen: int) -> None:
+        """Show ``result`` of request ``gen``; its success clears a refusal made before the request."""
+        message = "" if gen > self._rejected_at else self.message
         with pn.io.hold(self._doc), param.edit_constant(self):
-            self.param.update(result=result, message="", updating_run=False,
+            self.param.update(result=result, message=message, updating_run=False,
                               updating_regions=not result.complete and self.updating_regions)
 
     def _failed(self, exc: Exception) -> None:
@@ -268,6 +271,7 @@ class DashboardState(param.Parameterized):
             labels = ", ".join(f"{label_of(k)} = {v:g}" if isinstance(v, float) else f"{label_of(k)} = {v}"
                                for k, v in changed)
             back = f" Back to {labels}."
+        self._rejected_at = self._generation
         with param.edit_constant(self):
             self.message = f"{text.rstrip('.')}.{back}"
         self.param.trigger("rejected")

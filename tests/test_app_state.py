@@ -393,3 +393,18 @@ def test_a_late_run_shows_busy_views(served):
     pool.run_next()
     run_loop(doc)
     assert not state.updating_run and not state.updating_regions
+
+
+def test_a_refusal_outlives_the_run_that_was_in_flight(served):
+    # a link's bad value refused while the first run computes: publishing that run keeps the message
+    state, pool, doc = served
+    state.update(fa1=0.12)                                   # in flight
+    assert not state.update(Ts=1e-5)                         # beyond the page's budget: refused at once
+    assert "budget" in state.message
+    pool.run_next()
+    run_loop(doc)
+    assert state.result.values["fa1"] == 0.12 and "budget" in state.message
+    state.update(fa1=0.13)                                   # the next accepted change clears it
+    pool.run_next()
+    run_loop(doc)
+    assert state.message == ""
