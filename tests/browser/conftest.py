@@ -1,12 +1,14 @@
 """Real-browser fixtures: a ``panel serve`` of the dashboard and a headless Chromium.
 
 The server runs ``app/main.py`` on a free localhost port with ``--warm`` (numba
-compiled before the first page). Chromium is Debian's ``/usr/bin/chromium``
+compiled before the first page); ``classroom_server`` runs it with the options
+of ``make classroom``. Chromium is Debian's ``/usr/bin/chromium``
 when present, else Playwright's own. Each test gets a fresh browser context
 (separate session); console errors and page errors are collected and checked.
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import socket
 import subprocess
@@ -17,6 +19,7 @@ from pathlib import Path
 
 import pytest
 
+from app.serve import classroom_args, classroom_env
 from pagetools import wait_drawn
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -48,14 +51,12 @@ def wait_http(url: str, proc: subprocess.Popen, timeout: float) -> None:
     raise TimeoutError(f"{url} did not answer within {timeout:.0f} s")
 
 
-@pytest.fixture(scope="session")
-def server_url():
-    """Base URL of a ``panel serve app/main.py`` started for the test session."""
-    port = free_port()
-    cmd = [sys.executable, "-m", "panel", "serve", str(ROOT / "app" / "main.py"), "--port", str(port),
-           "--address", "127.0.0.1", "--allow-websocket-origin", f"127.0.0.1:{port}", "--warm"]
+@contextlib.contextmanager
+def panel_serve(args: list[str], port: int, env: dict[str, str] | None = None):
+    """Run ``panel serve *args`` (listening on 127.0.0.1:``port``) until the block ends."""
+    cmd = [sys.executable, "-m", "panel", "serve", *args]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env={**os.environ, "PYTHONUNBUFFERED": "1"})
+                            env={**(env or os.environ), "PYTHONUNBUFFERED": "1"})
     try:
         wait_http(f"http://127.0.0.1:{port}/main", proc, STARTUP_TIMEOUT)
         yield f"http://127.0.0.1:{port}"
@@ -65,6 +66,25 @@ def server_url():
             proc.wait(timeout=15)
         except subprocess.TimeoutExpired:
             proc.kill()
+
+
+@pytest.fixture(scope="session")
+def server_url():
+    """Base URL of a ``panel serve app/main.py`` started for the test session."""
+    port = free_port()
+    with panel_serve([str(ROOT / "app" / "main.py"), "--port", str(port), "--address", "127.0.0.1",
+                      "--allow-websocket-origin", f"127.0.0.1:{port}", "--warm"], port) as url:
+        yield url
+
+
+@pytest.fixture(scope="session")
+def classroom_server():
+    """``(base URL, secret key)`` of a ``panel serve`` with the options of ``make classroom``,
+    bound to 127.0.0.1."""
+    port = free_port()
+    env = classroom_env(os.environ)
+    with panel_serve(classroom_args("127.0.0.1", port, address="127.0.0.1"), port, env) as url:
+        yield url, env["BOKEH_SECRET_KEY"]
 
 
 @pytest.fixture(scope="session")

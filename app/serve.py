@@ -1,0 +1,120 @@
+"""Serve the dashboard to a whole class on the local network (``make classroom``).
+
+``python -m app.serve [--port 5006]`` runs ``panel serve app/main.py`` with
+the options of :func:`classroom_args`: bound to every interface, websocket
+origins limited to this machine's LAN address and localhost, signed session
+ids (a secret is generated unless ``BOKEH_SECRET_KEY`` is set), and neither
+cookies nor headers copied into the session token. It prints the URL that
+students open. The LAN address is read from the local interface table; no
+packet is sent to find it.
+"""
+from __future__ import annotations
+
+import argparse
+import ipaddress
+import os
+import re
+import shlex
+import socket
+import subprocess
+import sys
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from bokeh.util.token import generate_secret_key
+
+APP = Path(__file__).resolve().parent / "main.py"
+DEFAULT_PORT = 5006
+# No request header can have this name (tornado takes only token characters) and no
+# cookie either (its name ends at the first '='): as the only name "included" in the
+# session token it lets none through, where --exclude-* would need every name.
+NO_NAME = ":="
+# Panel runs the sessions' callbacks in a pool of this many threads, off the event loop
+# that builds the other students' pages (the costly part: about 2 s of CPU each). The
+# numba kernels hold the GIL, so the second core comes mostly from the parallel region
+# map. --num-procs is no alternative: its workers share one socket, the page and its
+# websocket often reach different workers, and the second one builds the session again.
+NUM_THREADS = 2
+
+
+def lan_address() -> str | None:
+    """This machine's first global IPv4 address, from ``ip -4 -o addr`` (or ``hostname -I``).
+
+    Both read the kernel's interface table; nothing is sent on the network.
+    Returns None when neither command is available or reports one.
+    """
+    for cmd, pattern in ((["ip", "-4", "-o", "addr", "show", "scope", "global"], r"\binet (\S+?)/"),
+                         (["hostname", "-I"], r"(\S+)")):
+        try:
+            out = subprocess.run(cmd, capture_output=True, text=True, timeout=5, check=True).stdout
+        except (OSError, subprocess.SubprocessError):
+            continue
+        for text in re.findall(pattern, out):
+            try:
+                address = ipaddress.ip_address(text)
+            except ValueError:
+                continue
+            if address.version == 4 and not (address.is_loopback or address.is_link_local):
+                return text
+    return None
+
+
+def classroom_host() -> str:
+    """The host name students type: the LAN address, else this machine's host name."""
+    return lan_address() or socket.gethostname()
+
+
+def classroom_args(host: str, port: int = DEFAULT_PORT, address: str = "0.0.0.0") -> list[str]:
+    """Arguments of ``panel serve`` (after ``serve``) for a class reaching ``host:port``.
+
+    Parameters
+    ----------
+    host : str
+        Address or name in the students' URL; the websocket is accepted from
+        pages loaded from ``host:port`` and ``localhost:port`` only.
+    port : int
+        Port to listen on.
+    address : str
+        Interface to bind: every one for a class, ``127.0.0.1`` in tests and benchmarks.
+    """
+    origins = list(dict.fromkeys([f"{host}:{port}", f"localhost:{port}"]))
+    return [str(APP), "--warm", "--address", address, "--port", str(port),
+            *(f"--allow-websocket-origin={origin}" for origin in origins),
+            "--session-ids", "signed",
+            "--include-headers", NO_NAME, "--include-cookies", NO_NAME,
+            "--num-threads", str(NUM_THREADS)]
+
+
+def classroom_env(environ: Mapping[str, str]) -> dict[str, str]:
+    """``environ`` with a ``BOKEH_SECRET_KEY`` to sign session ids (a fresh random one if unset)."""
+    env = dict(environ)
+    if not env.get("BOKEH_SECRET_KEY"):
+        env["BOKEH_SECRET_KEY"] = generate_secret_key()
+    return env
+
+
+def port_number(text: str) -> int:
+    """``text`` as a TCP port (1-65535), for argparse."""
+    try:
+        port = int(text)
+    except ValueError:
+        port = 0
+    if not 0 < port < 65536:
+        raise argparse.ArgumentTypeError(f"not a port number: {text!r}")
+    return port
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Print the students' URL, then replace this process by ``panel serve``."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--port", type=port_number, default=DEFAULT_PORT)
+    args = parser.parse_args(argv)
+    host = classroom_host()
+    cmd = [sys.executable, "-m", "panel", "serve", *classroom_args(host, args.port)]
+    print(f"Students open:  http://{host}:{args.port}/main   (on this machine: http://localhost:{args.port}/main)",
+          flush=True)
+    print("Serving with:   panel", shlex.join(cmd[3:]), flush=True)
+    os.execve(sys.executable, cmd, classroom_env(os.environ))
+
+if __name__ == "__main__":
+    main()
