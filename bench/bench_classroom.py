@@ -1,0 +1,495 @@
+"""A whole class on one server: update latency, page-open time and memory for N students.
+
+The script starts ``panel serve app/main.py`` itself, with the options of
+``make classroom`` (:func:`app.serve.classroom_args`) but bound to
+127.0.0.1 on a free port. All traffic stays on the loopback interface, and
+every phase is bounded in time.
+
+* **Protocol-level students** (``--students``, default 1, 10, 30), all in
+  one asyncio loop of this process so that they cost the server's CPU next
+  to nothing. Each fetches the page (HTTP GET: the server builds the
+  session), opens the websocket with the page's token, pulls the document
+  and says ``document_ready``, like Bokeh's JavaScript client. Page-open
+  time runs from the GET to the pulled document. Then, every ``--period``
+  seconds, the student moves its own session's slider *Fault amplitude
+  F_a,1*: a ``PATCH-DOC`` setting the widget model's ``value`` and
+  ``value_throttled``, what the browser sends on a release. Update latency
+  runs from sending it to the arrival of the ``PATCH-DOC`` that replaces the
+  data of ``outputs_source``. A student has at most one change in flight; a
+  tick that falls while it waits is skipped (and counted).
+* **Chromium pages** (``--chromium-pages``, default 1, 5), opened at once in
+  headless Chromium, each a separate session: page-open time runs from
+  ``goto`` to the outputs plot having data; update latency from the
+  ``pointerup`` of a slider drag to the animation frame after the new data
+  arrived (as in ``bench/bench_dashboard.py``).
+
+Prints p50/p95/max update latency and page-open time per phase, the
+server's RSS (``VmRSS`` of the server and its children) before and after
+each phase (the server drops the sessions of closed pages only later, so the
+growth is about what the phase's sessions hold) and its CPU time; then the
+ratio of each p95 to the median of the first phase of its kind, and what
+one page costs to send (HTML, pulled document and its models, Chromium's
+scripts and style sheets). The defaults take about 5 minutes.
+
+Usage: ``python bench/bench_classroom.py [--students 1 10 30] [--seconds 20]
+[--period 3] [--chromium-pages 1 5]``.
+"""
+from __future__ import annotations
+
+import argparse
+import asyncio
+import collections
+import os
+import random
+import re
+import statistics
+import subprocess
+import sys
+import time
+import urllib.request
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from bokeh.client.websocket import WebSocketClientConnectionWrapper
+from bokeh.protocol import Protocol
+from bokeh.protocol.messages.patch_doc import patch_doc
+from bokeh.protocol.receiver import Receiver
+from playwright.async_api import TimeoutError as PlaywrightTimeoutError
+from playwright.async_api import async_playwright
+from tornado.httpclient import AsyncHTTPClient, HTTPRequest
+from tornado.websocket import websocket_connect
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+from app.serve import classroom_args, classroom_env  # noqa: E402
+from bench_dashboard import (CHROMIUM_ARGS, JS_ARM, JS_DONE, JS_INSTALL, JS_LATENCY,  # noqa: E402
+                             SYSTEM_CHROMIUM, free_port)
+
+SLIDER_TITLE = "Fault amplitude F_a,1"
+SOURCE_NAME = "outputs_source"
+FA1_RANGE = (0.05, 0.6)          # values the students choose from (step 0.01)
+STARTUP_TIMEOUT = 180.0          # server start, numba warm-up included
+OPEN_TIMEOUT = 120.0             # one page open
+UPDATE_TIMEOUT = 60.0            # one slider change until its data arrives
+DRAIN = 30.0                     # after a phase's end, wait at most this long for changes in flight
+MAX_MESSAGE = 100 * 1024 * 1024
+DATA_KINDS = {"ColumnDataChanged", "ColumnsStreamed", "ColumnsPatched"}
+# what Bokeh's JavaScript client sends once the page is drawn; Panel holds back the
+# plots' data updates of a session until it arrives
+DOCUMENT_READY = {"kind": "MessageSent", "msg_type": "bokeh_event",
+                  "msg_data": {"type": "event", "name": "document_ready", "values": {"type": "map"}}}
+
+
+# -- the server -------------------------------------------------------------------------------
+
+def start_server(port: int) -> subprocess.Popen:
+    """``panel serve`` with the classroom options on 127.0.0.1:``port``; returns once it answers."""
+    cmd = [sys.executable, "-m", "panel", "serve", *classroom_args("127.0.0.1", port, address="127.0.0.1")]
+    env = {**classroom_env(os.environ), "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    deadline = time.monotonic() + STARTUP_TIMEOUT
+    while True:
+        if proc.poll() is not None:
+            raise RuntimeError(f"panel serve exited with {proc.returncode}")
+        try:
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/main", timeout=10):
+                return proc
+        except OSError:
+            if time.monotonic() > deadline:
+                stop_server(proc)
+                raise TimeoutError("panel serve did not start") from None
+            time.sleep(0.5)
+
+
+def stop_server(proc: subprocess.Popen) -> None:
+    """Terminate the server (kill it if it does not stop within 15 s)."""
+    proc.terminate()
+    try:
+        proc.wait(timeout=15)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait(timeout=15)
+
+
+def process_tree(pid: int) -> list[int]:
+    """``pid`` and its descendants (``--num-procs`` forks workers)."""
+    pids, k = [pid], 0
+    while k < len(pids):
+        try:
+            with open(f"/proc/{pids[k]}/task/{pids[k]}/children") as f:
+                pids += [int(c) for c in f.read().split()]
+        except OSError:
+            pass
+        k += 1
+    return pids
+
+
+def rss_mb(pid: int) -> float:
+    """Resident memory [MB] of ``pid`` and its descendants (``VmRSS``)."""
+    total = 0
+    for p in process_tree(pid):
+        try:
+            with open(f"/proc/{p}/status") as f:
+                total += next(int(line.split()[1]) for line in f if line.startswith("VmRSS:"))
+        except (OSError, StopIteration):
+            pass
+    return total / 1024
+
+
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU time [s] of ``pid`` and its descendants."""
+    total, tick = 0.0, os.sysconf("SC_CLK_TCK")
+    for p in process_tree(pid):
+        try:
+            with open(f"/proc/{p}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+            total += (int(fields[11]) + int(fields[12])) / tick
+        except (OSError, IndexError):
+            pass
+    return total
+
+
+# -- the clients -------------------------------------------------------------------------------
+
+@dataclass
+class Client:
+    """What one simulated student saw: page-open time [s] and update latencies [s]."""
+
+    open_time: float | None = None
+    latencies: list[float] = field(default_factory=list)
+    skipped: int = 0                 # ticks that fell while a change was still in flight
+    timeouts: int = 0
+    error: str | None = None
+
+
+async def move_every(client: Client, period: float, seconds: float, change) -> None:
+    """Await ``change(timeout)`` (one slider move: its latency [s], or None after ``timeout`` s)
+    every ``period`` s, from a random phase, for ``seconds`` s; stop at the first timeout."""
+    end = time.perf_counter() + seconds
+    tick = time.perf_counter() + random.uniform(0, period)
+    while tick < end:
+        await asyncio.sleep(max(0.0, tick - time.perf_counter()))
+        latency = await change(min(UPDATE_TIMEOUT, end + DRAIN - time.perf_counter()))
+        if latency is None:
+            client.timeouts += 1
+            return
+        client.latencies.append(latency)
+        now = time.perf_counter()
+        tick += period
+        while tick < now:
+            tick += period
+            client.skipped += 1
+
+
+def walk_models(node, found: dict[str, dict]) -> None:
+    """Collect every model representation (``{"type": "object", "id", "attributes"}``) under ``node``."""
+    if isinstance(node, dict):
+        if node.get("type") == "object" and "id" in node:
+            found[node["id"]] = node
+        for value in node.values():
+            walk_models(value, found)
+    elif isinstance(node, list):
+        for value in node:
+            walk_models(value, found)
+
+
+def find_model(models: dict[str, dict], attr: str, value: str) -> dict:
+    """The model whose attribute ``attr`` equals ``value``."""
+    for rep in models.values():
+        if rep.get("attributes", {}).get(attr) == value:
+            return rep
+    raise LookupError(f"no model with {attr} = {value!r}")
+
+
+def updates_source(message, source_id: str) -> bool:
+    """Whether a server ``PATCH-DOC`` replaces (or patches) the data of ``source_id``."""
+    for event in message.content.get("events", []):
+        model = event.get("model") or event.get("column_source") or {}
+        if model.get("id") == source_id and (event.get("attr") == "data" or event.get("kind") in DATA_KINDS):
+            return True
+    return False
+
+
+async def send_events(ws: WebSocketClientConnectionWrapper, events: list[dict]) -> None:
+    """Send one ``PATCH-DOC`` carrying ``events`` (serialized document events)."""
+    await patch_doc(patch_doc.create_header(), {}, {"events": events}).send(ws)
+
+
+def new_value(old: float) -> float:
+    """A random fault amplitude in ``FA1_RANGE`` on the slider's 0.01 grid, other than ``old``."""
+    while (value := round(random.uniform(*FA1_RANGE), 2)) == old:
+        pass
+    return value
+
+
+@dataclass
+class Student(Client):
+    """A protocol-level student: a Bokeh session spoken to over one websocket."""
+
+    html_bytes: int = 0
+    doc_bytes: int = 0
+    n_models: int = 0
+
+    async def run(self, base: str, delay: float, seconds: float, period: float) -> None:
+        """Open the page after ``delay`` s, then move the slider for ``seconds`` s."""
+        await asyncio.sleep(delay)
+        ws = reader = None
+        try:
+            ws, receiver, models = await asyncio.wait_for(self._open(base), OPEN_TIMEOUT)
+            slider, source = find_model(models, "title", SLIDER_TITLE), find_model(models, "name", SOURCE_NAME)
+            updated = asyncio.Event()
+            reader = asyncio.ensure_future(self._read(ws, receiver, source["id"], updated))
+            await send_events(ws, [DOCUMENT_READY])
+            value = slider["attributes"]["value"]
+
+            async def change(timeout: float) -> float | None:
+                nonlocal value
+                value = new_value(value)
+                updated.clear()
+                t0 = time.perf_counter()
+                await send_events(ws, [{"kind": "ModelChanged", "model": {"id": slider["id"]}, "attr": attr,
+                                        "new": value} for attr in ("value", "value_throttled")])
+                try:
+                    await asyncio.wait_for(updated.wait(), timeout)
+                except asyncio.TimeoutError:
+                    return None
+                return time.perf_counter() - t0
+
+            await move_every(self, period, seconds, change)
+        except Exception as exc:                   # reported with the table, never fatal
+            self.error = f"{type(exc).__name__}: {exc}"
+        finally:
+            if reader is not None:
+                reader.cancel()
+            if ws is not None:
+                ws.close()
+
+    async def _open(self, base: str) -> tuple[WebSocketClientConnectionWrapper, Receiver, dict[str, dict]]:
+        """GET the page, open its websocket, pull the document; returns its models by id."""
+        t0 = time.perf_counter()
+        http = AsyncHTTPClient(force_instance=True)     # the shared one queues beyond 10 requests
+        try:
+            page = await http.fetch(f"{base}/main", connect_timeout=OPEN_TIMEOUT, request_timeout=OPEN_TIMEOUT)
+        finally:
+            http.close()
+        self.html_bytes = len(page.body)
+        token = re.search(r'"token":\s*"([^"]+)"', page.body.decode()).group(1)
+        request = HTTPRequest(base.replace("http", "ws", 1) + "/main/ws", headers={"Origin": base},
+                              connect_timeout=OPEN_TIMEOUT, request_timeout=OPEN_TIMEOUT)
+        ws = WebSocketClientConnectionWrapper(await websocket_connect(
+            request, subprotocols=["bokeh", token], max_message_size=MAX_MESSAGE))
+        receiver = Receiver(Protocol())
+        while (await self._next(ws, receiver)).msgtype != "ACK":
+            pass
+        await Protocol().create("PULL-DOC-REQ").send(ws)
+        self.doc_bytes = 0
+        while (reply := await self._next(ws, receiver, count=True)).msgtype != "PULL-DOC-REPLY":
+            pass
+        self.open_time = time.perf_counter() - t0
+        models: dict[str, dict] = {}
+        walk_models(reply.content["doc"], models)
+        self.n_models = len(models)
+        return ws, receiver, models
+
+    async def _next(self, ws: WebSocketClientConnectionWrapper, receiver: Receiver, count: bool = False):
+        """The next whole message from the server (counting its bytes into ``doc_bytes``)."""
+        while True:
+            fragment = await ws.read_message()
+            if fragment is None:
+                raise ConnectionError("websocket closed by the server")
+            if count:
+                self.doc_bytes += len(fragment)
+            message = await receiver.consume(fragment)
+            if message is not None:
+                return message
+
+    async def _read(self, ws: WebSocketClientConnectionWrapper, receiver: Receiver, source: str,
+                    updated: asyncio.Event) -> None:
+        """Read every message as it comes; set ``updated`` when one replaces ``source``'s data."""
+        while True:
+            message = await self._next(ws, receiver)
+            if message.msgtype == "PATCH-DOC" and updates_source(message, source):
+                updated.set()
+
+
+async def run_students(base: str, n: int, seconds: float, period: float) -> list[Student]:
+    """``n`` students opening their pages 0.1 s one after the other, then moving sliders."""
+    students = [Student() for _ in range(n)]
+    await asyncio.gather(*(s.run(base, 0.1 * k, seconds, period) for k, s in enumerate(students)))
+    return students
+
+
+JS_RESOURCE_BYTES = ("() => performance.getEntriesByType('navigation').concat(performance.getEntriesByType('resource'))"
+                     ".reduce((n, e) => n + (e.encodedBodySize || 0), 0)")
+
+
+@dataclass
+class ChromiumPage(Client):
+    """A page in headless Chromium (its own browser context, so its own session)."""
+
+    resource_bytes: int = 0          # page, scripts and style sheets as transferred (websocket apart)
+
+    async def run(self, browser, url: str, seconds: float, period: float) -> None:
+        """Open ``url``, then drag the fault-amplitude slider every ``period`` s for ``seconds`` s."""
+        ctx = await browser.new_context(viewport={"width": 1680, "height": 1050})
+        try:
+            page = await ctx.new_page()
+            t0 = time.perf_counter()
+            await page.goto(url, timeout=OPEN_TIMEOUT * 1000)
+            await page.wait_for_function(
+                f"window.Bokeh && Bokeh.documents.length > 0 && Bokeh.documents[0].get_model_by_name('{SOURCE_NAME}')"
+                f" && Bokeh.documents[0].get_model_by_name('{SOURCE_NAME}').data.t.length > 0",
+                timeout=OPEN_TIMEOUT * 1000)
+            self.open_time = time.perf_counter() - t0
+            self.resource_bytes = await page.evaluate(JS_RESOURCE_BYTES)
+            await page.evaluate(JS_INSTALL, [[SOURCE_NAME], None])
+            handle = page.locator(".bk-input-group", has_text=SLIDER_TITLE).locator(".noUi-handle").first
+            await handle.scroll_into_view_if_needed()
+            moves = 0
+
+            async def change(timeout: float) -> float | None:
+                nonlocal moves
+                box = await handle.bounding_box()
+                x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+                await page.evaluate(JS_ARM)
+                await page.mouse.move(x, y)
+                await page.mouse.down()
+                await page.mouse.move(x + (10 if moves % 2 == 0 else -10), y, steps=4)
+                await page.mouse.up()
+                moves += 1
+                try:
+                    await page.wait_for_function(JS_DONE, timeout=timeout * 1000, polling=5)
+                except PlaywrightTimeoutError:
+                    return None
+                total, _ = await page.evaluate(JS_LATENCY)
+                return total / 1000
+
+            await move_every(self, period, seconds, change)
+        except Exception as exc:                   # reported with the table, never fatal
+            self.error = f"{type(exc).__name__}: {exc}"
+        finally:
+            await ctx.close()
+
+
+async def run_chromium(url: str, n: int, seconds: float, period: float) -> list[ChromiumPage]:
+    """``n`` Chromium pages opened at once, each then moving its slider."""
+    pages = [ChromiumPage() for _ in range(n)]
+    async with async_playwright() as p:
+        exe = SYSTEM_CHROMIUM if os.path.exists(SYSTEM_CHROMIUM) else None
+        browser = await p.chromium.launch(executable_path=exe, args=CHROMIUM_ARGS)
+        try:
+            await asyncio.gather(*(page.run(browser, url, seconds, period) for page in pages))
+        finally:
+            await browser.close()
+    return pages
+
+
+# -- the report ------------------------------------------------------------------------------------
+
+@dataclass
+class Phase:
+    """Results of one phase (a client kind and a number of sessions)."""
+
+    kind: str
+    n: int
+    clients: list[Client]
+    rss_before: float
+    rss_after: float
+    cpu: float
+    wall: float
+
+    def latencies(self) -> list[float]:
+        """Every update latency [s] of the phase."""
+        return [x for c in self.clients for x in c.latencies]
+
+    def opens(self) -> list[float]:
+        """Every page-open time [s] of the phase."""
+        return [c.open_time for c in self.clients if c.open_time is not None]
+
+
+def quantile(values: list[float], q: float) -> float:
+    """The ``q``-quantile of ``values`` (nan for none)."""
+    if not values:
+        return float("nan")
+    if len(values) == 1:
+        return values[0]
+    return statistics.quantiles(values, n=100, method="inclusive")[round(q * 100) - 1]
+
+
+def report(phases: list[Phase]) -> None:
+    """Print the table, the ratios to N = 1 and the size of the initial document."""
+    print(f"{'clients':<9}{'N':>3} | {'update p50':>10} {'p95':>7} {'max':>7} {'n':>4} {'skip':>4} {'t/o':>3} | "
+          f"{'open p50':>8} {'p95':>6} {'max':>6} | {'RSS before':>10} {'after':>6} {'growth':>6} | "
+          f"{'CPU s':>5} {'wall s':>6} | errors")
+    print(f"{'':<12} | {'[ms]':>10} {'':>7} {'':>7} {'':>4} {'':>4} {'':>3} | {'[s]':>8} {'':>6} {'':>6} | "
+          f"{'[MB]':>10}")
+    for ph in phases:
+        lat = [1000 * x for x in ph.latencies()]
+        opens = ph.opens()
+        errors = sum(c.error is not None for c in ph.clients)
+        print(f"{ph.kind:<9}{ph.n:>3} | {quantile(lat, 0.5):>10.0f} {quantile(lat, 0.95):>7.0f} "
+              f"{max(lat, default=float('nan')):>7.0f} {len(lat):>4} {sum(c.skipped for c in ph.clients):>4} "
+              f"{sum(c.timeouts for c in ph.clients):>3} | {quantile(opens, 0.5):>8.2f} {quantile(opens, 0.95):>6.2f} "
+              f"{max(opens, default=float('nan')):>6.2f} | {ph.rss_before:>10.0f} {ph.rss_after:>6.0f} "
+              f"{ph.rss_after - ph.rss_before:>+6.0f} | {ph.cpu:>5.1f} {ph.wall:>6.1f} | {errors}")
+    for kind in dict.fromkeys(ph.kind for ph in phases):
+        runs = [ph for ph in phases if ph.kind == kind]
+        base = quantile(runs[0].latencies(), 0.5)
+        base_open = quantile(runs[0].opens(), 0.5)
+        ratios = ", ".join(f"N={ph.n}: update {quantile(ph.latencies(), 0.95) / base:.1f}x, "
+                           f"open {quantile(ph.opens(), 0.95) / base_open:.1f}x" for ph in runs)
+        print(f"{kind}: p95 at N / median at N={runs[0].n}: {ratios}")
+    for ph in phases:
+        errors = collections.Counter(c.error for c in ph.clients if c.error)
+        for error, count in errors.items():
+            print(f"  {ph.kind} N={ph.n}: {count} x {error}")
+        if ph.n > 1:
+            print(f"  {ph.kind} N={ph.n}: {(ph.rss_after - ph.rss_before) / ph.n:.1f} MB more per session")
+    student = next((c for ph in phases for c in ph.clients if getattr(c, "n_models", 0)), None)
+    if student is not None:
+        print(f"initial page: HTML {student.html_bytes / 1024:.0f} kB, then over the websocket a document of "
+              f"{student.doc_bytes / 1024:.0f} kB with {student.n_models} models")
+    page = next((c for ph in phases for c in ph.clients if getattr(c, "resource_bytes", 0)), None)
+    if page is not None:
+        print(f"Chromium: page, scripts and style sheets {page.resource_bytes / 1024:.0f} kB as transferred")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--students", type=int, nargs="*", default=[1, 10, 30],
+                        help="numbers of protocol-level students, one phase each")
+    parser.add_argument("--seconds", type=float, default=20.0, help="slider activity per phase [s]")
+    parser.add_argument("--period", type=float, default=3.0, help="seconds between a student's slider moves")
+    parser.add_argument("--chromium-pages", type=int, nargs="*", default=[1, 5],
+                        help="numbers of Chromium pages, one phase each (none: no Chromium)")
+    args = parser.parse_args()
+    port = free_port()
+    base = f"http://127.0.0.1:{port}"
+    t_start = time.perf_counter()
+    proc = start_server(port)
+    phases: list[Phase] = []
+    try:
+        rss_start = rss_mb(proc.pid)
+        plan = [("protocol", n) for n in args.students] + [("chromium", n) for n in args.chromium_pages]
+        for kind, n in plan:
+            rss0, cpu0, t0 = rss_mb(proc.pid), cpu_seconds(proc.pid), time.perf_counter()
+            if kind == "protocol":
+                clients = asyncio.run(run_students(base, n, args.seconds, args.period))
+            else:
+                clients = asyncio.run(run_chromium(f"{base}/main", n, args.seconds, args.period))
+            phases.append(Phase(kind, n, clients, rss0, rss_mb(proc.pid), cpu_seconds(proc.pid) - cpu0,
+                                time.perf_counter() - t0))
+            time.sleep(2.0)                        # let the server finish what closed sessions left
+        rss_end = rss_mb(proc.pid)
+    finally:
+        stop_server(proc)
+    print(f"{len(phases)} phases against panel serve with the classroom options "
+          f"({' '.join(classroom_args('127.0.0.1', port, address='127.0.0.1')[1:])}); "
+          f"a slider move every {args.period:g} s for {args.seconds:g} s per phase")
+    report(phases)
+    print(f"server RSS: {rss_start:.0f} MB after start, {rss_end:.0f} MB at the end "
+          f"({rss_end - rss_start:+.0f} MB over the run); total time {time.perf_counter() - t_start:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
