@@ -29,7 +29,8 @@ each phase (the server drops the sessions of closed pages only later, so the
 growth is about what the phase's sessions hold) and its CPU time; then the
 ratio of each p95 to the median of the first phase of its kind, and what
 one page costs to send (HTML, pulled document and its models, Chromium's
-scripts and style sheets). The defaults take about 5 minutes.
+scripts and style sheets). A one-client phase after others waits until
+the server has dropped their sessions. The defaults take about 5 minutes.
 
 Usage: ``python bench/bench_classroom.py [--students 1 10 30] [--seconds 20]
 [--period 3] [--chromium-pages 1 5]``.
@@ -72,6 +73,9 @@ STARTUP_TIMEOUT = 180.0          # server start, numba warm-up included
 OPEN_TIMEOUT = 120.0             # one page open
 UPDATE_TIMEOUT = 60.0            # one slider change until its data arrives
 DRAIN = 30.0                     # after a phase's end, wait at most this long for changes in flight
+# before a one-client phase, wait until the server has dropped the earlier phases' sessions
+# (Bokeh's defaults: unused for 15 s, checked every 17 s), so the baselines run on a quiet server
+SETTLE = 35.0
 MAX_MESSAGE = 100 * 1024 * 1024
 DATA_KINDS = {"ColumnDataChanged", "ColumnsStreamed", "ColumnsPatched"}
 # what Bokeh's JavaScript client sends once the page is drawn; Panel holds back the
@@ -395,7 +399,8 @@ class Phase:
     clients: list[Client]
     rss_before: float
     rss_after: float
-    cpu: float
+    cpu: float                       # the server's CPU time [s]
+    client_cpu: float                # this script's CPU time [s] (Chromium's own processes apart)
     wall: float
 
     def latencies(self) -> list[float]:
@@ -418,20 +423,21 @@ def quantile(values: list[float], q: float) -> float:
 
 def report(phases: list[Phase]) -> None:
     """Print the table, the ratios to N = 1 and the size of the initial document."""
-    print(f"{'clients':<9}{'N':>3} | {'update p50':>10} {'p95':>7} {'max':>7} {'n':>4} {'skip':>4} {'t/o':>3} | "
-          f"{'open p50':>8} {'p95':>6} {'max':>6} | {'RSS before':>10} {'after':>6} {'growth':>6} | "
-          f"{'CPU s':>5} {'wall s':>6} | errors")
-    print(f"{'':<12} | {'[ms]':>10} {'':>7} {'':>7} {'':>4} {'':>4} {'':>3} | {'[s]':>8} {'':>6} {'':>6} | "
-          f"{'[MB]':>10}")
+    print(f"{'':<12} | {'update latency [ms]':<31} | {'page open [s]':<20} | {'RSS [MB]':<20} | "
+          f"{'CPU [s]':<12} |")
+    print(f"{'clients':<9}{'N':>3} | {'p50':>5} {'p95':>5} {'max':>5} {'n':>4} {'skip':>4} {'t/o':>3} | "
+          f"{'p50':>6} {'p95':>6} {'max':>6} | {'before':>6} {'after':>6} {'growth':>6} | {'server':>6} "
+          f"{'bench':>5} | {'wall s':>6} | errors")
     for ph in phases:
         lat = [1000 * x for x in ph.latencies()]
         opens = ph.opens()
         errors = sum(c.error is not None for c in ph.clients)
-        print(f"{ph.kind:<9}{ph.n:>3} | {quantile(lat, 0.5):>10.0f} {quantile(lat, 0.95):>7.0f} "
-              f"{max(lat, default=float('nan')):>7.0f} {len(lat):>4} {sum(c.skipped for c in ph.clients):>4} "
-              f"{sum(c.timeouts for c in ph.clients):>3} | {quantile(opens, 0.5):>8.2f} {quantile(opens, 0.95):>6.2f} "
-              f"{max(opens, default=float('nan')):>6.2f} | {ph.rss_before:>10.0f} {ph.rss_after:>6.0f} "
-              f"{ph.rss_after - ph.rss_before:>+6.0f} | {ph.cpu:>5.1f} {ph.wall:>6.1f} | {errors}")
+        print(f"{ph.kind:<9}{ph.n:>3} | {quantile(lat, 0.5):>5.0f} {quantile(lat, 0.95):>5.0f} "
+              f"{max(lat, default=float('nan')):>5.0f} {len(lat):>4} {sum(c.skipped for c in ph.clients):>4} "
+              f"{sum(c.timeouts for c in ph.clients):>3} | {quantile(opens, 0.5):>6.2f} {quantile(opens, 0.95):>6.2f} "
+              f"{max(opens, default=float('nan')):>6.2f} | {ph.rss_before:>6.0f} {ph.rss_after:>6.0f} "
+              f"{ph.rss_after - ph.rss_before:>+6.0f} | {ph.cpu:>6.1f} {ph.client_cpu:>5.1f} | {ph.wall:>6.1f} | "
+              f"{errors}")
     for kind in dict.fromkeys(ph.kind for ph in phases):
         runs = [ph for ph in phases if ph.kind == kind]
         base = quantile(runs[0].latencies(), 0.5)
@@ -472,14 +478,14 @@ def main() -> None:
         rss_start = rss_mb(proc.pid)
         plan = [("protocol", n) for n in args.students] + [("chromium", n) for n in args.chromium_pages]
         for kind, n in plan:
-            rss0, cpu0, t0 = rss_mb(proc.pid), cpu_seconds(proc.pid), time.perf_counter()
+            time.sleep(SETTLE if n == 1 and phases else 2.0)
+            rss0, cpu0, t0, own0 = rss_mb(proc.pid), cpu_seconds(proc.pid), time.perf_counter(), time.process_time()
             if kind == "protocol":
                 clients = asyncio.run(run_students(base, n, args.seconds, args.period))
             else:
                 clients = asyncio.run(run_chromium(f"{base}/main", n, args.seconds, args.period))
             phases.append(Phase(kind, n, clients, rss0, rss_mb(proc.pid), cpu_seconds(proc.pid) - cpu0,
-                                time.perf_counter() - t0))
-            time.sleep(2.0)                        # let the server finish what closed sessions left
+                                time.process_time() - own0, time.perf_counter() - t0))
         rss_end = rss_mb(proc.pid)
     finally:
         stop_server(proc)
