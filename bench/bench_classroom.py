@@ -43,6 +43,7 @@ import collections
 import os
 import random
 import re
+import signal
 import statistics
 import subprocess
 import sys
@@ -70,7 +71,7 @@ SLIDER_TITLE = "Fault amplitude F_a,1"
 SOURCE_NAME = "outputs_source"
 FA1_RANGE = (0.05, 0.6)          # values the students choose from (step 0.01)
 STARTUP_TIMEOUT = 180.0          # server start, numba warm-up included
-OPEN_TIMEOUT = 120.0             # one page open
+OPEN_TIMEOUT = 180.0             # one page open
 UPDATE_TIMEOUT = 60.0            # one slider change until its data arrives
 DRAIN = 30.0                     # after a phase's end, wait at most this long for changes in flight
 # before a one-client phase, wait until the server has dropped the earlier phases' sessions
@@ -106,13 +107,20 @@ def start_server(port: int) -> subprocess.Popen:
 
 
 def stop_server(proc: subprocess.Popen) -> None:
-    """Terminate the server (kill it if it does not stop within 15 s)."""
+    """Terminate the server (kill it if it does not stop within 15 s), and any worker it forked:
+    with ``--num-procs`` the workers outlive a terminated parent."""
+    workers = process_tree(proc.pid)[1:]
     proc.terminate()
     try:
         proc.wait(timeout=15)
     except subprocess.TimeoutExpired:
         proc.kill()
         proc.wait(timeout=15)
+    for pid in workers:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
 
 
 def process_tree(pid: int) -> list[int]:
