@@ -37,26 +37,38 @@ NO_NAME = ":="
 NUM_THREADS = 2
 
 
-def lan_address() -> str | None:
-    """This machine's first global IPv4 address, from ``ip -4 -o addr`` (or ``hostname -I``).
+def _output(cmd: list[str]) -> str:
+    """Standard output of ``cmd`` ("" when it is missing or fails)."""
+    try:
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=5, check=True).stdout
+    except (OSError, subprocess.SubprocessError):
+        return ""
 
-    Both read the kernel's interface table; nothing is sent on the network.
-    Returns None when neither command is available or reports one.
+
+def _usable(text: str) -> bool:
+    """Whether ``text`` is an IPv4 address other machines may reach (not loopback, not link-local)."""
+    try:
+        address = ipaddress.ip_address(text)
+    except ValueError:
+        return False
+    return address.version == 4 and not (address.is_loopback or address.is_link_local)
+
+
+def lan_address() -> str | None:
+    """This machine's IPv4 address on the local network, or None if none is found.
+
+    The address of the interface of the default route comes first (so not a
+    container bridge), else the first global one (``ip -4 -o addr``), else
+    the first of ``hostname -I``. These read the kernel's tables; nothing is
+    sent on the network.
     """
-    for cmd, pattern in ((["ip", "-4", "-o", "addr", "show", "scope", "global"], r"\binet (\S+?)/"),
-                         (["hostname", "-I"], r"(\S+)")):
-        try:
-            out = subprocess.run(cmd, capture_output=True, text=True, timeout=5, check=True).stdout
-        except (OSError, subprocess.SubprocessError):
-            continue
-        for text in re.findall(pattern, out):
-            try:
-                address = ipaddress.ip_address(text)
-            except ValueError:
-                continue
-            if address.version == 4 and not (address.is_loopback or address.is_link_local):
-                return text
-    return None
+    route = re.search(r"\bdev (\S+)", _output(["ip", "-4", "route", "show", "default"]))
+    found = [(dev, text) for dev, text in re.findall(r"^\d+:\s+(\S+)\s+inet (\S+?)/",
+                                                     _output(["ip", "-4", "-o", "addr", "show", "scope", "global"]),
+                                                     re.MULTILINE) if _usable(text)]
+    if found:
+        return next((text for dev, text in found if route and dev == route.group(1)), found[0][1])
+    return next((text for text in _output(["hostname", "-I"]).split() if _usable(text)), None)
 
 
 def classroom_host() -> str:
@@ -115,6 +127,7 @@ def main(argv: Sequence[str] | None = None) -> None:
           flush=True)
     print("Serving with:   panel", shlex.join(cmd[3:]), flush=True)
     os.execve(sys.executable, cmd, classroom_env(os.environ))
+
 
 if __name__ == "__main__":
     main()

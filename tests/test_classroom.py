@@ -7,6 +7,7 @@ tested in ``tests/browser/test_classroom_server.py``.
 from __future__ import annotations
 
 import argparse
+import ipaddress
 import subprocess
 
 import pytest
@@ -16,9 +17,10 @@ from tornado.httputil import HTTPHeaders, HTTPInputError, parse_cookie
 
 from app import serve
 
-IP_OUTPUT = ("1: lo    inet 127.0.0.1/8 scope host lo\\       valid_lft forever preferred_lft forever\n"
-             "2: docker0    inet 169.254.3.1/16 scope link docker0\\       valid_lft forever\n"
-             "3: wlan0    inet 10.1.2.3/24 brd 10.1.2.255 scope global dynamic wlan0\\       valid_lft 3000sec\n")
+IP_ADDR = ("3: docker0    inet 172.17.0.1/16 brd 172.17.255.255 scope global docker0\\       valid_lft forever\n"
+           "4: virbr0    inet 169.254.3.1/16 scope global virbr0\\       valid_lft forever\n"
+           "5: wlan0    inet 10.1.2.3/24 brd 10.1.2.255 scope global dynamic wlan0\\       valid_lft 3000sec\n")
+IP_ROUTE = "default via 10.1.2.1 dev wlan0 proto dhcp src 10.1.2.3 metric 600\n"
 
 
 def parse_serve(args: list[str]) -> argparse.Namespace:
@@ -28,13 +30,15 @@ def parse_serve(args: list[str]) -> argparse.Namespace:
     return parser.parse_args(args)
 
 
-def fake_run(outputs: dict[str, str | None]):
-    """A ``subprocess.run`` answering each command name from ``outputs`` (None: not installed)."""
+def fake_run(outputs: dict[str, str]):
+    """A ``subprocess.run`` answering a command from ``outputs[start of the command line]``;
+    other commands are not installed."""
     def run(cmd, **_kwargs):
-        out = outputs.get(cmd[0])
-        if out is None:
-            raise FileNotFoundError(cmd[0])
-        return subprocess.CompletedProcess(cmd, 0, stdout=out, stderr="")
+        line = " ".join(cmd)
+        for start, out in outputs.items():
+            if line.startswith(start):
+                return subprocess.CompletedProcess(cmd, 0, stdout=out, stderr="")
+        raise FileNotFoundError(cmd[0])
     return run
 
 
@@ -64,22 +68,32 @@ def test_no_header_or_cookie_can_have_the_included_name():
         HTTPHeaders.parse(f"Host: x\r\n{serve.NO_NAME}: 1\r\n")
 
 
-def test_lan_address_from_ip(monkeypatch):
-    monkeypatch.setattr(serve.subprocess, "run", fake_run({"ip": IP_OUTPUT, "hostname": "10.9.9.9\n"}))
-    assert serve.lan_address() == "10.1.2.3"        # not loopback, not link-local
+def test_lan_address_of_the_default_route(monkeypatch):
+    monkeypatch.setattr(serve.subprocess, "run", fake_run({"ip -4 -o addr": IP_ADDR, "ip -4 route": IP_ROUTE,
+                                                           "hostname": "10.9.9.9\n"}))
+    assert serve.lan_address() == "10.1.2.3"        # not the container bridge listed first
+
+
+def test_lan_address_without_a_default_route(monkeypatch):
+    monkeypatch.setattr(serve.subprocess, "run", fake_run({"ip -4 -o addr": IP_ADDR, "ip -4 route": ""}))
+    assert serve.lan_address() == "172.17.0.1"      # the first global one; link-local skipped
 
 
 def test_lan_address_falls_back_to_hostname_i(monkeypatch):
-    monkeypatch.setattr(serve.subprocess, "run", fake_run({"ip": None, "hostname": "fd00::2 10.9.9.9 \n"}))
+    monkeypatch.setattr(serve.subprocess, "run", fake_run({"hostname -I": "fd00::2 169.254.1.1 10.9.9.9 \n"}))
     assert serve.lan_address() == "10.9.9.9"
 
 
 def test_classroom_host_falls_back_to_the_host_name(monkeypatch):
-    monkeypatch.setattr(serve.subprocess, "run", fake_run({"ip": "1: lo    inet 127.0.0.1/8 scope host lo\n",
-                                                           "hostname": None}))
+    monkeypatch.setattr(serve.subprocess, "run", fake_run({"hostname -I": "127.0.1.1\n"}))
     monkeypatch.setattr(serve.socket, "gethostname", lambda: "teacher-pc")
     assert serve.lan_address() is None
     assert serve.classroom_host() == "teacher-pc"
+
+
+def test_lan_address_on_this_machine():
+    address = serve.lan_address()
+    assert address is None or not ipaddress.ip_address(address).is_loopback
 
 
 def test_secret_generated_unless_given():
