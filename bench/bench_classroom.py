@@ -93,17 +93,20 @@ def start_server(port: int) -> subprocess.Popen:
     env = {**classroom_env(os.environ), "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
     deadline = time.monotonic() + STARTUP_TIMEOUT
-    while True:
-        if proc.poll() is not None:
-            raise RuntimeError(f"panel serve exited with {proc.returncode}")
-        try:
-            with urllib.request.urlopen(f"http://127.0.0.1:{port}/main", timeout=10):
-                return proc
-        except OSError:
-            if time.monotonic() > deadline:
-                stop_server(proc)
-                raise TimeoutError("panel serve did not start") from None
-            time.sleep(0.5)
+    try:
+        while True:
+            if proc.poll() is not None:
+                raise RuntimeError(f"panel serve exited with {proc.returncode}")
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/main", timeout=10):
+                    return proc
+            except OSError:
+                if time.monotonic() > deadline:
+                    raise TimeoutError("panel serve did not start") from None
+                time.sleep(0.5)
+    except BaseException:                          # a timeout, or Ctrl-C while waiting
+        stop_server(proc)
+        raise
 
 
 def stop_server(proc: subprocess.Popen) -> None:
