@@ -29,12 +29,13 @@ DEFAULT_PORT = 5006
 # cookie either (its name ends at the first '='): as the only name "included" in the
 # session token it lets none through, where --exclude-* would need every name.
 NO_NAME = ":="
-# Panel runs the sessions' callbacks in a pool of this many threads, off the event loop
-# that builds the other students' pages (the costly part: about 2 s of CPU each). The
-# numba kernels hold the GIL, so the second core comes mostly from the parallel region
-# map. --num-procs is no alternative: its workers share one socket, the page and its
-# websocket often reach different workers, and the second one builds the session again.
-NUM_THREADS = 2
+# One process, callbacks on its event loop: each session computes in app.state's worker
+# pool (one thread per core; the compiled kernels release the GIL) and publishes back on
+# the loop, so a heavy run never blocks another student's updates or page build. Panel's
+# --num-threads is not used: it would run one session's callbacks concurrently (an older
+# result could overtake a newer one) and split pn.io.hold batches. --num-procs neither:
+# its workers share one socket, a page and its websocket often reach different workers,
+# and the second builds the session again.
 
 
 def _output(cmd: list[str]) -> str:
@@ -93,8 +94,7 @@ def classroom_args(host: str, port: int = DEFAULT_PORT, address: str = "0.0.0.0"
     return [str(APP), "--warm", "--address", address, "--port", str(port),
             *(f"--allow-websocket-origin={origin}" for origin in origins),
             "--session-ids", "signed",
-            "--include-headers", NO_NAME, "--include-cookies", NO_NAME,
-            "--num-threads", str(NUM_THREADS)]
+            "--include-headers", NO_NAME, "--include-cookies", NO_NAME]
 
 
 def classroom_env(environ: Mapping[str, str]) -> dict[str, str]:

@@ -50,7 +50,7 @@ def test_classroom_options():
     assert ns.warm
     assert ns.session_ids == "signed"
     assert ns.include_headers == [serve.NO_NAME] and ns.include_cookies == [serve.NO_NAME]
-    assert ns.num_threads == serve.NUM_THREADS >= 2
+    assert not ns.num_threads                     # the sessions compute in app.state's worker pool
     assert ns.num_procs == 1                      # one process: a page and its websocket meet one session
 
 
