@@ -27,6 +27,19 @@ two measured states, the applied input). The closed loop and
     noise than eq. (1)) for the derivatives, and the other terms through its
     discrete dual kernels (:func:`dual_kernels`), so the estimate is again a
     weighted mean of the fault over the window.
+``"savgol"``
+    The Savitzky-Golay first derivative of the same window (``T_win / Ts + 1``
+    samples), as :func:`scipy.signal.savgol_coeffs` defines it: the slope of the
+    unweighted least-squares parabola (``SAVGOL_ORDER = 2``) read at the newest
+    sample (``pos = window - 1``), so it is causal *and* without delay on
+    quadratics; the other terms through its dual kernels. (Read at the centre
+    instead, with its half-window delay, a parabola's or a line's slope is the
+    unweighted least-squares line's: eq. (1) up to the trapezoid's half end
+    weights, noise gain 3.413 against 3.438 -- the kernel form again.)
+``"ekf"``
+    An extended Kalman filter on the state augmented with the faults
+    (:mod:`ftc_core.ekf`), not a FIR form: :func:`fault_estimator` returns its
+    :class:`~ftc_core.ekf.KalmanFaultEstimator`.
 """
 from __future__ import annotations
 
@@ -35,9 +48,15 @@ from functools import lru_cache
 
 import numpy as np
 from numba import njit
+from scipy.signal import savgol_coeffs
 
 from .derivative import causal_fir, derivative_weights, window_samples
+from .ekf import KalmanFaultEstimator, ekf_record, filter_workspace, kalman_estimator
 from .model import C1, C2, M1, M2, PAPER_BODY, RigidBody
+
+SAVGOL_ORDER = 2
+"""Polynomial order of the ``"savgol"`` differentiator (2: the lowest whose slope at the newest
+sample differs from the slope at the centre)."""
 
 
 @njit(cache=True, error_model="numpy")
@@ -128,17 +147,40 @@ def _jacobi1(T_win: float, Ts: float) -> tuple:
     return (w, *dual_kernels(w, Ts))
 
 
-ESTIMATORS = {"kernel": _kernel, "literal": _literal, "jacobi1": _jacobi1}
-"""Discrete forms of (10), (11) by name: ``(T_win, Ts) -> (derivative, state, input)`` weights."""
+def savgol_weights(T_win: float, Ts: float) -> np.ndarray:
+    """Savitzky-Golay first-derivative weights on ``y[k - j]``, ``j = 0..L``, read at the newest sample.
+
+    ``scipy.signal.savgol_coeffs(L + 1, SAVGOL_ORDER, deriv=1, delta=Ts, pos=L, use="dot")``
+    (which multiply the window oldest first), reversed.
+    """
+    L = window_samples(T_win, Ts)
+    return savgol_coeffs(L + 1, SAVGOL_ORDER, deriv=1, delta=Ts, pos=L, use="dot")[::-1]
+
+
+def _savgol(T_win: float, Ts: float) -> tuple:
+    w = savgol_weights(T_win, Ts)
+    return (w, *dual_kernels(w, Ts))
+
+
+ESTIMATORS = {"kernel": _kernel, "literal": _literal, "jacobi1": _jacobi1, "savgol": _savgol,
+              "ekf": kalman_estimator}
+"""Fault estimators by name: ``(T_win, Ts) ->`` the ``(derivative, state, input)`` weights of a
+discrete form of (10), (11), or, for a recursive estimator (``"ekf"``), the estimator itself."""
+
+Estimator = FaultEstimator | KalmanFaultEstimator
 
 
 @lru_cache(maxsize=64)
-def fault_estimator(name: str, T_win: float, Ts: float) -> FaultEstimator:
-    """The :class:`FaultEstimator` ``name`` (one of :data:`ESTIMATORS`) for a window and sampling period."""
+def fault_estimator(name: str, T_win: float, Ts: float) -> Estimator:
+    """The estimator ``name`` (one of :data:`ESTIMATORS`) for a window and sampling period: a
+    :class:`FaultEstimator` for a FIR form, a :class:`~ftc_core.ekf.KalmanFaultEstimator` for ``"ekf"``."""
     if name not in ESTIMATORS:
         raise ValueError(f"estimator must be one of {tuple(ESTIMATORS)}, got {name!r}")
+    built = ESTIMATORS[name](T_win, Ts)
+    if not isinstance(built, tuple):
+        return built
     weights = []
-    for w in ESTIMATORS[name](T_win, Ts):
+    for w in built:
         w = np.array(w, dtype=float)
         w.setflags(write=False)
         weights.append(w)
@@ -166,9 +208,11 @@ def estimate_faults(y: np.ndarray, u: np.ndarray, T_win: float, Ts: float,
     (n, 2) array
         ``f_hat[k]``, computed only from data up to sample ``k`` and the inputs
         applied before it. Before the first sample the record is taken at rest
-        (first sample repeated). Identical to what :func:`ftc_core.simulate` computes online
-        from sample ``T_win / Ts`` on; inside the first window they differ, because the
-        loop starts from a pre-roll window of rest measurements and the rest input.
+        (first sample repeated). For a FIR form, identical to what :func:`ftc_core.simulate`
+        computes online from sample ``T_win / Ts`` on; inside the first window they differ,
+        because the loop starts from a pre-roll window of rest measurements and the rest
+        input. The ``"ekf"`` starts at rest at ``y[0]`` and runs the same filter as the loop
+        (which starts at the true rest state): the difference decays with the filter.
 
     Raises
     ------
@@ -187,6 +231,10 @@ def estimate_faults(y: np.ndarray, u: np.ndarray, T_win: float, Ts: float,
         raise ValueError(f"y and u must have the same number of samples n, got {len(y)} (y) and {len(u)} (u)")
     mc = body.coef
     u_prev = np.concatenate([u[:1], u[:-1]])              # input applied during the last sample
+    if isinstance(est, KalmanFaultEstimator):             # its estimates do not depend on the noise level
+        xh, P, Q, R = est.start(y[0], 0.0, body)
+        return ekf_record(mc, y, u_prev, xh, P, Q, R, *filter_workspace(), est.Ts,
+                          window_samples(T_win, Ts) + 1)
     d = causal_fir(y[:, :2], est.derivative)
     p = causal_fir(np.column_stack([y[:, 1] * y[:, 2], y[:, 0] * y[:, 2]]), est.state)
     v = causal_fir(u_prev, est.input)

@@ -13,7 +13,9 @@ import numpy as np
 from numba import njit
 
 from .control import tracking_law
-from .fault_estimation import FaultEstimator, eq10, eq11, fault_estimator
+from .derivative import window_samples
+from .ekf import KalmanFaultEstimator, ekf_step, filter_workspace, model_derivatives
+from .fault_estimation import Estimator, FaultEstimator, eq10, eq11, fault_estimator
 from .faults import FaultModel, fault_value
 from .flatness import u1_nominal, u2_nominal
 from .model import PAPER_BODY, RigidBody
@@ -151,6 +153,17 @@ def channel_kernels(est: FaultEstimator) -> tuple[np.ndarray, np.ndarray, np.nda
     return taps, W, kern, poly
 
 
+def estimator_arguments(est: Estimator, x0: np.ndarray, noise: float, body: RigidBody) -> tuple[tuple, tuple]:
+    """The loop's arguments for ``est``: its FIR channels (:func:`channel_kernels`) and the EKF's
+    ``(x_hat, P, Q, R, work, faults)``; the kind not used gets placeholders of the right types."""
+    if isinstance(est, KalmanFaultEstimator):
+        channels = (np.ones(N_CHANNELS, dtype=np.int64), np.zeros((N_CHANNELS, 1)), np.zeros((N_CHANNELS, 5)),
+                    np.ones(N_CHANNELS, dtype=np.bool_))
+        return channels, (*est.start(x0, noise, body), *filter_workspace())
+    xh, P = np.zeros(5), np.zeros((5, 5))
+    return channel_kernels(est), (xh, P, P, np.zeros((3, 3)), *filter_workspace())
+
+
 @njit(cache=True, error_model="numpy")
 def _resync(M, Z, taps, poly, mask, k):
     """Moment sums ``S_m = sum_j j^m z[k - j]`` of each polynomial channel's window ending at ``k``."""
@@ -166,7 +179,8 @@ def _resync(M, Z, taps, poly, mask, k):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")      # nogil: sessions' runs proceed in parallel
-def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, W, kern, poly, gains, S, F, ftc):
+def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, W, kern, poly,
+                 recursive, xh, Pk, Q, Rk, work, faults_hat, gains, S, F, ftc):
     n = len(t)
     X = np.empty((n, 3)); Y = np.empty((n, 3)); U = np.empty((n, 2)); Uf = np.empty((n, 2))
     Fh = np.empty((n, 2)); D = np.empty((n, 2)); Ftrue = np.empty((n, 2)); Un = np.empty((n, 2))
@@ -178,10 +192,13 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
     Z = np.empty((R, N_CHANNELS))
     M = np.zeros((N_CHANNELS, 3))             # running moment sums S0, S1, S2 per channel
     P = noise.shape[0] - n                    # pre-roll: the loop rested at x0 before t = 0,
-    for i in range(1, P + 1):                 # measured with noise of its own, input u_rest
+    for i in range(P, 0, -1):                 # measured with noise of its own, input u_rest
         y1 = x0[0] + noise_amp * (2.0 * np.float64(noise[P - i, 0]) - 1.0)
         y2 = x0[1] + noise_amp * (2.0 * np.float64(noise[P - i, 1]) - 1.0)
         y3 = x0[2] + noise_amp * (2.0 * np.float64(noise[P - i, 2]) - 1.0)
+        if recursive:
+            ekf_step(mc, xh, Pk, Q, Rk, work, faults_hat, y1, y2, y3, u_rest[0], u_rest[1], Ts)
+            continue
         Z[(-i) & mask, _Y1], Z[(-i) & mask, _Y2], Z[(-i) & mask, _Y3] = y1, y2, y3
         Z[(-i) & mask, _P1], Z[(-i) & mask, _P2] = y2 * y3, y1 * y3
         Z[(-i) & mask, _U1], Z[(-i) & mask, _U2] = u_rest[0], u_rest[1]
@@ -204,37 +221,43 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
         if x1 <= 0.0 or y1 <= 0.0:
             status, k_end = 1, k
             break
-        z[_Y1], z[_Y2], z[_Y3], z[_P1], z[_P2] = y1, y2, y3, y2 * y3, y1 * y3
-        z[_U1], z[_U2] = u_prev[0], u_prev[1]
-        resync = k & RESYNC == RESYNC           # recompute the sums exactly: no rounding drift
-        if resync:
-            for c in range(N_CHANNELS):
-                Z[k & mask, c] = z[c]
-            _resync(M, Z, taps, poly, mask, k)
-        for c in range(N_CHANNELS):
-            L = taps[c]
-            if poly[c]:                           # O(1): slide the moment sums by one sample
-                if not resync:
-                    old = Z[(k - L) & mask, c]
-                    M[c, 2] += 2.0 * M[c, 1] + M[c, 0] - L * L * old
-                    M[c, 1] += M[c, 0] - L * old
-                    M[c, 0] += z[c] - old
+        if recursive:                             # the EKF: faults and F1', F2' from the filtered state
+            ekf_step(mc, xh, Pk, Q, Rk, work, faults_hat, y1, y2, y3, u_prev[0], u_prev[1], Ts)
+            f1, f2 = xh[3], xh[4]
+            dF1, dF2 = model_derivatives(mc, xh, u_prev[0], u_prev[1])
+        else:
+            z[_Y1], z[_Y2], z[_Y3], z[_P1], z[_P2] = y1, y2, y3, y2 * y3, y1 * y3
+            z[_U1], z[_U2] = u_prev[0], u_prev[1]
+            resync = k & RESYNC == RESYNC           # recompute the sums exactly: no rounding drift
+            if resync:
+                for c in range(N_CHANNELS):
                     Z[k & mask, c] = z[c]
-                fir[c] = (kern[c, 0] * M[c, 0] + kern[c, 1] * M[c, 1] + kern[c, 2] * M[c, 2]
-                          + kern[c, 3] * z[c] + kern[c, 4] * Z[(k - L + 1) & mask, c])
-            else:                                 # plain FIR over the window, O(L)
-                Z[k & mask, c] = z[c]
-                acc = 0.0
-                for j in range(L):
-                    acc += W[c, j] * Z[(k - j) & mask, c]
-                fir[c] = acc
-        f1 = eq10(mc, fir[_Y1], fir[_P1], fir[_U1])       # (10)
-        f2 = eq11(mc, fir[_Y2], fir[_P2], fir[_U2])       # (11)
+                _resync(M, Z, taps, poly, mask, k)
+            for c in range(N_CHANNELS):
+                L = taps[c]
+                if poly[c]:                           # O(1): slide the moment sums by one sample
+                    if not resync:
+                        old = Z[(k - L) & mask, c]
+                        M[c, 2] += 2.0 * M[c, 1] + M[c, 0] - L * L * old
+                        M[c, 1] += M[c, 0] - L * old
+                        M[c, 0] += z[c] - old
+                        Z[k & mask, c] = z[c]
+                    fir[c] = (kern[c, 0] * M[c, 0] + kern[c, 1] * M[c, 1] + kern[c, 2] * M[c, 2]
+                              + kern[c, 3] * z[c] + kern[c, 4] * Z[(k - L + 1) & mask, c])
+                else:                                 # plain FIR over the window, O(L)
+                    Z[k & mask, c] = z[c]
+                    acc = 0.0
+                    for j in range(L):
+                        acc += W[c, j] * Z[(k - j) & mask, c]
+                    fir[c] = acc
+            f1 = eq10(mc, fir[_Y1], fir[_P1], fir[_U1])       # (10)
+            f2 = eq11(mc, fir[_Y2], fir[_P2], fir[_U2])       # (11)
+            dF1, dF2 = fir[_Y1], fir[_Y3]
         if t[k] > t_rest:                     # at rest on the target: no polynomial to evaluate
             F1r, dF1r, F2r, dF2r, ddF2r = F1_end, 0.0, F2_end, 0.0, 0.0
         else:
             seg, F1r, dF1r, _, F2r, dF2r, ddF2r = evaluate_at(breaks, coeffs, t[k], seg)
-        u1f, u2f = tracking_law(mc, y1, y3, fir[_Y1], fir[_Y3], F1r, dF1r, F2r, dF2r, ddF2r, K1, K2, K3)
+        u1f, u2f = tracking_law(mc, y1, y3, dF1, dF2, F1r, dF1r, F2r, dF2r, ddF2r, K1, K2, K3)
         if ftc:                               # (15): subtract the estimated faults
             u1f -= f1
             u2f -= f2
@@ -250,7 +273,7 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
         U[k, 0], U[k, 1] = u1, u2
         Uf[k, 0], Uf[k, 1] = u1f, u2f
         Fh[k, 0], Fh[k, 1] = f1, f2
-        D[k, 0], D[k, 1] = fir[_Y1], fir[_Y3]
+        D[k, 0], D[k, 1] = dF1, dF2
         Rf[k, 0], Rf[k, 1] = F1r, F2r
         Un[k, 0], Un[k, 1] = un1, un2
         Ftrue[k, 0] = fault_value(F, 0, t[k], u1, t[k])
@@ -288,10 +311,13 @@ def follow(scenario: Scenario, ref: Reference, faults: FaultModel | None = None,
     t = sample_times(s)
     x0 = np.array([s.F1_start, 0.0, s.F2_start])          # at rest on the reference start
     u_rest = np.array([0.0, u2_nominal(mc, s.F1_start, 0.0, s.F2_start, 0.0, 0.0)])
-    taps, W, kern, poly = channel_kernels(fault_estimator(s.estimator, s.T_win, s.Ts))
+    est = fault_estimator(s.estimator, s.T_win, s.Ts)
+    channels, filt = estimator_arguments(est, x0, s.noise, body)
+    pre_roll = max(window_samples(s.T_win, s.Ts) + 1, int(channels[0].max()))   # same noise for all estimators
     X, Y, U, Uf, Un, Fh, D, Ft, Rf, status = _closed_loop(
-        mc, t, ref.breaks, ref.coeffs, measurement_noise(s, len(t) + int(taps.max())), s.noise, x0, u_rest,
-        s.Ts, taps, W, kern, poly, np.array([s.K1, s.K2, s.K3]), np.array([s.S1, s.S2]), faults.packed, s.ftc)
+        mc, t, ref.breaks, ref.coeffs, measurement_noise(s, len(t) + pre_roll), s.noise, x0, u_rest,
+        s.Ts, *channels, isinstance(est, KalmanFaultEstimator), *filt, np.array([s.K1, s.K2, s.K3]),
+        np.array([s.S1, s.S2]), faults.packed, s.ftc)
     m = len(X)
     return Simulation(t=t[:m], x=X, y=Y, u=U, u_free=Uf, u_nominal=Un, fault=Ft, fault_estimate=Fh,
                       derivative_estimate=D, reference=Rf, ref=ref,

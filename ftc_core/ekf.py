@@ -1,0 +1,234 @@
+"""Extended Kalman filter on the state of (2) augmented with the two faults (``Scenario.estimator="ekf"``).
+
+The standard alternative to estimating derivatives: a recursive filter on
+``x = (x1, x2, x3, f_a,1, f_a,2)`` with the plant (2) as its model and the
+faults as random walks::
+
+    M_i x_i' = C_i x_j x_k + u_i + f_a,i,   f_a,i' = w_i  (i = 1, 2),   M3 x3' = C3 x1 x2
+    y = (x1, x2, x3) + v
+
+At every sample ``k`` the filter predicts over one sample with the input
+applied during it (zero-order hold: ``u_{k-1}``), by one RK4 step of the plant
+with the faults held at their estimates, and the covariance by
+``Phi = I + Ts A`` with the Jacobian ``A`` of the augmented model at the last
+estimate; it then corrects with ``y_k``. The loop reads ``f_hat = x_hat[3:]``
+and the flat outputs' derivatives ``F1' = x1'``, ``F2' = x3'`` from the model at
+``x_hat`` (with ``u_{k-1}``, the input of the last sample: the current one is
+not known yet).
+
+Tuning (all of it)
+------------------
+* Measurement noise ``R = sigma^2 I`` with ``sigma^2 = noise^2 / 3``, the variance
+  of the uniform noise ``+-noise``.
+* No process noise on ``x1, x2, x3``: the model is the plant.
+* Process noise on the faults, intensity ``q_i = M_i^2 sigma^2 Ts omega^4``
+  (discrete: ``Q_i = q_i Ts``). Per actuator the filter is then the steady-state
+  Kalman filter of a double integrator with ``omega^4 = q_i / (M_i^2 r)``,
+  ``r = sigma^2 Ts`` the measurement noise density: its fault estimate follows a
+  fault through the second-order Butterworth low-pass of natural frequency
+  ``omega``. The choice ``omega = 2 HALF_RISE / T_win`` puts half of a step in
+  the estimate ``T_win / 2`` after the step, as in the kernel form (10)-(11):
+  the comparison is then made at equal speed. (``T_win = 0.1 s``: 28.7 rad/s.)
+
+Since ``Q`` and ``R`` both scale with ``sigma^2``, the gains depend on
+``omega`` only; a noise-free run (``noise = 0``) runs the same filter with
+``sigma = 1``. The filter starts from the rest state of the loop with the
+steady-state covariance of its linearisation there (discrete Riccati equation).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from numba import njit
+from scipy.linalg import solve_discrete_are, solve_discrete_lyapunov
+
+from .derivative import window_samples
+from .faults import AMPLITUDE, KINDS
+from .model import C1, C2, C3, IM1, IM2, IM3, M1, M2, PAPER_BODY, RigidBody
+from .plant import rhs, rk4_step
+
+HALF_RISE = 1.4332787816903480
+"""``omega t`` at which the step response of the second-order Butterworth low-pass reaches 1/2."""
+N_STATES, N_MEASURED = 5, 3
+
+
+@dataclass(frozen=True, eq=False)
+class KalmanFaultEstimator:
+    """The EKF fault estimator for one window and sampling period (see the module docstring).
+
+    Attributes
+    ----------
+    name : str
+        ``"ekf"``, its key in :data:`ftc_core.fault_estimation.ESTIMATORS`.
+    T_win, Ts : float
+        Window (rounded to whole samples) that sets the speed, and sampling period [s].
+    bandwidth : float
+        ``omega = 2 HALF_RISE / T_win`` [rad/s].
+    noise_gain : float
+        Measurement noise of std ``sigma`` gives fault estimates of std
+        ``M_i sigma noise_gain`` (as ``M_i sigma ||w||`` for a FIR form): the
+        steady-state filter of one actuator, linearised where the axes decouple,
+        with a constant fault (discrete Lyapunov equation of the estimation error).
+    """
+
+    name: str
+    T_win: float
+    Ts: float
+    bandwidth: float
+    noise_gain: float
+
+    def covariances(self, noise: float, body: RigidBody = PAPER_BODY) -> tuple[np.ndarray, np.ndarray]:
+        """Discrete process and measurement noise covariances ``(Q, R)`` (5 x 5, 3 x 3) for the
+        uniform measurement noise ``+-noise`` (``sigma = 1`` if it is 0)."""
+        sigma2 = noise * noise / 3.0 if noise > 0 else 1.0
+        q = sigma2 * (self.Ts * self.bandwidth**2) ** 2
+        Q = np.diag([0.0, 0.0, 0.0, q * body.M[0] ** 2, q * body.M[1] ** 2])
+        return Q, sigma2 * np.eye(N_MEASURED)
+
+    def start(self, x: np.ndarray, noise: float, body: RigidBody = PAPER_BODY) -> tuple[np.ndarray, ...]:
+        """What the filter needs to start at rest at the state ``x``, fault-free.
+
+        Returns
+        -------
+        x_hat : (5,) array
+            ``(x1, x2, x3, 0, 0)``.
+        P : (5, 5) array
+            The steady-state (corrected) covariance of the filter linearised at ``x``.
+        Q, R : arrays
+            As :meth:`covariances`.
+        """
+        Q, R = self.covariances(noise, body)
+        P = _steady_covariance(body, tuple(float(v) for v in x[:3]), self.Ts, Q[3, 3], Q[4, 4], R[0, 0])
+        return np.array([x[0], x[1], x[2], 0.0, 0.0]), P.copy(), Q, R
+
+
+@lru_cache(maxsize=64)
+def _steady_covariance(body: RigidBody, x: tuple, Ts: float, q1: float, q2: float, r: float) -> np.ndarray:
+    """Corrected steady-state covariance of the EKF linearised at ``x`` (discrete Riccati equation)."""
+    Phi = np.eye(N_STATES) + Ts * jacobian(body.coef, *x)
+    H = np.eye(N_MEASURED, N_STATES)
+    R = r * np.eye(N_MEASURED)
+    predicted = solve_discrete_are(Phi.T, H.T, np.diag([0.0, 0.0, 0.0, q1, q2]), R)
+    K = predicted @ H.T @ np.linalg.inv(H @ predicted @ H.T + R)
+    P = predicted - K @ H @ predicted
+    P = 0.5 * (P + P.T)
+    P.setflags(write=False)
+    return P
+
+
+@lru_cache(maxsize=64)
+def kalman_estimator(T_win: float, Ts: float) -> KalmanFaultEstimator:
+    """The EKF fault estimator whose fault estimate rises as fast as the kernel form's (window ``T_win``).
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter, for a non-finite ``T_win`` or ``Ts`` or a window shorter than ``2 Ts``.
+    """
+    L = window_samples(T_win, Ts)
+    T = L * Ts
+    omega = 2.0 * HALF_RISE / T
+    # one actuator in units where M_i = sigma = 1: x' = f, f a random walk of intensity Ts omega^4
+    Phi = np.array([[1.0, Ts], [0.0, 1.0]])
+    H = np.array([[1.0, 0.0]])
+    predicted = solve_discrete_are(Phi.T, H.T, np.diag([0.0, (Ts * omega**2) ** 2]), np.eye(1))
+    K = predicted @ H.T / (1.0 + predicted[0, 0])
+    error = solve_discrete_lyapunov((np.eye(2) - K @ H) @ Phi, K @ K.T)   # noise alone, f constant
+    return KalmanFaultEstimator("ekf", T, float(Ts), omega, float(np.sqrt(error[1, 1])))
+
+
+@njit(cache=True, error_model="numpy")
+def _fill_jacobian(A, mc, x1: float, x2: float, x3: float) -> None:
+    """The nonzero entries of the Jacobian of the augmented model into ``A`` (zeros elsewhere kept)."""
+    A[0, 1], A[0, 2], A[0, 3] = mc[C1] * x3 * mc[IM1], mc[C1] * x2 * mc[IM1], mc[IM1]
+    A[1, 0], A[1, 2], A[1, 4] = mc[C2] * x3 * mc[IM2], mc[C2] * x1 * mc[IM2], mc[IM2]
+    A[2, 0], A[2, 1] = mc[C3] * x2 * mc[IM3], mc[C3] * x1 * mc[IM3]
+
+
+@njit(cache=True, error_model="numpy")
+def jacobian(mc, x1: float, x2: float, x3: float) -> np.ndarray:
+    """Jacobian ``A = d(x1', x2', x3', f1', f2') / d(x1, x2, x3, f1, f2)`` of the augmented (2), 5 x 5.
+
+    It does not depend on the inputs or the faults (they enter (2) additively).
+    """
+    A = np.zeros((N_STATES, N_STATES))
+    _fill_jacobian(A, mc, x1, x2, x3)
+    return A
+
+
+def filter_workspace() -> tuple[np.ndarray, np.ndarray]:
+    """Scratch arrays of :func:`ekf_step`: ``(work, faults)``, a (3, 5, 5) array and the estimated
+    faults as a plant fault model (one step per actuator, active from ``-inf``)."""
+    faults = np.array([[0.0, KINDS["step"], 0.0, -np.inf], [1.0, KINDS["step"], 0.0, -np.inf]])
+    return np.zeros((3, N_STATES, N_STATES)), faults
+
+
+@njit(cache=True, error_model="numpy")
+def ekf_step(mc, xh, P, Q, R, work, faults, y1: float, y2: float, y3: float, u1: float, u2: float,
+             Ts: float) -> None:
+    """One sample of the EKF, in place: predict ``xh`` and ``P`` over ``Ts`` with the held input ``u``,
+    then correct them with the measurement ``y``. ``work, faults``: :func:`filter_workspace`."""
+    A, B, HP = work[0], work[1], work[2]
+    _fill_jacobian(A, mc, xh[0], xh[1], xh[2])
+    faults[0, AMPLITUDE], faults[1, AMPLITUDE] = xh[3], xh[4]
+    # prediction: one RK4 step of the plant with the faults held; P <- Phi P Phi' + Q, Phi = I + Ts A
+    xh[0], xh[1], xh[2] = rk4_step(mc, faults, xh[0], xh[1], xh[2], 0.0, Ts, u1, u2)
+    for i in range(N_STATES):
+        for j in range(N_STATES):
+            acc = P[i, j]
+            for m in range(N_STATES):
+                acc += Ts * A[i, m] * P[m, j]
+            B[i, j] = acc                                   # Phi P
+    for i in range(N_STATES):
+        for j in range(i, N_STATES):
+            acc = B[i, j] + Q[i, j]
+            for m in range(N_STATES):
+                acc += Ts * B[i, m] * A[j, m]
+            P[i, j] = acc                                   # Phi P Phi' + Q (symmetric)
+            P[j, i] = acc
+    # correction: S = H P H' + R with H = [I 0] (x1, x2, x3 measured); K = P H' S^-1 into B[:, :3]
+    s00, s01, s02 = P[0, 0] + R[0, 0], P[0, 1] + R[0, 1], P[0, 2] + R[0, 2]
+    s11, s12, s22 = P[1, 1] + R[1, 1], P[1, 2] + R[1, 2], P[2, 2] + R[2, 2]
+    c00, c01, c02 = s11 * s22 - s12 * s12, s02 * s12 - s01 * s22, s01 * s12 - s02 * s11   # adjugate of S
+    c11, c12, c22 = s00 * s22 - s02 * s02, s01 * s02 - s00 * s12, s00 * s11 - s01 * s01
+    det = s00 * c00 + s01 * c01 + s02 * c02
+    for i in range(N_STATES):
+        p0, p1, p2 = P[i, 0], P[i, 1], P[i, 2]
+        B[i, 0] = (p0 * c00 + p1 * c01 + p2 * c02) / det
+        B[i, 1] = (p0 * c01 + p1 * c11 + p2 * c12) / det
+        B[i, 2] = (p0 * c02 + p1 * c12 + p2 * c22) / det
+    e0, e1, e2 = y1 - xh[0], y2 - xh[1], y3 - xh[2]
+    for i in range(N_STATES):
+        xh[i] += B[i, 0] * e0 + B[i, 1] * e1 + B[i, 2] * e2
+    for m in range(N_MEASURED):
+        for j in range(N_STATES):
+            HP[m, j] = P[m, j]
+    for i in range(N_STATES):                              # P <- P - K H P
+        for j in range(i, N_STATES):
+            acc = P[i, j] - B[i, 0] * HP[0, j] - B[i, 1] * HP[1, j] - B[i, 2] * HP[2, j]
+            P[i, j] = acc
+            P[j, i] = acc
+
+
+@njit(cache=True, error_model="numpy")
+def model_derivatives(mc, xh, u1: float, u2: float) -> tuple:
+    """``(F1', F2') = (x1', x3')`` of (2) at the estimate ``xh`` (faults included) with the input ``u``."""
+    d1, _, d3 = rhs(mc, xh[0], xh[1], xh[2], u1, u2, xh[3], xh[4])
+    return d1, d3
+
+
+@njit(cache=True, error_model="numpy")
+def ekf_record(mc, y, u_prev, xh, P, Q, R, work, faults, Ts: float, rest: int) -> np.ndarray:
+    """Run the filter over a record, ``(n, 2)`` fault estimates: ``rest`` samples of
+    ``(y[0], u_prev[0])`` first (the record taken at rest before it starts), then ``y[k]`` with
+    the input ``u_prev[k]`` held before it. ``work, faults``: :func:`filter_workspace`."""
+    n = y.shape[0]
+    fh = np.empty((n, 2))
+    for k in range(-rest, n):
+        i = max(k, 0)
+        ekf_step(mc, xh, P, Q, R, work, faults, y[i, 0], y[i, 1], y[i, 2], u_prev[i, 0], u_prev[i, 1], Ts)
+        if k >= 0:
+            fh[k, 0], fh[k, 1] = xh[3], xh[4]
+    return fh
