@@ -6,10 +6,14 @@ the plant model (2) (:mod:`.model`, :mod:`.plant`) with actuator faults (6)
 Bezier (9)), algebraic derivative estimation (1), fault estimation (10)-(11),
 the tracking law (15) under saturation (4)-(5), reachable regions, the three
 fault classes and online replanning (Sections 5-6); :mod:`.run` orchestrates.
+Beyond the paper: the standard alternatives to algebraic derivative estimation
+(:mod:`.ekf`, :data:`.fault_estimation.ESTIMATORS`) side by side (:mod:`.compare`).
 """
 from .classification import ACCOMMODABLE, DYNAMICALLY_SEVERE, FAULT_CLASSES, NO_FAULT, SEVERE, Classification
+from .compare import compare_estimators
 from .derivative import DerivativeEstimator, derivative_weights, jacobi_estimator
 from .detection import Detection, detect_faults
+from .ekf import KalmanFaultEstimator
 from .fault_estimation import ESTIMATORS, FaultEstimator, estimate_faults, fault_estimator
 from .faults import KINDS, ActuatorFault, FaultModel
 from .model import PAPER_BODY, RigidBody
@@ -24,7 +28,8 @@ from .tolerance import FaultToleranceMap, FaultToleranceMargins, fault_tolerance
 __all__ = [
     "ACCOMMODABLE", "DYNAMICALLY_SEVERE", "SEVERE", "NO_FAULT", "FAULT_CLASSES", "Classification", "classify",
     "DerivativeEstimator", "derivative_weights", "jacobi_estimator",
-    "Detection", "detect_faults", "ESTIMATORS", "FaultEstimator", "estimate_faults", "fault_estimator",
+    "Detection", "detect_faults", "ESTIMATORS", "FaultEstimator", "KalmanFaultEstimator", "estimate_faults",
+    "fault_estimator", "compare_estimators",
     "TRACKED", "SATURATED", "FAILED", "VERDICTS", "Outcome", "outcome",
     "KINDS", "ActuatorFault", "FaultModel", "PAPER_BODY", "RigidBody",
     "BEZIER", "QUINTIC", "FAMILIES", "Reference", "ReferenceFamily", "bezier_reference", "quintic_reference",

@@ -3,7 +3,9 @@
 The dominant noise of ``f_hat_i`` is the derivative term: ``M_i`` times the
 derivative FIR ``w`` of the fault estimator (eq. (1) by default) applied to noise
 of std ``sigma = noise / sqrt(3)`` (uniform), i.e. ``std(f_hat_i) ~ M_i sigma ||w||``
-with ``M = (0.5, 0.4)`` from (2). A fault on
+with ``M = (0.5, 0.4)`` from (2); for the EKF (``estimator="ekf"``), ``||w||`` is
+replaced by the equivalent from its steady-state gain
+(:attr:`ftc_core.ekf.KalmanFaultEstimator.noise_gain`). A fault on
 actuator ``i`` is *detected* at the first sample after one full window where
 ``|f_hat_i|`` exceeds ``DETECT_SIGMAS`` such standard deviations (at least
 ``DETECT_FLOOR``). The kernel estimate is exact one window after the step,

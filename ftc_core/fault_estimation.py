@@ -33,9 +33,9 @@ two measured states, the applied input). The closed loop and
     unweighted least-squares parabola (``SAVGOL_ORDER = 2``) read at the newest
     sample (``pos = window - 1``), so it is causal *and* without delay on
     quadratics; the other terms through its dual kernels. (Read at the centre
-    instead, with its half-window delay, a parabola's or a line's slope is the
-    unweighted least-squares line's: eq. (1) up to the trapezoid's half end
-    weights, noise gain 3.413 against 3.438 -- the kernel form again.)
+    instead, with its half-window delay, a parabola's slope is the unweighted
+    least-squares line's: eq. (1) but for the trapezoid's half end weights,
+    noise gain 3.413 against 3.438 -- the kernel form again.)
 ``"ekf"``
     An extended Kalman filter on the state augmented with the faults
     (:mod:`ftc_core.ekf`), not a FIR form: :func:`fault_estimator` returns its

@@ -146,9 +146,11 @@ class Scenario(param.Parameterized):
     ftc = param.Boolean(True, label="Fault compensation (FTC)",
                         doc="Compensate the estimated faults in (15); False runs the same loop without.")
     estimator = param.Selector(default="kernel", objects=list(ESTIMATORS), label="Fault estimator form",
-                               doc="Discrete form of (10)-(11): 'kernel' (one kernel for every term), "
-                                   "'literal' (shows the algebraic loop) or 'jacobi1' (the Jacobi N = 1 "
-                                   "differentiator: less delay, more noise).")
+                               doc="Fault estimator: a discrete form of (10)-(11), 'kernel' (one kernel for "
+                                   "every term), 'literal' (shows the algebraic loop), 'jacobi1' (the Jacobi "
+                                   "N = 1 differentiator: less delay, more noise) or 'savgol' (Savitzky-Golay "
+                                   "slope at the newest sample: no delay, most noise); or 'ekf' (an extended "
+                                   "Kalman filter on the state and the faults, as fast as 'kernel').")
     family = param.Selector(default="bezier", objects=list(FAMILIES), label="Reference family",
                             doc="Shape of the rest-to-rest reference: 'bezier' (9) or 'quintic' "
                                 "(C2: u* does not jump at the start).")

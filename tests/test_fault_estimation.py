@@ -1,12 +1,17 @@
-"""Fault estimation (10), (11): kernel and literal forms, offline and in the closed loop."""
+"""Fault estimation (10), (11): every estimator form, offline and in the closed loop."""
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import array_shapes
 
-from ftc_core import Scenario, estimate_faults, simulate
-from ftc_core.fault_estimation import eq10, eq11, input_kernel_weights, state_kernel_weights
+from scipy.signal import savgol_coeffs, savgol_filter
+
+from ftc_core import ESTIMATORS, Scenario, estimate_faults, simulate
+from ftc_core.derivative import causal_fir
+from ftc_core.ekf import KalmanFaultEstimator
+from ftc_core.fault_estimation import (FaultEstimator, dual_kernels, eq10, eq11, fault_estimator,
+                                       input_kernel_weights, savgol_weights, state_kernel_weights)
 from ftc_core.faults import ActuatorFault, FaultModel
 from ftc_core.model import PAPER_BODY
 from ftc_core.plant import rk4_step
@@ -109,7 +114,7 @@ SHAPES = st.one_of(array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=4),
 
 
 @FUZZ
-@given(y_shape=SHAPES, u_shape=SHAPES, estimator=st.sampled_from(["kernel", "literal"]))
+@given(y_shape=SHAPES, u_shape=SHAPES, estimator=st.sampled_from(list(ESTIMATORS)))
 def test_shapes_of_y_and_u_are_checked_by_name(y_shape, u_shape, estimator):
     # y (n, 3) and u (n, 2), n >= 1, or a ValueError naming them; before, a (1, 3) y was broadcast silently
     y, u = np.ones(y_shape), np.zeros(u_shape)
@@ -128,7 +133,7 @@ def test_non_finite_window_or_sampling_period_is_rejected_by_name(name, value):
         estimate_faults(x, u, **({"T_win": TW, "Ts": 1e-3} | {name: value}))
 
 
-@pytest.mark.parametrize("estimator", ["kernel", "literal"])
+@pytest.mark.parametrize("estimator", ["kernel", "literal", "jacobi1", "savgol"])
 def test_offline_equals_closed_loop_after_the_first_window(estimator):
     # the loop starts from a pre-roll window of rest measurements and the rest input, estimate_faults repeats
     # the first sample: they differ only inside the first window
@@ -137,3 +142,104 @@ def test_offline_equals_closed_loop_after_the_first_window(estimator):
     fh = estimate_faults(sim.y, sim.u, s.T_win, s.Ts, estimator)
     L = int(round(s.T_win / s.Ts))
     assert np.max(np.abs(fh[L:] - sim.fault_estimate[L:])) < 1e-8
+
+
+# --- issue 11: the standard alternatives, side by side ---------------------------------------------
+
+def test_every_estimator_is_registered_and_selectable():
+    assert list(ESTIMATORS) == ["kernel", "literal", "jacobi1", "savgol", "ekf"]
+    assert Scenario.param.estimator.objects == list(ESTIMATORS)
+    for name in ESTIMATORS:
+        est = fault_estimator(name, TW, 1e-3)
+        assert est.name == name and est.noise_gain > 0
+        assert isinstance(est, KalmanFaultEstimator if name == "ekf" else FaultEstimator)
+
+
+def test_savgol_weights_are_scipys_evaluated_at_the_newest_sample():
+    Ts, L = 1e-3, 100
+    w = savgol_weights(TW, Ts)
+    c = savgol_coeffs(L + 1, 2, deriv=1, delta=Ts, pos=L, use="dot")      # oldest sample first
+    assert len(w) == L + 1 and np.array_equal(w, c[::-1])
+    # the same as scipy's filter at the end of a record (mode "interp" fits the last window)
+    y = np.random.default_rng(3).normal(size=400)
+    assert causal_fir(y, w)[-1] == pytest.approx(savgol_filter(y, L + 1, 2, deriv=1, delta=Ts, mode="interp")[-1],
+                                                 rel=1e-9)
+    # causal and without delay on quadratics: y = t^2 sampled up to t = 1 gives y'(1) = 2
+    assert w @ (1.0 - np.arange(L + 1) * Ts) ** 2 == pytest.approx(2.0, rel=1e-9)
+    assert abs(w.sum()) < 1e-9
+
+
+def test_savgol_derivative_runs_on_moment_sums_and_its_dual_kernels_on_the_plain_fir():
+    from ftc_core.simulation import channel_kernels
+
+    est = fault_estimator("savgol", TW, 1e-3)
+    g, G = dual_kernels(est.derivative, 1e-3)
+    assert np.array_equal(est.state, g) and np.array_equal(est.input, G)
+    _, _, _, poly = channel_kernels(est)
+    assert list(poly) == [True, True, True, False, False, False, False]    # quadratic; cumulative sums cubic
+
+
+def test_savgol_centred_would_be_eq1_again():
+    # read at the centre, the parabola's slope is the unweighted least-squares line's, w_j ~ (j - L/2); eq. (1)
+    # is the trapezoid-weighted one, w_j ~ trap_j (j - L/2): the same but for the half end weights and the
+    # normalisation sum trap (j - L/2)^2 / sum (j - L/2)^2 = 1 - 3 L / ((L + 1)(L + 2)) -- which is why
+    # "savgol" reads at the newest sample
+    Ts, L = 1e-3, 100
+    centred = savgol_coeffs(L + 1, 2, deriv=1, delta=Ts, use="dot")[::-1]
+    eq1 = fault_estimator("kernel", TW, Ts).derivative
+    trap = np.ones(L + 1)
+    trap[[0, -1]] = 0.5
+    np.testing.assert_allclose(centred, (1 - 3 * L / ((L + 1) * (L + 2))) * eq1 / trap, rtol=1e-9, atol=1e-12)
+    assert np.sqrt(np.sum(centred**2)) == pytest.approx(3.413, abs=1e-3)       # eq. (1): 3.438
+
+
+def linear_record(Ts: float, t_end: float, t_fault: float):
+    """Noise-free states of (2) from x = (1, 0, 0) with u = (0.1, 0): x2 = x3 = 0 stay, x1 is a line
+    whose slope changes at the step F_a,1 = 0.3 (the only fault)."""
+    t = np.arange(int(round(t_end / Ts)) + 1) * Ts
+    u = np.column_stack([np.full(len(t), 0.1), np.zeros(len(t))])
+    x = np.zeros((len(t), 3))
+    x[:, 0] = 1.0 + (0.1 * t + 0.3 * np.maximum(t - t_fault, 0.0)) / 0.5
+    return t, x, u
+
+
+@pytest.mark.parametrize("estimator", ["kernel", "literal", "jacobi1", "savgol"])
+def test_fir_forms_are_exact_one_window_after_a_step_on_a_line(estimator):
+    # known answer: before the step the estimate is 0, one window (+ the held sample) after it exactly 0.3
+    Ts, ka, L = 1e-3, 500, 100
+    _, x, u = linear_record(Ts, 1.0, ka * Ts)
+    fh = estimate_faults(x, u, TW, Ts, estimator)
+    np.testing.assert_allclose(fh[L:ka, 0], 0.0, atol=1e-9)
+    np.testing.assert_allclose(fh[ka + L + 1:, 0], 0.3, atol=1e-9)
+    np.testing.assert_allclose(fh[:, 1], 0.0, atol=1e-12)
+
+
+def test_ekf_converges_to_a_step_on_a_line():
+    # the record "at rest" before it starts holds u1 = 0.1 with x1 constant, i.e. f_a,1 = -0.1 (as for the FIR
+    # forms inside their first window): the estimate starts there, then converges; within 1e-4 (0.05 % of
+    # the step) half a second after the start and after the step
+    Ts, ka = 1e-3, 1000
+    _, x, u = linear_record(Ts, 2.5, ka * Ts)
+    fh = estimate_faults(x, u, TW, Ts, "ekf")
+    assert fh[0, 0] == pytest.approx(-0.1, abs=0.01)
+    assert np.max(np.abs(fh[500:ka, 0])) < 1e-4
+    assert np.max(np.abs(fh[ka + 500:, 0] - 0.3)) < 1e-4
+    assert np.max(np.abs(fh[:, 1])) < 1e-9
+
+
+@pytest.mark.parametrize("estimator, lag, tol", [("kernel", 0.102, 1e-5), ("jacobi1", 0.102, 1e-8),
+                                                 ("savgol", 0.102, 1e-8), ("ekf", 0.5, 1e-4)])
+def test_noise_free_closed_loop_estimates_converge_to_the_default_steps(estimator, lag, tol):
+    # the FIR forms are exact for a fault constant over the window (the kernel's trapezoidal state kernel
+    # up to its O(Ts^2) quadrature error during the transfer); the EKF converges asymptotically
+    sim = simulate(Scenario(estimator=estimator, noise=0.0))
+    t, err = sim.t, np.abs(sim.fault_estimate - sim.fault)
+    assert np.max(err[(t >= 4.0 + lag) & (t < 10.0)]) < tol
+    assert np.max(err[t >= 10.0 + lag]) < tol
+    assert np.max(err[(t >= TW + 0.002) & (t < 4.0)]) < tol
+
+
+def test_every_estimator_sees_the_same_noise():
+    noise = [(lambda sim: sim.y - sim.x)(simulate(Scenario(estimator=name))) for name in ESTIMATORS]
+    for other in noise[1:]:                       # y = x + n: equal up to the rounding of the sum
+        np.testing.assert_allclose(other, noise[0], rtol=0, atol=1e-15)
