@@ -8,7 +8,7 @@ faults as random walks::
     y = (x1, x2, x3) + v
 
 At every sample ``k`` the filter predicts over one sample with the input
-applied during it (zero-order hold: ``u_{k-1}``), by one RK4 step of the plant
+applied during it (zero-order hold: ``u_{k-1}``), by one Heun step of the plant
 with the faults held at their estimates, and the covariance by
 ``Phi = I + Ts A`` with the Jacobian ``A`` of the augmented model at the last
 estimate; it then corrects with ``y_k``. The loop reads ``f_hat = x_hat[3:]``
@@ -45,9 +45,8 @@ from numba import njit
 from scipy.linalg import solve_discrete_are, solve_discrete_lyapunov
 
 from .derivative import window_samples
-from .faults import AMPLITUDE, KINDS
 from .model import C1, C2, C3, IM1, IM2, IM3, M1, M2, PAPER_BODY, RigidBody
-from .plant import rhs, rk4_step
+from .plant import rhs
 
 HALF_RISE = 1.4332787816903480
 """``omega t`` at which the step response of the second-order Butterworth low-pass reaches 1/2."""
@@ -158,47 +157,65 @@ def jacobian(mc, x1: float, x2: float, x3: float) -> np.ndarray:
     return A
 
 
-def filter_workspace() -> tuple[np.ndarray, np.ndarray]:
-    """Scratch arrays of :func:`ekf_step`: ``(work, faults)``, a (3, 5, 5) array and the estimated
-    faults as a plant fault model (one step per actuator, active from ``-inf``)."""
-    faults = np.array([[0.0, KINDS["step"], 0.0, -np.inf], [1.0, KINDS["step"], 0.0, -np.inf]])
-    return np.zeros((3, N_STATES, N_STATES)), faults
+def filter_workspace() -> np.ndarray:
+    """Scratch array of :func:`ekf_step`: (3, 5, 5), zeros off the Jacobian's pattern."""
+    return np.zeros((3, N_STATES, N_STATES))
 
 
 @njit(cache=True, error_model="numpy")
-def ekf_step(mc, xh, P, Q, R, work, faults, y1: float, y2: float, y3: float, u1: float, u2: float,
-             Ts: float) -> None:
+def predict_state(mc, xh, u1: float, u2: float, Ts: float) -> None:
+    """``xh`` one sample ahead under the plant (2) with the held input ``u`` and the faults held at
+    ``xh[3:]``, in place: one Heun step (explicit trapezoid, local error ``O(Ts^3)``: ``1e-9`` times
+    the third derivative at 1 kHz, far below the noise; half the latency of RK4)."""
+    f1, f2 = xh[3], xh[4]
+    a1, a2, a3 = rhs(mc, xh[0], xh[1], xh[2], u1, u2, f1, f2)
+    b1, b2, b3 = rhs(mc, xh[0] + Ts * a1, xh[1] + Ts * a2, xh[2] + Ts * a3, u1, u2, f1, f2)
+    xh[0] += 0.5 * Ts * (a1 + b1)
+    xh[1] += 0.5 * Ts * (a2 + b2)
+    xh[2] += 0.5 * Ts * (a3 + b3)
+
+
+@njit(cache=True, error_model="numpy")
+def ekf_step(mc, xh, P, Q, R, work, y1: float, y2: float, y3: float, u1: float, u2: float, Ts: float) -> None:
     """One sample of the EKF, in place: predict ``xh`` and ``P`` over ``Ts`` with the held input ``u``,
-    then correct them with the measurement ``y``. ``work, faults``: :func:`filter_workspace`."""
+    then correct them with the measurement ``y``. ``work``: :func:`filter_workspace`."""
     A, B, HP = work[0], work[1], work[2]
     _fill_jacobian(A, mc, xh[0], xh[1], xh[2])
-    faults[0, AMPLITUDE], faults[1, AMPLITUDE] = xh[3], xh[4]
-    # prediction: one RK4 step of the plant with the faults held; P <- Phi P Phi' + Q, Phi = I + Ts A
-    xh[0], xh[1], xh[2] = rk4_step(mc, faults, xh[0], xh[1], xh[2], 0.0, Ts, u1, u2)
-    for i in range(N_STATES):
+    predict_state(mc, xh, u1, u2, Ts)
+    # P <- Phi P Phi' + Q with Phi = I + Ts A = P + Ts (A P + P A') + Ts^2 A P A' + Q; A's rows 3, 4 are 0
+    for i in range(N_MEASURED):
         for j in range(N_STATES):
-            acc = P[i, j]
+            acc = 0.0
             for m in range(N_STATES):
-                acc += Ts * A[i, m] * P[m, j]
-            B[i, j] = acc                                   # Phi P
+                acc += A[i, m] * P[m, j]
+            B[i, j] = acc                                   # A P
     for i in range(N_STATES):
         for j in range(i, N_STATES):
-            acc = B[i, j] + Q[i, j]
-            for m in range(N_STATES):
-                acc += Ts * B[i, m] * A[j, m]
-            P[i, j] = acc                                   # Phi P Phi' + Q (symmetric)
-            P[j, i] = acc
+            acc = P[i, j] + Q[i, j]
+            if i < N_MEASURED:
+                acc += Ts * B[i, j]
+            if j < N_MEASURED:
+                acc += Ts * B[j, i]
+                if i < N_MEASURED:
+                    apa = 0.0
+                    for m in range(N_STATES):
+                        apa += B[i, m] * A[j, m]
+                    acc += Ts * Ts * apa
+            HP[i, j] = acc
+    for i in range(N_STATES):
+        for j in range(i, N_STATES):
+            P[i, j] = P[j, i] = HP[i, j]
     # correction: S = H P H' + R with H = [I 0] (x1, x2, x3 measured); K = P H' S^-1 into B[:, :3]
     s00, s01, s02 = P[0, 0] + R[0, 0], P[0, 1] + R[0, 1], P[0, 2] + R[0, 2]
     s11, s12, s22 = P[1, 1] + R[1, 1], P[1, 2] + R[1, 2], P[2, 2] + R[2, 2]
     c00, c01, c02 = s11 * s22 - s12 * s12, s02 * s12 - s01 * s22, s01 * s12 - s02 * s11   # adjugate of S
     c11, c12, c22 = s00 * s22 - s02 * s02, s01 * s02 - s00 * s12, s00 * s11 - s01 * s01
-    det = s00 * c00 + s01 * c01 + s02 * c02
+    inv = 1.0 / (s00 * c00 + s01 * c01 + s02 * c02)
     for i in range(N_STATES):
-        p0, p1, p2 = P[i, 0], P[i, 1], P[i, 2]
-        B[i, 0] = (p0 * c00 + p1 * c01 + p2 * c02) / det
-        B[i, 1] = (p0 * c01 + p1 * c11 + p2 * c12) / det
-        B[i, 2] = (p0 * c02 + p1 * c12 + p2 * c22) / det
+        p0, p1, p2 = P[i, 0] * inv, P[i, 1] * inv, P[i, 2] * inv
+        B[i, 0] = p0 * c00 + p1 * c01 + p2 * c02
+        B[i, 1] = p0 * c01 + p1 * c11 + p2 * c12
+        B[i, 2] = p0 * c02 + p1 * c12 + p2 * c22
     e0, e1, e2 = y1 - xh[0], y2 - xh[1], y3 - xh[2]
     for i in range(N_STATES):
         xh[i] += B[i, 0] * e0 + B[i, 1] * e1 + B[i, 2] * e2
@@ -220,15 +237,15 @@ def model_derivatives(mc, xh, u1: float, u2: float) -> tuple:
 
 
 @njit(cache=True, error_model="numpy")
-def ekf_record(mc, y, u_prev, xh, P, Q, R, work, faults, Ts: float, rest: int) -> np.ndarray:
+def ekf_record(mc, y, u_prev, xh, P, Q, R, work, Ts: float, rest: int) -> np.ndarray:
     """Run the filter over a record, ``(n, 2)`` fault estimates: ``rest`` samples of
     ``(y[0], u_prev[0])`` first (the record taken at rest before it starts), then ``y[k]`` with
-    the input ``u_prev[k]`` held before it. ``work, faults``: :func:`filter_workspace`."""
+    the input ``u_prev[k]`` held before it. ``work``: :func:`filter_workspace`."""
     n = y.shape[0]
     fh = np.empty((n, 2))
     for k in range(-rest, n):
         i = max(k, 0)
-        ekf_step(mc, xh, P, Q, R, work, faults, y[i, 0], y[i, 1], y[i, 2], u_prev[i, 0], u_prev[i, 1], Ts)
+        ekf_step(mc, xh, P, Q, R, work, y[i, 0], y[i, 1], y[i, 2], u_prev[i, 0], u_prev[i, 1], Ts)
         if k >= 0:
             fh[k, 0], fh[k, 1] = xh[3], xh[4]
     return fh

@@ -233,7 +233,7 @@ def estimate_faults(y: np.ndarray, u: np.ndarray, T_win: float, Ts: float,
     u_prev = np.concatenate([u[:1], u[:-1]])              # input applied during the last sample
     if isinstance(est, KalmanFaultEstimator):             # its estimates do not depend on the noise level
         xh, P, Q, R = est.start(y[0], 0.0, body)
-        return ekf_record(mc, y, u_prev, xh, P, Q, R, *filter_workspace(), est.Ts,
+        return ekf_record(mc, y, u_prev, xh, P, Q, R, filter_workspace(), est.Ts,
                           window_samples(T_win, Ts) + 1)
     d = causal_fir(y[:, :2], est.derivative)
     p = causal_fir(np.column_stack([y[:, 1] * y[:, 2], y[:, 0] * y[:, 2]]), est.state)

@@ -155,13 +155,13 @@ def channel_kernels(est: FaultEstimator) -> tuple[np.ndarray, np.ndarray, np.nda
 
 def estimator_arguments(est: Estimator, x0: np.ndarray, noise: float, body: RigidBody) -> tuple[tuple, tuple]:
     """The loop's arguments for ``est``: its FIR channels (:func:`channel_kernels`) and the EKF's
-    ``(x_hat, P, Q, R, work, faults)``; the kind not used gets placeholders of the right types."""
+    ``(x_hat, P, Q, R, work)``; the kind not used gets placeholders of the right types."""
     if isinstance(est, KalmanFaultEstimator):
         channels = (np.ones(N_CHANNELS, dtype=np.int64), np.zeros((N_CHANNELS, 1)), np.zeros((N_CHANNELS, 5)),
                     np.ones(N_CHANNELS, dtype=np.bool_))
-        return channels, (*est.start(x0, noise, body), *filter_workspace())
+        return channels, (*est.start(x0, noise, body), filter_workspace())
     xh, P = np.zeros(5), np.zeros((5, 5))
-    return channel_kernels(est), (xh, P, P, np.zeros((3, 3)), *filter_workspace())
+    return channel_kernels(est), (xh, P, P, np.zeros((3, 3)), filter_workspace())
 
 
 @njit(cache=True, error_model="numpy")
@@ -178,9 +178,18 @@ def _resync(M, Z, taps, poly, mask, k):
             M[c, 2] += j * j * z
 
 
+@njit(cache=True, fastmath={"reassoc", "contract"}, error_model="numpy")
+def _window_dot(W, Z, c, k, mask, L):
+    """``sum_j W[c, j] Z[(k - j) & mask, c]``, ``j < L`` (reassociated: several partial sums at once)."""
+    acc = 0.0
+    for j in range(L):
+        acc += W[c, j] * Z[(k - j) & mask, c]
+    return acc
+
+
 @njit(cache=True, nogil=True, error_model="numpy")      # nogil: sessions' runs proceed in parallel
 def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, W, kern, poly,
-                 recursive, xh, Pk, Q, Rk, work, faults_hat, gains, S, F, ftc):
+                 recursive, xh, Pk, Q, Rk, work, gains, S, F, ftc):
     n = len(t)
     X = np.empty((n, 3)); Y = np.empty((n, 3)); U = np.empty((n, 2)); Uf = np.empty((n, 2))
     Fh = np.empty((n, 2)); D = np.empty((n, 2)); Ftrue = np.empty((n, 2)); Un = np.empty((n, 2))
@@ -197,7 +206,7 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
         y2 = x0[1] + noise_amp * (2.0 * np.float64(noise[P - i, 1]) - 1.0)
         y3 = x0[2] + noise_amp * (2.0 * np.float64(noise[P - i, 2]) - 1.0)
         if recursive:
-            ekf_step(mc, xh, Pk, Q, Rk, work, faults_hat, y1, y2, y3, u_rest[0], u_rest[1], Ts)
+            ekf_step(mc, xh, Pk, Q, Rk, work, y1, y2, y3, u_rest[0], u_rest[1], Ts)
             continue
         Z[(-i) & mask, _Y1], Z[(-i) & mask, _Y2], Z[(-i) & mask, _Y3] = y1, y2, y3
         Z[(-i) & mask, _P1], Z[(-i) & mask, _P2] = y2 * y3, y1 * y3
@@ -222,7 +231,7 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
             status, k_end = 1, k
             break
         if recursive:                             # the EKF: faults and F1', F2' from the filtered state
-            ekf_step(mc, xh, Pk, Q, Rk, work, faults_hat, y1, y2, y3, u_prev[0], u_prev[1], Ts)
+            ekf_step(mc, xh, Pk, Q, Rk, work, y1, y2, y3, u_prev[0], u_prev[1], Ts)
             f1, f2 = xh[3], xh[4]
             dF1, dF2 = model_derivatives(mc, xh, u_prev[0], u_prev[1])
         else:
@@ -246,10 +255,7 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
                               + kern[c, 3] * z[c] + kern[c, 4] * Z[(k - L + 1) & mask, c])
                 else:                                 # plain FIR over the window, O(L)
                     Z[k & mask, c] = z[c]
-                    acc = 0.0
-                    for j in range(L):
-                        acc += W[c, j] * Z[(k - j) & mask, c]
-                    fir[c] = acc
+                    fir[c] = _window_dot(W, Z, c, k, mask, L)
             f1 = eq10(mc, fir[_Y1], fir[_P1], fir[_U1])       # (10)
             f2 = eq11(mc, fir[_Y2], fir[_P2], fir[_U2])       # (11)
             dF1, dF2 = fir[_Y1], fir[_Y3]

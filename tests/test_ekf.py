@@ -8,7 +8,7 @@ from ftc_core.ekf import (HALF_RISE, KalmanFaultEstimator, ekf_record, ekf_step,
                           kalman_estimator)
 from ftc_core.fault_estimation import fault_estimator
 from ftc_core.model import PAPER_BODY
-from ftc_core.plant import rhs, rk4_step
+from ftc_core.plant import rhs
 
 P = PAPER_BODY.coef
 TS, TW = 1e-3, 0.1
@@ -39,7 +39,7 @@ def test_jacobian_matches_finite_differences_of_the_plant():
 
 
 def test_one_step_is_the_textbook_ekf():
-    # predict with one RK4 step of the plant and Phi = I + Ts A, correct with K = P H' (H P H' + R)^-1
+    # predict with one Heun step of the plant and Phi = I + Ts A, correct with K = P H' (H P H' + R)^-1
     rng = np.random.default_rng(1)
     xh = np.array([1.2, 0.3, 2.1, 0.05, -0.02])
     G = rng.normal(size=(5, 5))
@@ -47,8 +47,10 @@ def test_one_step_is_the_textbook_ekf():
     Q, R = np.diag([0, 0, 0, 2e-7, 3e-7]), np.diag([3e-5, 4e-5, 5e-5])
     y, u = np.array([1.21, 0.29, 2.12]), np.array([0.1, -0.2])
 
-    faults = np.array([[0, 0, xh[3], -np.inf], [1, 0, xh[4], -np.inf]])
-    pred = np.array([*rk4_step(P, faults, *xh[:3], 0.0, TS, *u), *xh[3:]])
+    def f(x):
+        return np.array([*rhs(P, *x[:3], *u, *x[3:]), 0.0, 0.0])
+
+    pred = xh + TS / 2 * (f(xh) + f(xh + TS * f(xh)))
     Phi = np.eye(5) + TS * jacobian(P, *xh[:3])
     Pp = Phi @ P0 @ Phi.T + Q
     H = np.eye(3, 5)
@@ -56,7 +58,7 @@ def test_one_step_is_the_textbook_ekf():
     x_expected, P_expected = pred + K @ (y - pred[:3]), (np.eye(5) - K @ H) @ Pp
 
     x1, P1 = xh.copy(), P0.copy()
-    ekf_step(P, x1, P1, Q, R, *filter_workspace(), *y, *u, TS)
+    ekf_step(P, x1, P1, Q, R, filter_workspace(), *y, *u, TS)
     np.testing.assert_allclose(x1, x_expected, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(P1, P_expected, rtol=1e-9, atol=1e-18)
     assert np.array_equal(P1, P1.T)
@@ -90,17 +92,18 @@ def test_the_filter_does_not_depend_on_the_noise_level_it_is_tuned_for():
     out = []
     for noise in (0.0, 0.01, 0.3):
         xh, Pk, Q, R = est.start(sim.y[0], noise, PAPER_BODY)
-        out.append(ekf_record(P, sim.y, u_prev, xh, Pk, Q, R, *filter_workspace(), TS, 0))
+        out.append(ekf_record(P, sim.y, u_prev, xh, Pk, Q, R, filter_workspace(), TS, 0))
     np.testing.assert_allclose(out[1], out[0], atol=1e-11)
     np.testing.assert_allclose(out[2], out[0], atol=1e-11)
 
 
 def test_noise_free_steps_converge_to_the_faults():
-    # the default faults (0.3 at 4 s, -0.2 at 10 s) without noise: nothing before the first step, then
-    # within 1e-4 (0.05 % of a step) from 0.5 s after each step on; 2 % of the step after 0.21 s
+    # the default faults (0.3 at 4 s, -0.2 at 10 s) without noise: before the first step only the Heun
+    # prediction's O(Ts^3) error (during the transfer), then within 1e-4 (0.05 % of a step) from 0.5 s
+    # after each step on; within 2 % of the step after 0.21 s
     sim = simulate(Scenario(estimator="ekf", noise=0.0))
     t, err = sim.t, np.abs(sim.fault_estimate - sim.fault)
-    assert np.max(err[t < 4.0]) < 1e-12
+    assert np.max(err[t < 4.0]) < 1e-7
     assert np.max(err[(t >= 4.5) & (t < 10.0)]) < 1e-4 and np.max(err[t >= 10.5]) < 1e-4
     assert np.max(err[(t >= 4.21) & (t < 10.0), 0]) < 0.02 * 0.3
 
