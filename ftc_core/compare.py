@@ -32,7 +32,8 @@ and measures, per estimator, one row of :data:`COLUMNS`:
     detection threshold while the actuator was healthy, both actuators.
 ``run_time``
     Median wall time of the closed loop (:func:`ftc_core.follow`) over
-    ``repeats`` runs after one untimed run [s].
+    ``repeats`` runs after the first [s] (``repeats = 0``: the first run's,
+    which includes numba's compilation if it was not warm).
 
 The runs follow the scenario's reference without replanning, so that every
 estimator sees the same plan.
@@ -55,6 +56,9 @@ from .simulation import Simulation, follow, scenario_reference
 
 COLUMNS = ("delay", "settling", "overshoot", "noise_std_1", "noise_std_2", "peak_error_1", "peak_error_2",
            "steady_error", "verdict", "detection_delay", "false_alarms", "run_time")
+ESTIMATOR_COLORS = {"kernel": "#0072B2", "literal": "#999999", "jacobi1": "#E69F00", "savgol": "#009E73",
+                    "ekf": "#CC79A7"}
+"""One colour per estimator (Okabe-Ito), shared by the figure and the dashboard."""
 SETTLING_BAND = 0.02
 """``settling``: the estimate stays within 2 % of the step around the fault."""
 QUIET_WINDOWS = 5.0
@@ -91,27 +95,27 @@ def estimator_runs(scenario: Scenario, estimators: Sequence[str] | None = None, 
     Raises
     ------
     ValueError
-        For an unknown estimator name, ``repeats < 1``, or parameters that
-        :meth:`Scenario.validate` rejects.
+        For an unknown estimator name, ``repeats`` not an integer ``>= 0``, or parameters
+        that :meth:`Scenario.validate` rejects.
     """
     names = list(ESTIMATORS) if estimators is None else list(estimators)
     unknown = [n for n in names if n not in ESTIMATORS]
     if unknown or not names:
         raise ValueError(f"estimators must be a non-empty selection of {tuple(ESTIMATORS)}, got {names!r}")
-    if repeats < 1:
-        raise ValueError(f"repeats must be >= 1, got {repeats!r}")
+    if isinstance(repeats, bool) or not (isinstance(repeats, int) and repeats >= 0):
+        raise ValueError(f"repeats must be an integer >= 0, got {repeats!r}")
     scenario.validate()
     ref = scenario_reference(scenario)
     runs = {}
     for name in names:
         s = scenario.copy(estimator=name, replan=False)
-        sim = follow(s, ref, body=body)                    # untimed: compiles or loads numba's cache
         times = []
-        for _ in range(repeats):
+        for _ in range(repeats + 1):                       # the first compiles or loads numba's cache
             t0 = time.perf_counter()
-            follow(s, ref, body=body)
+            sim = follow(s, ref, body=body)
             times.append(time.perf_counter() - t0)
-        runs[name] = EstimatorRun(name, sim, follow(s.copy(noise=0.0), ref, body=body), statistics.median(times))
+        run_time = statistics.median(times[1:] or times)
+        runs[name] = EstimatorRun(name, sim, follow(s.copy(noise=0.0), ref, body=body), run_time)
     return runs
 
 
@@ -202,7 +206,7 @@ def compare_estimators(scenario: Scenario, estimators: Sequence[str] | None = No
     body : RigidBody
         The plant model.
     repeats : int
-        Timed runs per estimator for ``run_time``.
+        Timed runs per estimator after the first, for ``run_time``.
 
     Returns
     -------
@@ -213,6 +217,6 @@ def compare_estimators(scenario: Scenario, estimators: Sequence[str] | None = No
     Raises
     ------
     ValueError
-        For an unknown estimator, ``repeats < 1`` or parameters the scenario rejects.
+        For an unknown estimator, ``repeats`` not an integer ``>= 0``, or parameters the scenario rejects.
     """
     return comparison_table(estimator_runs(scenario, estimators, body, repeats), body)

@@ -25,12 +25,13 @@ def test_one_row_per_estimator_with_the_columns(tables):
 
 
 def test_a_selection_in_its_order():
-    table = compare_estimators(Scenario(T_end=12.0), estimators=["ekf", "kernel"], repeats=1)
-    assert list(table.index) == ["ekf", "kernel"]
+    table = compare_estimators(Scenario(T_end=12.0), estimators=["ekf", "kernel"], repeats=0)
+    assert list(table.index) == ["ekf", "kernel"] and (table["run_time"] > 0).all()
 
 
 @pytest.mark.parametrize("kwargs, match", [(dict(estimators=["spline"]), "estimators"),
-                                           (dict(estimators=[]), "estimators"), (dict(repeats=0), "repeats")])
+                                           (dict(estimators=[]), "estimators"), (dict(repeats=-1), "repeats"),
+                                           (dict(repeats=1.5), "repeats")])
 def test_bad_arguments_are_named(kwargs, match):
     with pytest.raises(ValueError, match=match):
         compare_estimators(Scenario(), **kwargs)

@@ -7,7 +7,8 @@ projector: 10 x 6 in at 150 dpi, fonts of 14 pt and more, thick lines.
 Drawing functions take a result (a :class:`~ftc_core.Simulation`, or a
 scenario for the reachable regions) and draw on given axes or on a new figure:
 closed loop (Figs. 1-3) in :mod:`.closed_loop`, reachable regions (Figs. 4-5)
-in :mod:`.regions`, replanning (Figs. 6-7) in :mod:`.replanning`.
+in :mod:`.regions`, replanning (Figs. 6-7) in :mod:`.replanning`, and, beyond
+the paper, the fault estimators side by side in :mod:`.estimators`.
 :data:`FIGURES` maps each file name to a renderer that sets up the paper's
 situation and returns the figure; add an entry to add a figure.
 """
@@ -20,9 +21,11 @@ from pathlib import Path
 import matplotlib as mpl
 from matplotlib.figure import Figure
 
+from ..compare import estimator_runs
 from ..scenario import Scenario
 from ..run import simulate
 from .closed_loop import fig_controls, fig_faults, fig_outputs
+from .estimators import fig_estimators
 from .regions import PAPER_REGION, fig_region, fig_regions
 from .replanning import FIG6_SCENARIO, fig_adaptation, fig_postponed
 from .style import DPI, STYLE
@@ -35,6 +38,7 @@ FIGURES: dict[str, Callable[[], Figure]] = {
     "fig5_regions": lambda: fig_regions(Scenario(**PAPER_REGION)),
     "fig6_postponed": lambda: fig_postponed(Scenario(**FIG6_SCENARIO)),
     "fig7_adaptation": lambda: fig_adaptation(Scenario(**FIG6_SCENARIO)),
+    "estimators": lambda: fig_estimators(estimator_runs(Scenario(), repeats=1)),
 }
 """File name (without ``.png``) -> renderer of the paper's situation."""
 
@@ -72,5 +76,5 @@ def main(argv: list[str] | None = None) -> list[Path]:
 
 
 
-__all__ = ["FIGURES", "fig_adaptation", "fig_controls", "fig_faults", "fig_outputs", "fig_postponed",
-           "fig_region", "fig_regions", "main", "save"]
+__all__ = ["FIGURES", "fig_adaptation", "fig_controls", "fig_estimators", "fig_faults", "fig_outputs",
+           "fig_postponed", "fig_region", "fig_regions", "main", "save"]
