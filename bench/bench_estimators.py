@@ -15,19 +15,10 @@ import argparse
 import statistics
 import time
 
+from bench_revisions import parse_value           # bench/ is on the path of a script run from it
+
 import ftc_core
 from ftc_core.fault_estimation import ESTIMATORS
-
-
-def parse_value(text: str):
-    """``"0.3"`` -> 0.3, ``"true"`` -> True, else the text."""
-    low = text.lower()
-    if low in ("true", "false"):
-        return low == "true"
-    try:
-        return float(text)
-    except ValueError:
-        return text
 
 
 def median_run(scenario: ftc_core.Scenario, runs: int) -> float:
