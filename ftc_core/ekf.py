@@ -45,7 +45,7 @@ from numba import njit
 from scipy.linalg import solve_discrete_are, solve_discrete_lyapunov
 
 from .derivative import window_samples
-from .model import C1, C2, C3, IM1, IM2, IM3, M1, M2, PAPER_BODY, RigidBody
+from .model import C1, C2, C3, IM1, IM2, IM3, PAPER_BODY, RigidBody
 from .plant import rhs
 
 HALF_RISE = 1.4332787816903480
