@@ -1,4 +1,4 @@
-"""The page: sidebar controls, status, time series, regions, tolerance map, comparison."""
+"""The page: sidebar controls, status, time series, regions, tolerance map, comparison, estimators."""
 from __future__ import annotations
 
 import panel as pn
@@ -7,6 +7,7 @@ from bokeh.models import Range1d
 
 from app.controls import Controls
 from app.state import DashboardState
+from app.views.estimators import EstimatorsView
 from app.views.regions import RegionsView
 from app.views.status import StatusView
 from app.views.timeseries import ComparisonView, FaultsView, InputsView, OutputsView
@@ -22,7 +23,7 @@ URL_EXCLUDE = frozenset({"name"})
 HEADER = "#0b3d62"
 COLUMN_MIN_WIDTH = 300          # below two such columns the views stack (a 1024 px projector keeps two)
 SIDEBAR_WIDTH = 320
-TABS_LEFT = ("faults", "compare")              # the tabs below the inputs
+TABS_LEFT = ("faults", "compare", "estimators")   # the tabs below the inputs
 
 
 def theme_switch() -> pn.widgets.Button:
@@ -57,8 +58,10 @@ class Dashboard(pn.viewable.Viewer):
         self.compare = ComparisonView(state=s, x_range=time_range)
         self.regions = RegionsView(state=s)
         self.tolerance = ToleranceView(state=s)
+        self.estimators = EstimatorsView(state=s)
         # views off the first screen sit in tabs that build their plots when first shown (lighter pages)
-        self.left_tabs = pn.Tabs(("Faults", self.faults), ("Replanning comparison", self.compare), dynamic=True,
+        self.left_tabs = pn.Tabs(("Faults", self.faults), ("Replanning comparison", self.compare),
+                                 ("Estimator shoot-out", self.estimators), dynamic=True,
                                  sizing_mode="stretch_width", name="left_tabs")
         self.right_tabs = pn.Tabs(("Reachable regions", self.regions), ("Fault-tolerance map", self.tolerance),
                                   dynamic=True, sizing_mode="stretch_width", name="right_tabs")

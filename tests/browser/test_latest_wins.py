@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import pytest
 
-from pagetools import slider_value, source_column
+from pagetools import show_tab, slider_value, source_column
 
 pytestmark = pytest.mark.browser
 
@@ -42,7 +42,7 @@ def wait_fault_step(page, amplitude: float, timeout: float = 60_000) -> None:
 
 def show_faults(page) -> None:
     """Open the Faults tab (its plot is built when first shown)."""
-    page.locator(".bk-tab", has_text="Faults").click()
+    show_tab(page, "Faults")
     page.wait_for_function("window.Bokeh.documents[0].get_model_by_name('faults_source') !== null")
 
 
