@@ -71,6 +71,7 @@ def test_comparison_overlays_the_estimators_with_the_table(open_dashboard, asset
 
 def test_a_choice_of_estimators_and_a_stale_comparison(open_dashboard):
     page, errors = open_dashboard()
+    show_tab(page, "Estimator shoot-out")
     page.get_by_role("button", name="literal", exact=True).click()               # deselect two
     page.get_by_role("button", name="savgol", exact=True).click()
     compare(page, 3)
