@@ -77,7 +77,7 @@ def test_tuning_is_set_from_the_noise_and_documented():
     Q, R = est.covariances(0.01, PAPER_BODY)
     sigma2 = 0.01**2 / 3                                                          # uniform +-0.01
     np.testing.assert_allclose(R, sigma2 * np.eye(3))
-    q = sigma2 * TS * est.bandwidth**4                                            # M_i^2 r omega^4 / M_i^2
+    q = sigma2 * TS * est.bandwidth**4                                            # q_i / M_i^2 = r omega^4
     np.testing.assert_allclose(np.diag(Q), [0, 0, 0, 0.25 * q * TS, 0.16 * q * TS])
     Q0, R0 = est.covariances(0.0, PAPER_BODY)                                     # noise-free: sigma = 1
     np.testing.assert_allclose(Q0 * sigma2, Q, rtol=1e-14)

@@ -49,10 +49,9 @@ def fault_windows(runs: dict, scenario: Scenario) -> dict[str, np.ndarray]:
     dt = ZOOM[0] + scenario.Ts * np.arange(n)
     out = {"dt": dt}
     for i in (1, 2):
-        k = np.searchsorted(sim.t, getattr(scenario, f"ta{i}") + ZOOM[0] - 0.5 * scenario.Ts)
-        rows = np.arange(k, k + n)
-        inside = rows < len(sim.t)
-        rows = np.minimum(rows, len(sim.t) - 1)
+        rows = np.round((getattr(scenario, f"ta{i}") + dt) / scenario.Ts).astype(int)   # t_k = k Ts
+        inside = (rows >= 0) & (rows < len(sim.t))
+        rows = np.clip(rows, 0, len(sim.t) - 1)
 
         def window(a: np.ndarray) -> np.ndarray:
             return np.where(inside, a[rows, i - 1], np.nan)
@@ -112,7 +111,7 @@ class EstimatorsView(pn.viewable.Viewer):
     def __init__(self, **params):
         super().__init__(**params)
         names = list(ESTIMATORS)
-        self.choice = pn.widgets.CheckButtonGroup(options=names, value=names, color="primary", button_style="outline",
+        self.choice = pn.widgets.CheckButtonGroup(options=names, value=names, color="primary", variant="outline",
                                                   margin=(5, 10), css_classes=["ftc-estimator-choice"])
         self.button = pn.widgets.Button(label="Compare estimators", color="primary", margin=(5, 10))
         self.button.on_click(self.compare)
