@@ -8,6 +8,7 @@ work bounded.
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, replace
 from functools import lru_cache
@@ -84,7 +85,8 @@ class Result:
     outcome : ftc_core.Outcome
         What the shown run did: tracked, saturated or failed.
     delay, cutoff : float
-        Delay [s] and cutoff [Hz] of the derivative estimator eq. (1).
+        Delay [s] and cutoff [Hz] of the derivative estimator (eq. (1), or Jacobi N = 1); NaN for
+        the Savitzky-Golay and Kalman estimators.
     run_time : float
         Wall time of the whole computation [s].
     """
@@ -198,9 +200,13 @@ def compute_tolerance(scenario: Scenario) -> tuple[FaultToleranceMap, FaultToler
 
 
 @lru_cache(maxsize=64)
-def estimator_figures(T_win: float, Ts: float) -> tuple[float, float]:
-    """Delay [s] and cutoff [Hz] of the derivative estimator eq. (1) (cached: the cutoff is a search)."""
-    est = jacobi_estimator(T_win, Ts)
+def estimator_figures(name: str, T_win: float, Ts: float) -> tuple[float, float]:
+    """Delay [s] and cutoff [Hz] of the derivative estimator of fault estimator ``name``: eq. (1),
+    or the Jacobi N = 1 differentiator for ``"jacobi1"``; NaN for the others (no such pair).
+    Cached: the cutoff is a search."""
+    if name not in ("kernel", "literal", "jacobi1"):
+        return math.nan, math.nan
+    est = jacobi_estimator(T_win, Ts, N=1 if name == "jacobi1" else 0)
     return est.delay, est.cutoff
 
 
@@ -245,7 +251,7 @@ def compute_run(scenario: Scenario) -> Result:
     unadapted = None
     if scenario.replan:                               # the run without adaptation (itself if none was needed)
         unadapted = sim if sim.unadapted is None else sim.unadapted
-    delay, cutoff = estimator_figures(scenario.T_win, scenario.Ts)
+    delay, cutoff = estimator_figures(scenario.estimator, scenario.T_win, scenario.Ts)
     return Result(values=scenario_values(scenario), sim=sim, unadapted=unadapted,
                   classification=classification, outcome=outcome(sim), delay=delay, cutoff=cutoff,
                   run_time=time.perf_counter() - t0)

@@ -47,7 +47,9 @@ def status_text(result: Result) -> str:
     parts = [f"<b>T_min</b> {seconds(c.T_min)} with the faults, {seconds(c.T_min_fault_free)} without "
              f"(T_f = {v['Tf']:g} s, T_f,max = {v['Tf_max']:g} s)",
              f"<b>F̂a</b> ({c.Fa_hat[0]:+.3f}, {c.Fa_hat[1]:+.3f})",
-             f"<b>estimator</b> delay {result.delay * 1e3:.0f} ms, cutoff {result.cutoff:.1f} Hz",
+             f"<b>estimator</b> {html.escape(v['estimator'])}"
+             + ("" if result.delay != result.delay else
+                f", delay {result.delay * 1e3:.0f} ms, cutoff {result.cutoff:.1f} Hz"),
              f"<b>run</b> {result.run_time * 1e3:.0f} ms"]
     if c.note:
         parts.append(f"<b>note</b> {html.escape(c.note)}")
