@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import pytest
 
-from pagetools import (badge_text, click_in_figure, drag_slider, screenshot_page, slider_value,
+from pagetools import (badge_text, click_in_figure, drag_slider, screenshot_page, show_tab, slider_value,
                       source_column)
 
 pytestmark = pytest.mark.browser
@@ -39,11 +39,16 @@ def test_page_loads_without_console_errors(open_dashboard, assets_dir):
     page, errors = open_dashboard()
     assert "ACCOMMODABLE" in badge_text(page)
     columns = {"outputs_source": "t", "inputs_source": "t", "faults_source": "t", "regions_contours": "xs",
-               "regions_shading": "image", "tolerance_cells": "image", "regions_target": "x",
-               "tolerance_current": "x"}
+               "regions_shading": "image", "regions_target": "x"}
     for name, column in columns.items():
         assert len(source_column(page, name, column)) > 0, name
+    for tab, name in (("Fault-tolerance map", "tolerance_cells"), ("Replanning comparison", "compare_source")):
+        assert source_column(page, name, "x") is None, name          # built when its tab is first shown
+        show_tab(page, tab)
+        page.wait_for_function(f"window.Bokeh.documents[0].get_model_by_name('{name}') !== null")
+    assert len(source_column(page, "tolerance_cells", "image")) > 0
     assert source_column(page, "compare_source", "t") == []            # filled by replanning
+    show_tab(page, "Faults")
     assert errors == []
     screenshot_page(page, assets_dir / "dashboard_light.png")
 
@@ -65,6 +70,8 @@ def test_fault_slider_changes_plotted_data(open_dashboard):
     new_value = float(slider_value(page, "Fault amplitude F_a,1"))
     assert new_value < float(old_value)
     assert min(new_fault) == pytest.approx(new_value, abs=1e-6)         # the plotted step is the new amplitude
+    show_tab(page, "Fault-tolerance map")
+    page.wait_for_function("window.Bokeh.documents[0].get_model_by_name('tolerance_current') !== null")
     assert source_column(page, "tolerance_current", "x") == [pytest.approx(new_value)]
     assert page.evaluate("Bokeh.documents[0].get_model_by_name('regions_contours').data.xs.length") > 0
     assert contours > 0
@@ -137,7 +144,8 @@ def test_url_state_is_shared(open_dashboard):
 def test_rejected_values_show_a_message(open_dashboard):
     page, errors = open_dashboard("?Tf=16")
     page.locator(".ftc-message", has_text="Tf must be <= Tf_max").wait_for()
-    page.locator(".ftc-message", has_text="last good result").wait_for()
+    page.locator(".ftc-message", has_text="Desired transfer time T_f [s]").wait_for()     # by its label
+    assert float(slider_value(page, "Desired transfer time T_f [s]")) == 6.0              # the page kept 6
     assert "Traceback" not in page.content()
     page_b, errors_b = open_dashboard("?S1=-3&fa1=0.1")
     page_b.locator(".ftc-message", has_text="S1").wait_for()
@@ -156,15 +164,18 @@ def test_csv_download(open_dashboard):
     assert errors == []
 
 
-def test_projector_width_stacks_the_views(open_dashboard, assets_dir):
-    page, errors = open_dashboard(width=1280, height=720)
+def test_projector_shows_badge_outputs_and_regions_together(open_dashboard, assets_dir):
+    # issue 7: at 1024 x 768 the badge, the outputs and the regions are in sight without scrolling
+    page, errors = open_dashboard(width=1024, height=768)
     box = page.evaluate("""(names) => names.map((n) => {
         const v = window.Bokeh.index.find_one(window.Bokeh.documents[0].get_model_by_name(n));
-        const r = v.el.getBoundingClientRect(); return [r.left, r.top, r.width]; })""",
+        const r = v.el.getBoundingClientRect(); return [r.left, r.top, r.right, r.bottom]; })""",
                         ["outputs_fig", "regions_fig"])
-    (out_left, out_top, out_width), (reg_left, reg_top, _) = box
-    assert reg_top > out_top and abs(reg_left - out_left) < 5        # one column, full width
-    assert out_width > 700
+    (o_left, o_top, o_right, o_bottom), (r_left, r_top, r_right, r_bottom) = box
+    assert o_right <= r_left + 5                                        # side by side
+    assert max(o_bottom, r_top + 0.6 * (r_bottom - r_top)) <= 768 and min(o_left, r_left) >= 0 and r_right <= 1024
+    badge = page.locator(".ftc-badge").bounding_box()
+    assert badge["y"] >= 0 and badge["y"] + badge["height"] <= 768
     assert errors == []
-    page.mouse.move(1275, 5)
+    page.mouse.move(1020, 5)
     page.screenshot(path=str(assets_dir / "dashboard_projector.png"))
