@@ -1,0 +1,241 @@
+"""A campaign: many closed-loop cases around a base scenario, run on local processes or a Dask cluster.
+
+The cases (:mod:`.design`) go out in chunks of consecutive case indices, at
+most :data:`IN_FLIGHT_PER_SLOT` chunks per worker at a time; each finished
+chunk is written into the preallocated table (:class:`.result.TableBuilder`)
+and dropped. Memory therefore stays at the table itself, whatever the number
+of cases, and the table is the same whichever worker ran which chunk.
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import itertools
+import multiprocessing as mp
+import os
+import signal
+import time
+from collections.abc import Callable, Mapping, Sequence
+from typing import Protocol
+
+from tqdm import tqdm
+
+from ..scenario import Scenario
+from . import cases
+from .cases import run_chunk
+from .design import Design, Factorial, Sampled
+from .result import CampaignResult, TableBuilder
+
+IN_FLIGHT_PER_SLOT = 2
+"""Chunks submitted per worker at a time: one running, one queued, so no worker waits for the next."""
+CHUNKS_PER_SLOT = 8
+"""A campaign is cut into at least this many chunks per worker (balance, progress, cancellation)."""
+MAX_CHUNK = 16
+"""Largest chunk [cases]. A case takes 1-5 ms, up to 0.3 s when a severe fault makes the
+classification search a new target, so a chunk lasts 0.02-5 s: the overhead of a task (well
+under 1 ms locally, a few ms on Dask) stays small, and a cancelled run stops within one chunk."""
+POLL_SECONDS = 0.1
+"""How often the run looks at its cancel flag while it waits for chunks."""
+
+
+class Flag(Protocol):
+    """Anything with ``is_set()``, such as :class:`threading.Event`."""
+
+    def is_set(self) -> bool: ...
+
+
+def default_workers() -> int:
+    """The number of cores this process may use."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def _ignore_interrupt() -> None:
+    """Leave Ctrl-C to the parent, which stops the campaign cleanly."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def local_pool(workers: int | None = None) -> cf.ProcessPoolExecutor:
+    """Worker processes for campaigns on this machine.
+
+    They start from a fork server that has imported :mod:`ftc_core` once (a fresh
+    interpreter where there is none), so a new worker neither re-imports the
+    package nor inherits the caller's threads; numba loads its compiled kernels
+    from the on-disk cache in each worker once, on its first case, and the
+    worker is reused for every later chunk. Workers ignore Ctrl-C.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Number of processes; default :func:`default_workers`.
+    """
+    method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
+    context = mp.get_context(method)
+    if method == "forkserver":
+        context.set_forkserver_preload([cases.__name__])
+    return cf.ProcessPoolExecutor(max_workers=workers or default_workers(), mp_context=context,
+                                  initializer=_ignore_interrupt)
+
+
+def default_chunk_size(n_cases: int, slots: int) -> int:
+    """Cases per chunk: at least :data:`CHUNKS_PER_SLOT` chunks per worker, at most :data:`MAX_CHUNK` cases."""
+    return max(1, min(MAX_CHUNK, n_cases // (CHUNKS_PER_SLOT * max(slots, 1))))
+
+
+def _executor(client) -> cf.Executor:
+    """``client`` as a :class:`concurrent.futures.Executor` (a Dask client through its executor)."""
+    if isinstance(client, cf.Executor):
+        return client
+    if hasattr(client, "get_executor"):                   # dask.distributed.Client
+        return client.get_executor(pure=False)
+    raise TypeError(f"client must be a dask.distributed.Client or a concurrent.futures.Executor, "
+                    f"got {type(client).__name__}")
+
+
+def _slots(client) -> int:
+    """How many chunks ``client`` runs at once: a Dask client's threads, else the local cores."""
+    nthreads = getattr(client, "nthreads", None)
+    return max(1, sum(nthreads().values())) if callable(nthreads) else default_workers()
+
+
+class Campaign:
+    """The full factorial of varied :class:`~ftc_core.Scenario` parameters times noise seeds.
+
+    Each case is run like a single scenario (:func:`~ftc_core.simulate`, online
+    :func:`~ftc_core.classify`, the offline class, :func:`~ftc_core.outcome`),
+    independently of the others: its noise is fixed by its seed.
+
+    Parameters
+    ----------
+    base : Scenario, optional
+        The values of every parameter not varied; the defaults if omitted.
+    vary : dict of str to sequence, optional
+        Parameter name -> its values; every combination is run (the last name
+        varies fastest). Any :class:`Scenario` parameter but ``seed``.
+    seeds : sequence of int
+        The noise seeds of every combination (fastest of all).
+
+    Raises
+    ------
+    ValueError
+        If a name is not a parameter, a grid is empty or ``seeds`` are not integers.
+        Values that :class:`Scenario` rejects are not raised: their cases get
+        ``status="invalid"``.
+
+    Examples
+    --------
+    >>> c = Campaign(vary={"fa1": np.linspace(-1, 1, 41), "ta1": [2, 4, 6]}, seeds=range(5))
+    >>> result = c.run()                                   # doctest: +SKIP
+    >>> result.table, result.confusion()                   # doctest: +SKIP
+    """
+
+    def __init__(self, base: Scenario | None = None, vary: Mapping[str, Sequence] | None = None,
+                 seeds: Sequence[int] = (0,)):
+        base = base if base is not None else Scenario()
+        self._base = {k: v for k, v in base.param.values().items() if k != "name"}
+        self._design: Design = Factorial.of(vary or {}, seeds)
+
+    @classmethod
+    def sampled(cls, base: Scenario | None = None, ranges: Mapping[str, tuple[float, float]] | None = None,
+                n: int = 100, seeds: Sequence[int] = (0,), draw_seed: int = 0) -> "Campaign":
+        """``n`` points drawn uniformly within ``ranges`` (name -> ``(low, high)``), times ``seeds``.
+
+        Point ``p`` is drawn from its own random stream ``(draw_seed, p)``: the same
+        ``draw_seed`` gives the same points, and a larger ``n`` only adds points.
+        """
+        campaign = cls(base, seeds=seeds)
+        campaign._design = Sampled.of(ranges or {}, n, seeds, draw_seed)
+        return campaign
+
+    @property
+    def design(self) -> Design:
+        """The cases: their varied values and seeds by case index."""
+        return self._design
+
+    @property
+    def base(self) -> Scenario:
+        """A copy of the base scenario."""
+        return Scenario(**self._base)
+
+    @property
+    def varied(self) -> tuple[str, ...]:
+        """The varied parameters."""
+        return self._design.names
+
+    def __len__(self) -> int:
+        return len(self._design)
+
+    def __repr__(self) -> str:
+        return (f"Campaign({len(self)} cases: {type(self._design).__name__.lower()} over "
+                f"{', '.join(self.varied) or 'nothing'} x {len(self._design.seeds)} seeds)")
+
+    def case(self, i: int) -> dict:
+        """The varied values and ``seed`` of case ``i`` (as the table's row ``case == i`` holds them)."""
+        return self._design.values(i)
+
+    def scenario(self, i: int) -> Scenario:
+        """The scenario of case ``i``; ``ValueError`` if its parameters are invalid."""
+        return Scenario(**{**self._base, **self.case(i)})
+
+    def run(self, client=None, progress: bool | Callable[[int, int], None] = True, cancel: Flag | None = None,
+            workers: int | None = None, chunk_size: int | None = None) -> CampaignResult:
+        """Run every case; the table is the same whichever machine runs it.
+
+        Parameters
+        ----------
+        client : dask.distributed.Client or concurrent.futures.Executor, optional
+            Where to run. Default: a pool of local processes (:func:`local_pool`),
+            started for this run and shut down after it.
+        progress : bool or callable
+            ``True``: a tqdm bar; a callable ``progress(done, total)`` is called in
+            the caller's thread after each chunk (a GUI's indicator); ``False``: silent.
+        cancel : threading.Event or any object with ``is_set()``, optional
+            Once set, the run stops within :data:`POLL_SECONDS` plus the chunks
+            already running, and returns the cases done so far (``cancelled=True``).
+        workers : int, optional
+            Local processes (default: the cores available), or the chunks to keep
+            busy on ``client`` (default: a Dask client's threads, else the cores).
+        chunk_size : int, optional
+            Cases per chunk; default :func:`default_chunk_size`.
+
+        Returns
+        -------
+        CampaignResult
+
+        Raises
+        ------
+        KeyboardInterrupt
+            On Ctrl-C, after the queued chunks are cancelled and the local pool is shut down.
+        """
+        design, n = self._design, len(self._design)
+        slots = workers or (default_workers() if client is None else _slots(client))
+        size = chunk_size or default_chunk_size(n, slots)
+        executor = local_pool(slots) if client is None else _executor(client)
+        table = TableBuilder(design)
+        starts, pending, done, cancelled = iter(range(0, n, size)), {}, 0, False
+        bar = tqdm(total=n, unit="case", desc="campaign", disable=progress is not True)
+        t0 = time.perf_counter()
+        try:
+            while True:
+                for start in itertools.islice(starts, max(0, IN_FLIGHT_PER_SLOT * slots - len(pending))):
+                    stop = min(start + size, n)
+                    pending[executor.submit(run_chunk, self._base, design, start, stop)] = (start, stop)
+                if not pending:
+                    break
+                finished, _ = cf.wait(pending, timeout=POLL_SECONDS, return_when=cf.FIRST_COMPLETED)
+                for future in finished:
+                    start, stop = pending.pop(future)
+                    table.fill(start, stop, future.result())
+                    done += stop - start
+                    bar.update(stop - start)
+                    if callable(progress):
+                        progress(done, n)
+                if cancel is not None and cancel.is_set():
+                    cancelled = True
+                    break
+        finally:
+            for future in pending:
+                future.cancel()
+            if client is None:
+                executor.shutdown(wait=True, cancel_futures=True)
+            bar.close()
+        return CampaignResult(table.table(), self.varied, dict(self._base), n, cancelled,
+                              time.perf_counter() - t0)
