@@ -7,6 +7,7 @@ from bokeh.models import Range1d
 
 from app.controls import Controls
 from app.state import DashboardState
+from app.views.campaign import CampaignView
 from app.views.regions import RegionsView
 from app.views.status import StatusView
 from app.views.timeseries import ComparisonView, FaultsView, InputsView, OutputsView
@@ -56,6 +57,7 @@ class Dashboard(pn.viewable.Viewer):
         self.compare = ComparisonView(state=s, x_range=time_range)
         self.regions = RegionsView(state=s)
         self.tolerance = ToleranceView(state=s)
+        self.campaign = CampaignView(state=s)
 
     def main_area(self) -> pn.Column:
         """Status on top; time series left, regions and tolerance map right, so that the badge,
@@ -65,7 +67,7 @@ class Dashboard(pn.viewable.Viewer):
         left = pn.Column(self.outputs, self.inputs, self.faults, self.compare, **column)
         right = pn.Column(self.regions, self.tolerance, **column)
         return pn.Column(self.status, pn.FlexBox(left, right, flex_wrap="wrap", sizing_mode="stretch_width"),
-                         sizing_mode="stretch_width")
+                         self.campaign, sizing_mode="stretch_width")
 
     def template(self) -> pn.template.BootstrapTemplate:
         """The servable page, with a light/dark switch in the header (no external resources)."""

@@ -237,5 +237,4 @@ class Campaign:
             if client is None:
                 executor.shutdown(wait=True, cancel_futures=True)
             bar.close()
-        return CampaignResult(table.table(), self.varied, dict(self._base), n, cancelled,
-                              time.perf_counter() - t0)
+        return CampaignResult(table.table(), design, dict(self._base), cancelled, time.perf_counter() - t0)

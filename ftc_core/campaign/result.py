@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from .cases import CATEGORIES, INVALID, MEASURES
-from .design import Design
+from .design import Design, Factorial
 
 
 class TableBuilder:
@@ -98,12 +98,10 @@ class CampaignResult:
         closed loop), ``verdict`` (:func:`~ftc_core.outcome`), ``saturated_share``,
         ``final_error``, ``detection_delay1``, ``detection_delay2`` (``t_d - T_a,i``)
         and ``false_alarms``, and ``message`` (why a case is invalid or diverged).
-    varied : tuple of str
-        The varied parameters.
+    design : Design
+        The campaign's cases (:attr:`varied` parameters, their values and seeds).
     base : dict
         The parameter values of the base scenario.
-    n_cases : int
-        Number of cases of the campaign (the table has fewer if cancelled).
     cancelled : bool
         Whether the run stopped before every case was done.
     elapsed : float
@@ -111,11 +109,20 @@ class CampaignResult:
     """
 
     table: pd.DataFrame
-    varied: tuple[str, ...]
+    design: Design
     base: dict
-    n_cases: int
     cancelled: bool
     elapsed: float
+
+    @property
+    def varied(self) -> tuple[str, ...]:
+        """The varied parameters."""
+        return self.design.names
+
+    @property
+    def n_cases(self) -> int:
+        """Number of cases of the campaign (the table has fewer if cancelled)."""
+        return len(self.design)
 
     @property
     def cases_per_second(self) -> float:
@@ -142,14 +149,21 @@ class CampaignResult:
         return pd.crosstab(judged[predicted], judged["verdict"], dropna=False)
 
     def map(self, column: str = "fault_class", x: str = "fa1", y: str = "fa2") -> CampaignMap:
-        """The most frequent category of ``column`` over the varied parameters ``x`` and ``y``."""
+        """The most frequent category of ``column`` over the grid of two varied parameters ``x`` and ``y``.
+
+        The axes are the full grids of the (factorial) design, sorted, so a cancelled
+        campaign gives the same axes with empty cells.
+        """
+        if not isinstance(self.design, Factorial):
+            raise ValueError("a map needs a factorial campaign (Campaign(vary=...)), not random draws")
         for name in (x, y):
             if name not in self.varied:
                 raise ValueError(f"{name!r} is not varied in this campaign (varied: {', '.join(self.varied)})")
         if column not in CATEGORIES:
             raise ValueError(f"column must be one of {', '.join(CATEGORIES)}, got {column!r}")
         t = self.table
-        xs, ys = np.unique(t[x].to_numpy()), np.unique(t[y].to_numpy())
+        grids = dict(zip(self.design.names, self.design.grids))
+        xs, ys = np.unique(grids[x]), np.unique(grids[y])
         categories = CATEGORIES[column]
         codes = t[column].cat.codes.to_numpy()
         valid = codes >= 0

@@ -1,0 +1,304 @@
+"""The Campaign view: two parameters varied around the current scenario, run in the background, explored.
+
+A campaign (:class:`ftc_core.campaign.Campaign`) runs on a small pool of worker
+processes shared by the server's sessions (:func:`campaign_pool`), driven from a
+thread of its own, so the page and the live simulation stay responsive; its
+progress and result are published on the session's event loop. A campaign is
+limited to :data:`CAMPAIGN_BUDGET` cases and a session runs one at a time; the
+Cancel button stops it within a chunk of cases and shows what was done.
+
+The result is drawn with HoloViews: the map of the verdict or the class over
+the two parameters (one image, however many cases: no point glyph per case, so
+Bokeh draws it at any size the budget allows), the cells where the online class
+differs from the static one crossed, and the confusion of the offline class with
+the verdict. A click on a cell loads its case into the live simulation.
+"""
+from __future__ import annotations
+
+import json
+import threading
+from concurrent.futures import ProcessPoolExecutor
+from functools import partial
+
+import holoviews as hv
+import numpy as np
+import panel as pn
+import param
+from bokeh.models import CustomJSHover
+
+from app.compute import scenario_values
+from app.ranges import slider_range
+from app.state import DashboardState
+from app.style import CLASS_COLORS, TEXT_STYLE, VERDICT_COLORS, explained
+from ftc_core import FAULT_CLASSES, VERDICTS, Scenario
+from ftc_core.campaign import CATEGORIES, Campaign, CampaignResult, local_pool
+
+hv.extension("bokeh", logo=False)
+
+CAMPAIGN_BUDGET = 500
+"""Most cases of one campaign on the page: 500 cases take 0.5-3 min on two cores, so one session
+cannot hold the shared pool for long; larger campaigns belong in ``python -m ftc_core.campaign``."""
+POOL_WORKERS = 2
+"""Worker processes shared by every session of the server."""
+DEFAULT_POINTS, MAX_POINTS, MAX_SEEDS = 11, 25, 5
+AXES = ("fa1", "fa2", "ta1", "ta2", "loss1", "loss2", "F1_target", "F2_target", "Tf", "Tf_max", "S1", "S2",
+        "eps1", "eps2", "T_win", "noise", "K1", "K2", "K3")
+"""The parameters a campaign on the page may vary (not the sampling or the length of a run: the budget)."""
+COLOR_BY = {"verdict": "verdict", "online class": "fault_class", "offline class": "offline_class"}
+COLORS = {**CLASS_COLORS, **VERDICT_COLORS}
+MARK = "#111111"
+
+_pool: ProcessPoolExecutor | None = None
+_pool_lock = threading.Lock()
+
+
+def campaign_pool() -> ProcessPoolExecutor:
+    """The server's worker processes for campaigns, started on first use and kept warm."""
+    global _pool
+    with _pool_lock:
+        if _pool is None:
+            _pool = local_pool(POOL_WORKERS)
+        return _pool
+
+
+def label(name: str) -> str:
+    """The page's label of a scenario parameter."""
+    return Scenario.param[name].label or name
+
+
+def legend_html(categories) -> str:
+    """A row of coloured squares naming ``categories``."""
+    keys = "".join(f'<span style="display:inline-block;width:14px;height:14px;background:{COLORS[c]};'
+                   f'border:1px solid #333;margin:0 4px 0 12px;vertical-align:middle"></span>{c}' for c in categories)
+    return f'<div class="ftc-campaign-legend">{keys}<span style="margin-left:12px">✕ online ≠ static class</span></div>'
+
+
+def _name_map(plot, element) -> None:
+    """Name the map's figure and data source (for tests); show each cell's category by name in the hover."""
+    names = element.vdims[0].values or []
+    plot.handles["source"].name = "campaign_cells"
+    plot.state.name = "campaign_map"
+    hover = plot.handles.get("hover")
+    if hover is not None:
+        kx, ky = (d.name for d in element.kdims)
+        hover.tooltips = [(kx, "$x{0.000}"), (ky, "$y{0.000}"), ("most frequent", "@image{name}"),
+                          ("of the cell's cases", "@share{0} %"), ("cases", "@cases")]
+        hover.formatters = {"@image": CustomJSHover(code=f"const n = {json.dumps(list(names))};"
+                                                         "return value >= 0 ? n[value] : 'none';")}
+
+
+def _name_confusion(plot, element) -> None:
+    plot.handles["source"].name = "campaign_confusion"
+
+
+class CampaignView(pn.viewable.Viewer):
+    """Vary two parameters around the current scenario; map the verdict or class; load a cell's case."""
+
+    state = param.ClassSelector(class_=DashboardState)
+    result = param.ClassSelector(class_=CampaignResult, default=None, allow_None=True, constant=True,
+                                 doc="The shown campaign's result (partial if cancelled).")
+    color_by = param.Selector(objects=list(COLOR_BY), default="verdict", label="Colour the map by")
+    running = param.Boolean(False, constant=True, doc="A campaign of this session is running.")
+
+    explanation = ("**Campaign.** Do the classes hold in the closed loop? Every cell is a run of the current "
+                   "scenario with the two parameters set to the cell's values (and a noise seed): its verdict, "
+                   "its class found online, or the class predicted offline (the fault known from the start). "
+                   "✕ marks cells whose online class differs from the static one. The matrix counts the runs "
+                   "per predicted class and verdict. Click a cell to load its case.")
+
+    def __init__(self, **params):
+        super().__init__(**params)
+        options = {label(n): n for n in AXES}
+        self.x = pn.widgets.Select(name="Vary along x", options=options, value="fa1", sizing_mode="stretch_width")
+        self.y = pn.widgets.Select(name="Vary along y", options=options, value="fa2", sizing_mode="stretch_width")
+        self.x_span = pn.widgets.RangeSlider(name="x from, to", sizing_mode="stretch_width")   # not the label:
+        self.y_span = pn.widgets.RangeSlider(name="y from, to", sizing_mode="stretch_width")   # one slider each
+        self.points = pn.widgets.IntInput(name="Points per axis", value=DEFAULT_POINTS, start=2, end=MAX_POINTS,
+                                          sizing_mode="stretch_width", css_classes=["ftc-campaign-points"])
+        self.seeds = pn.widgets.IntInput(name="Noise seeds per cell", value=1, start=1, end=MAX_SEEDS,
+                                         sizing_mode="stretch_width", css_classes=["ftc-campaign-seeds"])
+        self.run_button = pn.widgets.Button(label="Run campaign", color="primary", sizing_mode="stretch_width")
+        self.cancel_button = pn.widgets.Button(label="Cancel", color="light", disabled=True,
+                                               sizing_mode="stretch_width")
+        self.progress = pn.indicators.Progress(value=0, max=1, visible=False, sizing_mode="stretch_width",
+                                               css_classes=["ftc-campaign-progress"])
+        self.info = pn.pane.Markdown("", styles=TEXT_STYLE, sizing_mode="stretch_width",
+                                     css_classes=["ftc-campaign-info"])
+        self.legend = pn.pane.HTML("", sizing_mode="stretch_width")
+        self.run_button.on_click(lambda _event: self.start())
+        self.cancel_button.on_click(lambda _event: self.cancel())
+        self.x.param.watch(lambda _e: self._reset_span(self.x, self.x_span), "value")
+        self.y.param.watch(lambda _e: self._reset_span(self.y, self.y_span), "value")
+        for w in (self.points, self.seeds):
+            w.param.watch(lambda _e: self._check_budget(), "value")
+        self._reset_span(self.x, self.x_span)
+        self._reset_span(self.y, self.y_span)
+        self._campaign: Campaign | None = None
+        self._stop = threading.Event()
+        self._tap = hv.streams.Tap()             # a stream of the map itself, so the page's copy of the map keeps it
+        self._tap.add_subscriber(lambda x, y: self.load_cell(x, y))     # every click, the same cell again too
+        dmap = hv.DynamicMap(self._map_element, streams=[self._tap])
+        controls = pn.Column(pn.Row(self.x, self.y), pn.Row(self.x_span, self.y_span), pn.Row(self.points, self.seeds),
+                             pn.Row(self.run_button, self.cancel_button), self.progress, self.info,
+                             sizing_mode="stretch_width")
+        plots = pn.FlexBox(pn.Column(pn.widgets.RadioButtonGroup.from_param(self.param.color_by), self.legend,
+                                     pn.pane.HoloViews(dmap, sizing_mode="stretch_width"),
+                                     sizing_mode="stretch_width", styles={"flex": "2 1 420px"}),
+                           pn.Column(pn.pane.HoloViews(hv.DynamicMap(self._confusion_element),
+                                                       sizing_mode="stretch_width"),
+                                     sizing_mode="stretch_width", styles={"flex": "1 1 320px"}),
+                           sizing_mode="stretch_width")
+        self._layout = explained(pn.pane.Markdown("### Campaign"), controls, plots, text=self.explanation)
+        self._check_budget()
+        self._show_legend()
+
+    # -- the campaign ------------------------------------------------------------
+    def campaign(self) -> Campaign:
+        """The campaign the widgets describe, around the current scenario."""
+        vary = {w.value: np.linspace(*span.value, self.points.value) for w, span in
+                ((self.x, self.x_span), (self.y, self.y_span))}
+        if self.x.value == self.y.value:
+            raise ValueError("choose two different parameters")
+        return Campaign(self.state.scenario.copy(), vary=vary, seeds=range(self.seeds.value))
+
+    def start(self) -> None:
+        """Run the campaign the widgets describe: in the background on a server, else here and now."""
+        try:
+            campaign = self.campaign()
+        except ValueError as exc:
+            self.info.object = f"Not run: {exc}."
+            return
+        if len(campaign) > CAMPAIGN_BUDGET:
+            self.info.object = f"Not run: {len(campaign)} cases exceed the page's budget of {CAMPAIGN_BUDGET}."
+            return
+        self._campaign, self._stop = campaign, threading.Event()
+        self._set_running(True)
+        self.progress.param.update(value=0, max=len(campaign), visible=True)
+        self.info.object = f"Running {len(campaign)} cases ({campaign.varied[0]} × {campaign.varied[1]} × " \
+                           f"{len(campaign.design.seeds)} seeds)…"
+        if not self.state.background:
+            self._finished(*self._run(campaign, self._progress))
+            return
+        doc = pn.state.curdoc
+        pn.state.on_session_destroyed(lambda _context, stop=self._stop: stop.set())
+
+        def work():
+            outcome = self._run(campaign, lambda done, _total: doc.add_next_tick_callback(
+                partial(self._progress, done, _total)))
+            doc.add_next_tick_callback(partial(self._finished, *outcome))
+
+        threading.Thread(target=work, name="ftc-campaign", daemon=True).start()
+
+    def _run(self, campaign: Campaign, progress) -> tuple[CampaignResult | None, Exception | None]:
+        try:
+            return campaign.run(client=campaign_pool(), progress=progress, cancel=self._stop,
+                                workers=POOL_WORKERS), None
+        except Exception as exc:                      # shown in the page; a campaign never kills the session
+            return None, exc
+
+    def cancel(self) -> None:
+        """Stop the running campaign after the chunks in progress; its finished cases are shown."""
+        self._stop.set()
+        self.cancel_button.disabled = True
+
+    def _progress(self, done: int, total: int) -> None:
+        self.progress.value = done
+        self.info.object = f"{done} of {total} cases done…"
+
+    def _finished(self, result: CampaignResult | None, exc: Exception | None) -> None:
+        self._set_running(False)
+        self.progress.visible = False
+        if exc is not None:
+            self.info.object = f"The campaign failed ({type(exc).__name__}: {exc})."
+            return
+        with param.edit_constant(self):
+            self.result = result
+        done = f"{len(result.table)} of {result.n_cases} cases" if result.cancelled else f"{result.n_cases} cases"
+        self.info.object = (f"{'Cancelled after' if result.cancelled else 'Done:'} {done} in {result.elapsed:.1f} s "
+                            f"({result.cases_per_second:.1f} cases/s). Click a cell to load its case.")
+
+    def _set_running(self, running: bool) -> None:
+        with param.edit_constant(self):
+            self.running = running
+        self.cancel_button.disabled = not running
+        self._check_budget()
+
+    def _check_budget(self) -> None:
+        n = self.points.value ** 2 * self.seeds.value
+        over = n > CAMPAIGN_BUDGET
+        self.run_button.disabled = self.running or over
+        if over:
+            self.info.object = f"{n} cases exceed the page's budget of {CAMPAIGN_BUDGET}: fewer points or seeds."
+        elif not self.running and self.result is None:
+            self.info.object = f"{n} cases around the current scenario."
+
+    def _reset_span(self, select: pn.widgets.Select, span: pn.widgets.RangeSlider) -> None:
+        """The span of ``select``'s parameter: the range its slider offers now."""
+        p = Scenario.param[select.value]
+        lo, hi = slider_range(scenario_values(self.state.scenario), select.value)
+        span.param.update(start=lo, end=hi, value=(lo, hi), step=p.step or 0.01)
+
+    # -- exploring the result -------------------------------------------------------
+    def load_cell(self, x: float | None, y: float | None) -> bool:
+        """Load the case of the cell nearest to ``(x, y)`` (its first seed) into the live simulation."""
+        result = self.result
+        if result is None or x is None or y is None:
+            return False
+        kx, ky = result.varied
+        cells = result.map(COLOR_BY[self.color_by], kx, ky)
+        vx = cells.x_values[int(np.argmin(np.abs(cells.x_values - x)))]
+        vy = cells.y_values[int(np.argmin(np.abs(cells.y_values - y)))]
+        values = {kx: float(vx), ky: float(vy), "seed": int(result.design.seeds[0])}
+        loaded = self.state.update(**values)
+        self.info.object = (f"Loaded the case {label(kx)} = {vx:.3g}, {label(ky)} = {vy:.3g}, seed {values['seed']}."
+                            if loaded else f"Not loaded: {self.state.message}")
+        return loaded
+
+    @param.depends("color_by", watch=True)
+    def _show_legend(self) -> None:
+        self.legend.object = legend_html(CATEGORIES[COLOR_BY[self.color_by]])
+
+    @param.depends("result", "color_by")
+    def _map_element(self, x=None, y=None) -> hv.Overlay:
+        """The map (``x, y``: the click, which :meth:`load_cell` handles; a click does not change the map)."""
+        column = COLOR_BY[self.color_by]
+        categories = CATEGORIES[column]
+        result = self.result
+        if result is None:
+            kx, ky = self.x.value, self.y.value
+            codes, share, cases = np.full((2, 2), -1.0), np.zeros((2, 2)), np.zeros((2, 2))
+            xs, ys = np.array(self.x_span.value), np.array(self.y_span.value)
+            marks = np.empty((0, 2))
+        else:
+            kx, ky = result.varied
+            cells = result.map(column, kx, ky)
+            xs, ys = cells.x_values, cells.y_values
+            total = cells.counts.sum(axis=2)
+            codes = cells.codes.astype(float)                  # -1: no case (drawn transparent)
+            share = 100 * cells.counts.max(axis=2) / np.maximum(total, 1)
+            cases = total.astype(float)
+            rows, cols = np.nonzero(result.disagreement(kx, ky)) if column != "verdict" else ((), ())
+            marks = np.column_stack([xs[list(cols)], ys[list(rows)]]) if len(rows) else np.empty((0, 2))
+        kdims = [hv.Dimension(kx, label=label(kx)), hv.Dimension(ky, label=label(ky))]
+        image = hv.Image((xs, ys, codes, share, cases), kdims=kdims,
+                         vdims=[hv.Dimension("code", values=list(categories)), "share", "cases"])
+        image = image.opts(cmap=[COLORS[c] for c in categories], clim=(-0.5, len(categories) - 0.5),
+                           tools=["hover", "tap"], responsive=True, height=440, colorbar=False,
+                           hooks=[_name_map], title=f"{self.color_by} over {label(kx)} × {label(ky)}",
+                           framewise=True, clipping_colors={"min": "#ffffff00"})
+        crosses = hv.Points(marks, kdims=kdims).opts(marker="x", size=12, color=MARK, line_width=2, tools=[])
+        return image * crosses
+
+    @param.depends("result")
+    def _confusion_element(self) -> hv.Overlay:
+        table = None if self.result is None else self.result.confusion("offline_class")
+        rows = [(v, c, 0 if table is None else int(table.loc[c, v])) for c in FAULT_CLASSES for v in VERDICTS]
+        kdims = [hv.Dimension("verdict", values=list(VERDICTS)), hv.Dimension("offline class", values=list(FAULT_CLASSES))]
+        heat = hv.HeatMap(rows, kdims=kdims, vdims=["runs"]).opts(
+            cmap="Blues", responsive=True, height=440, colorbar=False, tools=["hover"], hooks=[_name_confusion],
+            title="runs: predicted class × verdict", xrotation=0, framewise=True)
+        labels = hv.Labels(rows, kdims=kdims, vdims=["runs"]).opts(text_font_size="14pt")
+        return heat * labels
+
+    def __panel__(self):
+        return self._layout

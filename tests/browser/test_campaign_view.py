@@ -1,0 +1,57 @@
+"""The Campaign view in a real browser: a small campaign runs in the background and shows its map."""
+from __future__ import annotations
+
+import pytest
+
+from pagetools import click_in_figure, screenshot_page, slider_value
+
+pytestmark = pytest.mark.browser
+
+CAMPAIGN_TIMEOUT = 240_000          # ms: nine runs, severe ones included, on a shared two-core machine
+
+JS_MAP_CODES = """() => {
+    for (const doc of window.Bokeh.documents) {
+        const m = doc.get_model_by_name('campaign_cells');
+        if (m) return m.data.image.map(img => Array.from(img));
+    }
+    return null;
+}"""
+
+JS_RUNS = """() => {
+    const m = window.Bokeh.documents[0].get_model_by_name('campaign_confusion');
+    return m ? Array.from(m.data.runs).reduce((a, b) => a + Number(b), 0) : -1;
+}"""
+
+JS_SCROLL_TO = """(name) => {
+    const model = window.Bokeh.documents[0].get_model_by_name(name);
+    window.Bokeh.index.find_one(model).el.scrollIntoView({block: "center"});
+}"""
+
+
+def test_campaign_runs_in_the_background_and_shows_its_map(open_dashboard, assets_dir):
+    page, errors = open_dashboard()
+    points = page.locator(".ftc-campaign-points input")
+    points.fill("3")
+    points.press("Enter")
+    page.locator(".ftc-campaign-info", has_text="9 cases").wait_for()
+    page.get_by_role("button", name="Run campaign", exact=True).click()
+    page.get_by_role("progressbar").wait_for()                 # running: a progress bar, Run disabled
+    assert page.get_by_role("button", name="Run campaign", exact=True).is_disabled()
+    assert page.get_by_role("button", name="Cancel", exact=True).is_enabled()
+    page.locator(".ftc-campaign-info", has_text="Done").wait_for(timeout=CAMPAIGN_TIMEOUT)
+    page.wait_for_function(f"() => ({JS_MAP_CODES})()[0].every(code => code >= 0)", timeout=30_000)
+    page.wait_for_function(f"() => ({JS_RUNS})() === 9", timeout=30_000)
+
+    codes = page.evaluate(JS_MAP_CODES)[0]
+    assert len(codes) == 9                                     # a 3 x 3 image: one cell per case
+    assert set(codes) <= {0, 1, 2}                             # tracked, saturated or failed
+    assert 0 in codes and 2 in codes                           # the healthy centre tracks; ±S on both fails
+
+    page.evaluate(JS_SCROLL_TO, "campaign_map")
+    click_in_figure(page, "campaign_map", 0.5, 0.5)           # the centre cell: F_a = (0, 0)
+    page.locator(".ftc-campaign-info", has_text="Loaded the case").wait_for()
+    page.locator('.ftc-badge[data-class="no fault"]').wait_for()     # the live run of that case
+    assert float(slider_value(page, "Fault amplitude F_a,1")) == 0.0
+    assert float(slider_value(page, "Fault amplitude F_a,2")) == 0.0
+    assert errors == []
+    screenshot_page(page, assets_dir / "campaign_view.png")
