@@ -7,6 +7,7 @@ Bezier (9)), algebraic derivative estimation (1), fault estimation (10)-(11),
 the tracking law (15) under saturation (4)-(5), reachable regions, the three
 fault classes and online replanning (Sections 5-6); :mod:`.run` orchestrates.
 """
+from .campaign import Campaign, CampaignMap, CampaignResult
 from .classification import ACCOMMODABLE, DYNAMICALLY_SEVERE, FAULT_CLASSES, NO_FAULT, SEVERE, Classification
 from .derivative import DerivativeEstimator, derivative_weights, jacobi_estimator
 from .detection import Detection, detect_faults
@@ -31,4 +32,5 @@ __all__ = [
     "min_transfer_time", "nominal_limits", "scenario_min_transfer_time",
     "Scenario", "Simulation", "follow", "simulate",
     "FaultToleranceMap", "FaultToleranceMargins", "fault_tolerance_map", "fault_tolerance_margins",
+    "Campaign", "CampaignMap", "CampaignResult",
 ]

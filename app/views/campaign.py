@@ -109,13 +109,13 @@ class CampaignView(pn.viewable.Viewer):
     def __init__(self, **params):
         super().__init__(**params)
         options = {label(n): n for n in AXES}
-        self.x = pn.widgets.Select(name="Vary along x", options=options, value="fa1", sizing_mode="stretch_width")
-        self.y = pn.widgets.Select(name="Vary along y", options=options, value="fa2", sizing_mode="stretch_width")
-        self.x_span = pn.widgets.RangeSlider(name="x from, to", sizing_mode="stretch_width")   # not the label:
-        self.y_span = pn.widgets.RangeSlider(name="y from, to", sizing_mode="stretch_width")   # one slider each
-        self.points = pn.widgets.IntInput(name="Points per axis", value=DEFAULT_POINTS, start=2, end=MAX_POINTS,
+        self.x = pn.widgets.Select(label="Vary along x", options=options, value="fa1", sizing_mode="stretch_width")
+        self.y = pn.widgets.Select(label="Vary along y", options=options, value="fa2", sizing_mode="stretch_width")
+        self.x_span = pn.widgets.RangeSlider(label="x from, to", sizing_mode="stretch_width")   # not the label:
+        self.y_span = pn.widgets.RangeSlider(label="y from, to", sizing_mode="stretch_width")   # one slider each
+        self.points = pn.widgets.IntInput(label="Points per axis", value=DEFAULT_POINTS, start=2, end=MAX_POINTS,
                                           sizing_mode="stretch_width", css_classes=["ftc-campaign-points"])
-        self.seeds = pn.widgets.IntInput(name="Noise seeds per cell", value=1, start=1, end=MAX_SEEDS,
+        self.seeds = pn.widgets.IntInput(label="Noise seeds per cell", value=1, start=1, end=MAX_SEEDS,
                                          sizing_mode="stretch_width", css_classes=["ftc-campaign-seeds"])
         self.run_button = pn.widgets.Button(label="Run campaign", color="primary", sizing_mode="stretch_width")
         self.cancel_button = pn.widgets.Button(label="Cancel", color="light", disabled=True,

@@ -1,0 +1,325 @@
+"""Campaigns: the cases, their rows against direct calls, local = Dask, cancel, the table, the CLI, figures, view."""
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+import subprocess
+import sys
+import threading
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from ftc_core import Scenario, classify, detect_faults, outcome, simulate
+from ftc_core.campaign import CATEGORIES, Campaign, CampaignResult, Factorial, Sampled
+from ftc_core.campaign.__main__ import convert, grid, main
+from ftc_core.campaign.cases import detections
+from ftc_core.campaign.result import TableBuilder
+
+ROOT = Path(__file__).resolve().parents[1]
+# 16 cases: healthy and faulty actuator 1, an accommodable and a diverging fault 2, Tf = 16 > Tf_max invalid
+SMALL = dict(base=Scenario(ta1=1.0), vary={"fa1": [0.0, 0.3], "fa2": [-0.2, 0.4], "Tf": [6.0, 16.0]}, seeds=[0, 1])
+
+
+@pytest.fixture(scope="module")
+def small() -> CampaignResult:
+    """The small campaign on two local processes, one case per chunk."""
+    return Campaign(**SMALL).run(progress=False, workers=2, chunk_size=1)
+
+
+def same(a, b) -> bool:
+    """Equal, NaN equal to NaN."""
+    return (isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)) or a == b
+
+
+# -- the cases -----------------------------------------------------------------------
+def test_factorial_numbers_cases_with_seeds_fastest():
+    d = Factorial.of({"fa1": [0.1, 0.2, 0.3], "estimator": ["kernel", "jacobi1"]}, seeds=[7, 8])
+    assert len(d) == 12
+    assert d.values(0) == {"fa1": 0.1, "estimator": "kernel", "seed": 7}
+    assert d.values(1) == {"fa1": 0.1, "estimator": "kernel", "seed": 8}
+    assert d.values(2) == {"fa1": 0.1, "estimator": "jacobi1", "seed": 7}
+    assert d.values(11) == {"fa1": 0.3, "estimator": "jacobi1", "seed": 8}
+    with pytest.raises(IndexError):
+        d.values(12)
+    assert len(Factorial.of({}, seeds=range(4))) == 4              # seeds alone: a Monte Carlo of the base
+    assert Factorial.of({"fa1": 0.5}, seeds=[0]).values(0)["fa1"] == 0.5
+
+
+def test_sampled_points_are_reproducible_in_range_and_grow_by_appending():
+    small, large = (Sampled.of({"fa1": (-1, 1), "noise": (0, 0.05)}, n, seeds=[0, 1], draw_seed=3) for n in (5, 9))
+    points = [small.values(i) for i in range(len(small))]
+    assert points == [large.values(i) for i in range(len(small))]
+    assert points[0]["fa1"] == points[1]["fa1"] and points[0]["seed"] != points[1]["seed"]
+    assert all(-1 <= p["fa1"] <= 1 and 0 <= p["noise"] <= 0.05 for p in points)
+    other = Sampled.of({"fa1": (-1, 1), "noise": (0, 0.05)}, 5, seeds=[0, 1], draw_seed=4)
+    assert other.values(0) != points[0]
+
+
+@pytest.mark.parametrize("make, match", [
+    (lambda: Campaign(vary={"fa3": [0.1]}), "not a parameter"),
+    (lambda: Campaign(vary={"seed": [1, 2]}), "seeds="),
+    (lambda: Campaign(vary={"fa1": []}), "no values"),
+    (lambda: Campaign(seeds=[]), "seeds"),
+    (lambda: Campaign(seeds=[0.5]), "seeds"),
+    (lambda: Campaign.sampled(ranges={"estimator": (0, 1)}), "not real-valued"),
+    (lambda: Campaign.sampled(ranges={"fa1": (1, -1)}), "low <= high"),
+    (lambda: Campaign.sampled(ranges={"fa1": (-1, 1)}, n=0), "positive"),
+])
+def test_bad_campaigns_are_refused_by_name(make, match):
+    with pytest.raises(ValueError, match=match):
+        make()
+
+
+def test_detections_time_each_fault_and_count_false_alarms():
+    s = Scenario(ta1=1.0, fa2=0.0)
+    sim = simulate(s)
+    (d1, d2), false_alarms = detections(s, sim)
+    assert 0 < d1 < 2 * s.T_win and math.isnan(d2) and false_alarms == 0
+    # the same record judged against other faults: a detection without a fault, or before it, is a false alarm
+    assert detections(s.copy(fa1=0.0), sim)[1] == 1
+    (d1, _), false_alarms = detections(s.copy(ta1=2.0), sim)
+    assert math.isnan(d1) and false_alarms == 1
+
+
+# -- running -------------------------------------------------------------------------
+def test_rows_equal_direct_simulate_classify_outcome(small):
+    campaign = Campaign(**SMALL)
+    t = small.table
+    assert list(t["case"]) == list(range(len(campaign))) and not small.cancelled
+    assert set(t["status"]) == {"ok", "diverged", "invalid"}
+    for row in t.itertuples(index=False):
+        values = campaign.case(row.case)
+        assert {k: getattr(row, k) for k in values} == values
+        s = Scenario(**{**campaign._base, **values})
+        try:
+            s.validate()
+        except ValueError as exc:
+            assert (row.status, row.message) == ("invalid", str(exc))
+            assert pd.isna(row.verdict) and pd.isna(row.fault_class) and pd.isna(row.false_alarms)
+            continue
+        sim = simulate(s)
+        o = outcome(sim)
+        delays, false_alarms = [math.nan, math.nan], 0
+        for d in detect_faults(sim.t, sim.fault_estimate, s.noise, s.T_win, s.Ts, s.estimator):
+            fa, ta = (s.fa1, s.ta1) if d.actuator == 0 else (s.fa2, s.ta2)
+            if fa != 0 and d.t_d >= ta:
+                delays[d.actuator] = d.t_d - ta
+            else:
+                false_alarms += 1
+        expected = dict(status=sim.status, message=sim.reason, fault_class=classify(s, sim).fault_class,
+                        offline_class=classify(s, mode="offline").fault_class, verdict=o.verdict,
+                        saturated_share=o.saturated_share,
+                        final_error=math.nan if o.final_error is None else o.final_error,
+                        detection_delay1=delays[0], detection_delay2=delays[1], false_alarms=false_alarms)
+        for name, value in expected.items():
+            assert same(getattr(row, name), value), (row.case, name)
+
+
+def test_local_and_dask_tables_are_identical(small):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        on_dask = Campaign(**SMALL).run(client=client, progress=False, chunk_size=5)
+    pd.testing.assert_frame_equal(on_dask.table, small.table, check_exact=True)
+
+
+def test_cancel_returns_the_cases_done(small):
+    stop = threading.Event()
+    with ThreadPoolExecutor(1) as pool:                 # any Executor runs a campaign
+        part = Campaign(**SMALL).run(client=pool, progress=lambda done, total: stop.set(), cancel=stop,
+                                     workers=1, chunk_size=2)
+    assert part.cancelled and 0 < len(part.table) < part.n_cases == 16
+    pd.testing.assert_frame_equal(part.table, small.table[small.table["case"].isin(part.table["case"])]
+                                  .reset_index(drop=True), check_exact=True)
+
+
+def test_ctrl_c_stops_cleanly():
+    def interrupt(done, total):
+        raise KeyboardInterrupt
+
+    campaign = Campaign(vary={"Tf": [16.0, 17.0, 18.0, 19.0]})      # invalid cases: no simulation
+    with pytest.raises(KeyboardInterrupt):
+        campaign.run(progress=interrupt, workers=1, chunk_size=1)
+    assert mp.active_children() == []                                # the pool is shut down
+
+
+def test_a_failing_case_names_itself(monkeypatch):
+    def broken(scenario):
+        raise ZeroDivisionError("boom")
+
+    monkeypatch.setattr("ftc_core.campaign.cases.simulate", broken)
+    with ThreadPoolExecutor(1) as pool, pytest.raises(RuntimeError, match=r"case 0 \{'fa1': 0.1, 'seed': 0\}"):
+        Campaign(vary={"fa1": [0.1]}).run(client=pool, progress=False)
+
+
+# -- the table -----------------------------------------------------------------------
+def test_confusion_counts_predicted_class_against_verdict(small):
+    judged = small.table[small.table["status"] != "invalid"]
+    for predicted in ("offline_class", "fault_class"):
+        table = small.confusion(predicted)
+        assert list(table.index) == list(CATEGORIES[predicted]) and list(table.columns) == list(CATEGORIES["verdict"])
+        for c in table.index:
+            for v in table.columns:
+                assert table.loc[c, v] == ((judged[predicted] == c) & (judged["verdict"] == v)).sum()
+    assert small.confusion().to_numpy().sum() == len(judged) == 8
+    with pytest.raises(ValueError, match="predicted"):
+        small.confusion("verdict")
+
+
+def synthetic(codes: dict[str, list[int]], vary: dict, seeds: int = 1) -> CampaignResult:
+    """A result of the default scenario whose categorical columns hold the given codes, case by case
+    (other columns NaN, no false alarm)."""
+    design = Factorial.of(vary, seeds=range(seeds))
+    builder = TableBuilder(design)
+    n = len(design)
+    cases = [design.values(i) for i in range(n)]
+    chunk = {name: np.array([c[name] for c in cases]) for name in (*design.names, "seed")}
+    chunk |= {name: np.array(codes.get(name, [0] * n), dtype=np.int8) for name in CATEGORIES}
+    chunk |= {name: np.full(n, np.nan) for name in ("saturated_share", "final_error", "detection_delay1",
+                                                      "detection_delay2")}
+    chunk |= {"false_alarms": np.zeros(n, dtype=np.int8), "message": np.array([""] * n, dtype=object)}
+    builder.fill(0, n, chunk)
+    base = {k: v for k, v in Scenario().param.values().items() if k != "name"}
+    return CampaignResult(builder.table(), design, base, False, 1.0)
+
+
+def test_map_takes_the_most_frequent_category_per_cell_worst_on_ties():
+    # fa1 x fa2 = 2 x 2 cells, 3 seeds each; codes into (no fault, accommodable, dynamically severe, severe)
+    online = [0, 0, 1,   1, 3, 3,   2, 1, 3,   -1, -1, -1]
+    offline = [0, 0, 0,   0, 0, 0,   0, 1, 2,   -1, -1, -1]
+    r = synthetic({"fault_class": online, "offline_class": offline}, {"fa1": [0.0, 0.5], "fa2": [0.0, 0.3]}, seeds=3)
+    m = r.map("fault_class")
+    assert m.x_values.tolist() == [0.0, 0.5] and m.y_values.tolist() == [0.0, 0.3]
+    # rows fa2, columns fa1: (fa1, fa2) = (0, 0), (0, .3), (.5, 0), (.5, .3)
+    assert m.codes.tolist() == [[0, 3], [3, -1]]                  # no fault; severe; a 1-1-1 tie -> severe; none
+    assert m.names().tolist() == [["no fault", "severe"], ["severe", ""]]
+    assert m.counts[0, 1].tolist() == [0, 1, 1, 1]
+    # (0, 0): no fault vs accommodable agrees; (.5, 0): severe vs severe (both ties); (0, .3): severe vs
+    # accommodable differs; no case: not marked
+    assert r.disagreement().tolist() == [[False, False], [True, False]]
+    with pytest.raises(ValueError, match="not varied"):
+        r.map("verdict", x="noise")
+    with pytest.raises(ValueError, match="column"):
+        r.map("message")
+
+
+def test_a_cancelled_campaign_maps_on_the_full_grid():
+    r = synthetic({"verdict": [0, 2]}, {"fa1": [0.0, 0.5], "fa2": [0.1]})
+    part = CampaignResult(r.table.iloc[:1], r.design, r.base, True, 1.0)
+    m = part.map("verdict")
+    assert m.x_values.tolist() == [0.0, 0.5] and m.codes.tolist() == [[0, -1]]
+
+
+def test_table_round_trips_through_parquet_and_csv(small, tmp_path):
+    back = pd.read_parquet(small.write(tmp_path / "t.parquet"))
+    pd.testing.assert_frame_equal(back, small.table, check_exact=True)
+    text = pd.read_csv(small.write(tmp_path / "t.csv"), keep_default_na=False)
+    assert list(text.columns) == list(small.table.columns)
+    assert text["status"].tolist() == small.table["status"].astype(str).tolist()
+    assert np.allclose(text["saturated_share"].replace("", np.nan).astype(float), small.table["saturated_share"],
+                       equal_nan=True, rtol=1e-15)
+    with pytest.raises(ValueError, match=".parquet or .csv"):
+        small.write(tmp_path / "t.xlsx")
+
+
+# -- the command line ----------------------------------------------------------------------
+def test_cli_writes_the_table(tmp_path):
+    out = tmp_path / "results.parquet"
+    run = subprocess.run([sys.executable, "-m", "ftc_core.campaign", "--vary", "fa1=0:0.3:2", "--vary", "Tf=6,16",
+                          "--set", "ta1=1", "--seeds", "2", "--out", str(out), "--workers", "2", "--no-progress"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr
+    assert "8 cases" in run.stdout and f"-> {out}" in run.stdout
+    with ThreadPoolExecutor(1) as pool:
+        expected = Campaign(Scenario(ta1=1.0), vary={"fa1": [0.0, 0.3], "Tf": [6.0, 16.0]}, seeds=[0, 1]).run(
+            client=pool, progress=False)
+    pd.testing.assert_frame_equal(pd.read_parquet(out), expected.table, check_exact=True)
+
+
+def test_cli_samples_into_csv(tmp_path, capsys):
+    out = tmp_path / "draws.csv"
+    assert main(["--sample", "fa1=-0.5:0.5", "--n", "3", "--draw-seed", "2", "--out", str(out), "--workers", "1",
+                 "--no-progress"]) == 0
+    table = pd.read_csv(out)
+    campaign = Campaign.sampled(ranges={"fa1": (-0.5, 0.5)}, n=3, seeds=[0], draw_seed=2)
+    assert table["fa1"].tolist() == [campaign.case(i)["fa1"] for i in range(3)]
+    assert "3 cases" in capsys.readouterr().out
+
+
+def test_cli_values_follow_the_parameter_types():
+    assert grid("fa1=-1:1:5") == ("fa1", [-1.0, -0.5, 0.0, 0.5, 1.0])
+    assert grid("estimator=kernel,jacobi1") == ("estimator", ["kernel", "jacobi1"])
+    assert grid("replan=true,off") == ("replan", [True, False])
+    assert grid("Tf=6") == ("Tf", [6.0])
+    assert convert("seed", "3") == 3 and isinstance(convert("seed", "3"), int)
+    for bad in ("fa1=1:2", "fa1", "fa1=0:1:0"):
+        with pytest.raises(ValueError):
+            grid(bad)
+    with pytest.raises(ValueError, match="not a parameter"):
+        convert("fa9", "1")
+    with pytest.raises(ValueError, match="true or false"):
+        convert("replan", "maybe")
+
+
+@pytest.mark.parametrize("argv", [["--vary", "fa1=0:1:2", "--out", "r.txt"], ["--vary", "fa9=0:1:2", "--out", "r.csv"],
+                                  ["--vary", "fa1=0:1:2", "--sample", "fa2=0:1", "--out", "r.csv"]])
+def test_cli_refuses_bad_arguments(argv):
+    with pytest.raises(SystemExit) as exit_:
+        main(argv)
+    assert exit_.value.code == 2
+
+
+# -- figures ----------------------------------------------------------------------------
+def test_closed_loop_map_crosses_the_cells_that_disagree():
+    from ftc_core.campaign.figures import fig_closed_loop_map
+
+    online = [1, 3, 3, 0]                          # accommodable, severe, severe, no fault
+    offline = [0, 2, 0, 0]
+    r = synthetic({"fault_class": online, "offline_class": offline, "verdict": [0, 2, 1, 0]},
+                  {"fa1": [-0.2, 0.2], "fa2": [-0.1, 0.1]})
+    fig = fig_closed_loop_map(r)
+    crosses = [line for line in fig.axes[1].lines if line.get_marker() == "x"]
+    assert len(crosses) == 1
+    assert sorted(zip(crosses[0].get_xdata(), crosses[0].get_ydata())) == [(0.2, -0.1)]   # severe vs accommodable
+    assert "1 of 4 cells differ" in fig.axes[1].get_title()
+
+
+def test_robustness_bars_are_the_verdict_shares():
+    from ftc_core.campaign.figures import fig_robustness, verdict_shares
+
+    r = synthetic({"verdict": [0, 0, 1, 2, 0, 1]}, {"noise": [0.0, 0.05]}, seeds=3)
+    shares = verdict_shares(r, "noise")
+    assert shares.loc[0.0].tolist() == pytest.approx([2 / 3, 1 / 3, 0]) and shares.loc[0.05].tolist() == \
+        pytest.approx([1 / 3, 1 / 3, 1 / 3])
+    bars = fig_robustness(r, by="noise").axes[0].patches
+    assert [round(b.get_height(), 6) for b in bars] == [round(v, 6) for v in shares.to_numpy().T.ravel()]
+    with pytest.raises(ValueError, match="not varied"):
+        verdict_shares(r, "fa1")
+
+
+# -- the dashboard view (headless) ----------------------------------------------------
+def test_campaign_view_runs_maps_and_loads_a_cell():
+    import panel as pn
+    from bokeh.models import ColumnDataSource
+
+    from app.state import DashboardState
+    from app.views.campaign import CAMPAIGN_BUDGET, CampaignView
+
+    state = DashboardState()
+    view = CampaignView(state=state)
+    root = pn.panel(view).get_root()
+    view.points.value = 25
+    assert view.run_button.disabled and str(CAMPAIGN_BUDGET) in view.info.object
+    view.points.value = 2
+    assert not view.run_button.disabled
+    view.x_span.value, view.y_span.value = (0.0, 0.3), (-0.2, 0.0)
+    view.start()
+    assert view.result is not None and len(view.result.table) == 4 and not view.running
+    cells = next(m for m in root.select({"type": ColumnDataSource}) if m.name == "campaign_cells")
+    assert np.asarray(cells.data["image"][0]).tolist() == view.result.map("verdict").codes.tolist()
+    assert view.load_cell(0.01, -0.01)                        # the cell (0, 0): no fault on either actuator
+    assert (state.scenario.fa1, state.scenario.fa2) == (0.0, 0.0) and state.result.values["fa2"] == 0.0
