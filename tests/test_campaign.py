@@ -39,24 +39,24 @@ def same(a, b) -> bool:
 def test_factorial_numbers_cases_with_seeds_fastest():
     d = Factorial.of({"fa1": [0.1, 0.2, 0.3], "estimator": ["kernel", "jacobi1"]}, seeds=[7, 8])
     assert len(d) == 12
-    assert d.values(0) == {"fa1": 0.1, "estimator": "kernel", "seed": 7}
-    assert d.values(1) == {"fa1": 0.1, "estimator": "kernel", "seed": 8}
-    assert d.values(2) == {"fa1": 0.1, "estimator": "jacobi1", "seed": 7}
-    assert d.values(11) == {"fa1": 0.3, "estimator": "jacobi1", "seed": 8}
+    assert d.case(0) == {"fa1": 0.1, "estimator": "kernel", "seed": 7}
+    assert d.case(1) == {"fa1": 0.1, "estimator": "kernel", "seed": 8}
+    assert d.case(2) == {"fa1": 0.1, "estimator": "jacobi1", "seed": 7}
+    assert d.case(11) == {"fa1": 0.3, "estimator": "jacobi1", "seed": 8}
     with pytest.raises(IndexError):
-        d.values(12)
+        d.case(12)
     assert len(Factorial.of({}, seeds=range(4))) == 4              # seeds alone: a Monte Carlo of the base
-    assert Factorial.of({"fa1": 0.5}, seeds=[0]).values(0)["fa1"] == 0.5
+    assert Factorial.of({"fa1": 0.5}, seeds=[0]).case(0)["fa1"] == 0.5
 
 
 def test_sampled_points_are_reproducible_in_range_and_grow_by_appending():
     small, large = (Sampled.of({"fa1": (-1, 1), "noise": (0, 0.05)}, n, seeds=[0, 1], draw_seed=3) for n in (5, 9))
-    points = [small.values(i) for i in range(len(small))]
-    assert points == [large.values(i) for i in range(len(small))]
+    points = [small.case(i) for i in range(len(small))]
+    assert points == [large.case(i) for i in range(len(small))]
     assert points[0]["fa1"] == points[1]["fa1"] and points[0]["seed"] != points[1]["seed"]
     assert all(-1 <= p["fa1"] <= 1 and 0 <= p["noise"] <= 0.05 for p in points)
     other = Sampled.of({"fa1": (-1, 1), "noise": (0, 0.05)}, 5, seeds=[0, 1], draw_seed=4)
-    assert other.values(0) != points[0]
+    assert other.case(0) != points[0]
 
 
 @pytest.mark.parametrize("make, match", [
@@ -94,7 +94,7 @@ def test_rows_equal_direct_simulate_classify_outcome(small):
     for row in t.itertuples(index=False):
         values = campaign.case(row.case)
         assert {k: getattr(row, k) for k in values} == values
-        s = Scenario(**{**campaign._base, **values})
+        s = Scenario(**campaign.values(row.case))
         try:
             s.validate()
         except ValueError as exc:
@@ -176,13 +176,13 @@ def synthetic(codes: dict[str, list[int]], vary: dict, seeds: int = 1) -> Campai
     design = Factorial.of(vary, seeds=range(seeds))
     builder = TableBuilder(design)
     n = len(design)
-    cases = [design.values(i) for i in range(n)]
+    cases = [design.case(i) for i in range(n)]
     chunk = {name: np.array([c[name] for c in cases]) for name in (*design.names, "seed")}
     chunk |= {name: np.array(codes.get(name, [0] * n), dtype=np.int8) for name in CATEGORIES}
     chunk |= {name: np.full(n, np.nan) for name in ("saturated_share", "final_error", "detection_delay1",
                                                       "detection_delay2")}
     chunk |= {"false_alarms": np.zeros(n, dtype=np.int8), "message": np.array([""] * n, dtype=object)}
-    builder.fill(0, n, chunk)
+    builder.fill(range(n), chunk)
     base = {k: v for k, v in Scenario().param.values().items() if k != "name"}
     return CampaignResult(builder.table(), design, base, False, 1.0)
 

@@ -1,17 +1,20 @@
 """One case of a campaign: simulate, classify online and offline, judge the outcome, time the detections.
 
-:func:`run_chunk` is what a worker runs: the cases ``start .. stop - 1`` of a
-:class:`~ftc_core.campaign.design.Design`, rebuilt from the design, returned
-as columns (:data:`COLUMNS`). It imports nothing but :mod:`ftc_core`, so any
+:func:`run_chunk` is what a worker runs: some cases of a
+:class:`~ftc_core.campaign.design.Design`, given by a ``range`` of case indices
+and rebuilt from the design, returned as columns (:data:`COLUMNS`). It imports nothing but :mod:`ftc_core`, so any
 process with the package installed (a local process, a Dask worker on another
 machine) can run it.
 """
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import numba
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from ..classification import FAULT_CLASSES, NO_FAULT
 from ..detection import detect_faults
@@ -60,7 +63,7 @@ def evaluate(values: dict) -> dict:
 
     Parameters that :class:`Scenario` rejects, alone or in combination
     (:meth:`Scenario.validate`), give ``status="invalid"`` with the reason in
-    ``message`` and no other entry. Otherwise the run's ``status``, the
+    ``message``, the other entries None or NaN. Otherwise the run's ``status``, the
     offline class (the fault known from the start), the online ``fault_class``
     of the run, the :func:`~ftc_core.outcome` (``verdict``, ``saturated_share``,
     ``final_error``, NaN if not judged), the :func:`detections` and, for a
@@ -83,16 +86,34 @@ def evaluate(values: dict) -> dict:
             "message": sim.reason}
 
 
-def run_chunk(base: dict, design: Design, start: int, stop: int) -> dict[str, np.ndarray]:
-    """Run the cases ``start .. stop - 1`` of ``design`` around the ``base`` parameter values.
+@contextmanager
+def single_threaded() -> Iterator[None]:
+    """Run numba's parallel kernels and the BLAS of NumPy/SciPy on one thread meanwhile.
 
-    Numba's parallel kernels run on one thread meanwhile: the campaign is the
-    parallel loop, and idle kernel threads would only compete for the cores.
+    A campaign is the parallel loop; threads inside a case only compete with the
+    other workers for the cores, and idle ones spin: on two loaded cores the
+    2 x 2 matrix exponentials of :func:`~ftc_core.outcome.settling_time` take
+    8 times longer with OpenBLAS's threads, the single-point region searches
+    of the classification 100 times longer with numba's.
+    """
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        with threadpool_limits(1):
+            yield
+    finally:
+        numba.set_num_threads(threads)
+
+
+def run_chunk(base: dict, design: Design, cases: range) -> dict[str, np.ndarray]:
+    """Run the ``cases`` (indices) of ``design`` around the ``base`` parameter values.
+
+    The cases run :func:`single_threaded`: the campaign is the parallel loop.
 
     Returns
     -------
     dict of str to ndarray
-        One array of ``stop - start`` entries per varied name, ``seed`` and each of
+        One array of ``len(cases)`` entries per varied name, ``seed`` and each of
         :data:`COLUMNS`: categories as int8 codes into :data:`CATEGORIES` (-1 for
         none), ``false_alarms`` as int8 (-1 for none), ``message`` as objects.
 
@@ -101,19 +122,15 @@ def run_chunk(base: dict, design: Design, start: int, stop: int) -> dict[str, np
     RuntimeError
         If a case fails other than by invalid parameters, naming the case.
     """
-    cases = [design.values(i) for i in range(start, stop)]
+    varied = [design.case(i) for i in cases]
     rows = []
-    threads = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
-        for i, case in zip(range(start, stop), cases):
+    with single_threaded():
+        for i, case in zip(cases, varied):
             try:
                 rows.append(evaluate({**base, **case}))
             except Exception as exc:                      # a bug, not a rejected value: say which case
                 raise RuntimeError(f"case {i} {case} failed: {type(exc).__name__}: {exc}") from exc
-    finally:
-        numba.set_num_threads(threads)
-    out = {name: np.array([case[name] for case in cases], dtype=dtype)
+    out = {name: np.array([case[name] for case in varied], dtype=dtype)
            for name, dtype in {**design.dtypes(), "seed": np.dtype(np.int64)}.items()}
     for name, categories in CATEGORIES.items():
         out[name] = np.array([-1 if r[name] is None else categories.index(r[name]) for r in rows], dtype=np.int8)

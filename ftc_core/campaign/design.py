@@ -68,7 +68,7 @@ class Design(ABC):
     def __len__(self) -> int:
         return self.n_points * len(self.seeds)
 
-    def values(self, i: int) -> dict:
+    def case(self, i: int) -> dict:
         """Varied values and ``seed`` of case ``i``."""
         if not 0 <= i < len(self):
             raise IndexError(f"case {i} is not in 0 .. {len(self) - 1}")

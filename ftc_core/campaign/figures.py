@@ -152,9 +152,9 @@ def fig_robustness(result: CampaignResult, by: str = "noise") -> Figure:
         left.bar(pos, shares[verdict].to_numpy(), bottom=bottom, color=COLORS[verdict], edgecolor="black",
                  label=verdict, width=0.7)
         bottom += shares[verdict].to_numpy()
-    left.set(xticks=pos, xticklabels=labels, xlabel=by, ylabel="share of the runs", ylim=(0, 1),
-             title="verdict of the closed-loop runs")
-    left.legend(loc="lower left")
+    left.set(xticks=pos, xticklabels=labels, xlabel=by, ylabel="share of the runs", ylim=(0, 1.2),
+             yticks=np.linspace(0, 1, 6), title="verdict of the closed-loop runs")
+    left.legend(loc="upper center", ncols=len(shares.columns))
     judged = result.table[result.table["status"] != INVALID]
     for i, (offset, color) in enumerate(((-0.18, "#0072B2"), (0.18, "#D55E00"))):
         delays = [group[f"detection_delay{i + 1}"].dropna().to_numpy()

@@ -32,11 +32,11 @@ class TableBuilder:
         self.columns = {name: np.empty(n, dtype) for name, dtype in dtypes.items()}
         self.done = np.zeros(n, dtype=bool)
 
-    def fill(self, start: int, stop: int, chunk: dict[str, np.ndarray]) -> None:
-        """Store the columns of the cases ``start .. stop - 1``."""
+    def fill(self, cases: range, chunk: dict[str, np.ndarray]) -> None:
+        """Store the columns of the ``cases`` (indices)."""
         for name, column in self.columns.items():
-            column[start:stop] = chunk[name]
-        self.done[start:stop] = True
+            column[cases] = chunk[name]
+        self.done[cases] = True
 
     def table(self) -> pd.DataFrame:
         """The finished cases, in case order (column ``case``), with categorical columns."""
