@@ -7,6 +7,7 @@ from bokeh.models import Range1d
 
 from app.controls import Controls
 from app.state import DashboardState
+from app.views.campaign import CampaignView
 from app.views.estimators import EstimatorsView
 from app.views.regions import RegionsView
 from app.views.status import StatusView
@@ -63,8 +64,10 @@ class Dashboard(pn.viewable.Viewer):
         self.left_tabs = pn.Tabs(("Faults", self.faults), ("Replanning comparison", self.compare),
                                  ("Estimator shoot-out", self.estimators), dynamic=True,
                                  sizing_mode="stretch_width", name="left_tabs")
+        self.campaign = CampaignView(state=s)
         self.right_tabs = pn.Tabs(("Reachable regions", self.regions), ("Fault-tolerance map", self.tolerance),
-                                  dynamic=True, sizing_mode="stretch_width", name="right_tabs")
+                                  ("Campaign", self.campaign), dynamic=True, sizing_mode="stretch_width",
+                                  name="right_tabs")
 
     def main_area(self) -> pn.Column:
         """Status on top; time series left, regions and tolerance map right, so that the badge,

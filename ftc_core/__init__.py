@@ -9,6 +9,7 @@ fault classes and online replanning (Sections 5-6); :mod:`.run` orchestrates.
 Beyond the paper: the standard alternatives to algebraic derivative estimation
 (:mod:`.ekf`, :data:`.fault_estimation.ESTIMATORS`) side by side (:mod:`.compare`).
 """
+from .campaign import Campaign, CampaignMap, CampaignResult
 from .classification import ACCOMMODABLE, DYNAMICALLY_SEVERE, FAULT_CLASSES, NO_FAULT, SEVERE, Classification
 from .compare import compare_estimators
 from .derivative import DerivativeEstimator, derivative_weights, jacobi_estimator
@@ -36,4 +37,5 @@ __all__ = [
     "min_transfer_time", "nominal_limits", "scenario_min_transfer_time",
     "Scenario", "Simulation", "follow", "simulate",
     "FaultToleranceMap", "FaultToleranceMargins", "fault_tolerance_map", "fault_tolerance_margins",
+    "Campaign", "CampaignMap", "CampaignResult",
 ]
