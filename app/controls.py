@@ -51,12 +51,12 @@ def make_widget(name: str, values: dict) -> pn.widgets.Widget:
     if isinstance(p, param.Boolean):                 # a toggle: its text, with the state, is its accessible name
         cls, kw = pn.widgets.Toggle, {"label": toggle_label(p.label, value), "color": "light"}
     elif isinstance(p, param.Selector):
-        cls, kw = pn.widgets.Select, {"name": p.label, "options": list(p.objects)}
+        cls, kw = pn.widgets.Select, {"label": p.label, "options": list(p.objects)}
     elif isinstance(p, param.Integer):
-        cls, kw = pn.widgets.IntInput, {"name": p.label, "start": p.bounds[0], "end": p.bounds[1]}
+        cls, kw = pn.widgets.IntInput, {"label": p.label, "start": p.bounds[0], "end": p.bounds[1]}
     else:
         start, end = slider_range(values, name)
-        cls, kw = ReleaseSlider, {"name": p.label, "start": start, "end": end, "step": p.step,
+        cls, kw = ReleaseSlider, {"label": p.label, "start": start, "end": end, "step": p.step,
                                   "format": step_format(p.step)}
     if "description" in cls.param:                   # the parameter's doc as the widget's tooltip
         kw["description"] = p.doc

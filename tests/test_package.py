@@ -10,17 +10,17 @@ PACKAGE = Path(ftc_core.__file__).parent
 
 
 def _imports() -> dict[str, set[str]]:
-    """Module -> the ftc_core modules it imports at its top level (the figures subpackage counts as one)."""
+    """Module -> the ftc_core modules it imports at its top level (a subpackage counts as one)."""
     graph = {}
     for path in PACKAGE.rglob("*.py"):
         rel = path.relative_to(PACKAGE).with_suffix("").parts
-        name = "figures" if rel[0] == "figures" else rel[0]
+        name = rel[0]
         deps = graph.setdefault(name, set())
         for node in ast.parse(path.read_text()).body:
             if not (isinstance(node, ast.ImportFrom) and node.level):
                 continue
-            up = len(rel) - node.level              # 0: ftc_core itself, 1: inside figures
-            target = (node.module or "").split(".")[0] if up == 0 else "figures"
+            up = len(rel) - node.level              # 0: ftc_core itself, 1: inside the subpackage
+            target = (node.module or "").split(".")[0] if up == 0 else rel[0]
             if target and target != name:
                 deps.add(target)
     return graph
@@ -44,7 +44,8 @@ def test_no_import_cycle():
         if m != "__init__":
             visit(m)
     assert graph["simulation"] >= {"plant", "faults", "model"} and "classification" not in graph["simulation"]
-    assert {m for m, deps in graph.items() if "run" in deps} == {"__init__", "figures"}   # only users of the core
+    # only the users of the core: the package, the figures and the campaigns
+    assert {m for m, deps in graph.items() if "run" in deps} == {"__init__", "figures", "campaign"}
 
 
 def test_library_imports_no_gui():
