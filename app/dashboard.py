@@ -65,7 +65,7 @@ class Dashboard(pn.viewable.Viewer):
                                  ("Estimator shoot-out", self.estimators), dynamic=True,
                                  sizing_mode="stretch_width", name="left_tabs")
         self.campaign = CampaignView(state=s)
-        self.right_tabs = pn.Tabs(("Reachable regions", self.regions), ("Fault-tolerance map", self.tolerance),
+        self.right_tabs = pn.Tabs(("Regions", self.regions), ("Tolerance map", self.tolerance),
                                   ("Campaign", self.campaign), dynamic=True, sizing_mode="stretch_width",
                                   name="right_tabs")
 

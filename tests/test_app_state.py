@@ -244,6 +244,26 @@ def test_csv_export(state):
     rows = [line for line in lines if not line.startswith("#")][1:]
     assert len(rows) == len(state.result.sim.t)
     assert "# fault_class = dynamically severe" in text
+    assert "# event 1: t_d = " in text and "class = dynamically severe" in text and "decisive" in text
+    assert f"# verdict = {state.result.outcome.verdict}" in text
+
+
+def test_contour_labels_are_rounded_apart_and_off_the_edges():
+    # issue 7, item 7: "6.66667 s" and labels on top of each other or cut at the plot's edge
+    from app.views.regions import level_labels, level_lines
+
+    state = DashboardState()
+    assert state.update(Tf=6.7, Tf_max=13.3)
+    r = state.result.region
+    lines = level_lines(r.F1, r.F2, r.T_min, r.levels)
+    span = (r.F1[-1] - r.F1[0], r.F2[-1] - r.F2[0])
+    labels = level_labels(lines, [(1.0, 2.0), (2.0, 2.5)], (r.F1[0], r.F2[0]), span)
+    assert all(len(t.split()[0].replace(".", "")) <= 3 and t.endswith(" s") for t in labels["text"])
+    pts = np.column_stack([labels["x"], labels["y"]])
+    rel = (pts - [r.F1[0], r.F2[0]]) / span
+    assert np.all((rel > 0.03) & (rel < 0.97))                               # off the edges
+    d = np.linalg.norm((pts[:, None] - pts[None]) / span, axis=2) + np.eye(len(pts))
+    assert d.min() > 0.05                                                   # apart from each other
 
 
 def test_minmax_decimate_keeps_extremes():

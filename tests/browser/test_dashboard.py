@@ -42,7 +42,7 @@ def test_page_loads_without_console_errors(open_dashboard, assets_dir):
                "regions_shading": "image", "regions_target": "x"}
     for name, column in columns.items():
         assert len(source_column(page, name, column)) > 0, name
-    for tab, name in (("Fault-tolerance map", "tolerance_cells"), ("Replanning comparison", "compare_source")):
+    for tab, name in (("Tolerance map", "tolerance_cells"), ("Replanning comparison", "compare_source")):
         assert source_column(page, name, "x") is None, name          # built when its tab is first shown
         show_tab(page, tab)
         page.wait_for_function(f"window.Bokeh.documents[0].get_model_by_name('{name}') !== null")
@@ -70,7 +70,7 @@ def test_fault_slider_changes_plotted_data(open_dashboard):
     new_value = float(slider_value(page, "Fault amplitude F_a,1"))
     assert new_value < float(old_value)
     assert min(new_fault) == pytest.approx(new_value, abs=1e-6)         # the plotted step is the new amplitude
-    show_tab(page, "Fault-tolerance map")
+    show_tab(page, "Tolerance map")
     page.wait_for_function("window.Bokeh.documents[0].get_model_by_name('tolerance_current') !== null")
     assert source_column(page, "tolerance_current", "x") == [pytest.approx(new_value)]
     assert page.evaluate("Bokeh.documents[0].get_model_by_name('regions_contours').data.xs.length") > 0
@@ -179,3 +179,32 @@ def test_projector_shows_badge_outputs_and_regions_together(open_dashboard, asse
     assert errors == []
     page.mouse.move(1020, 5)
     page.screenshot(path=str(assets_dir / "dashboard_projector.png"))
+
+
+@pytest.mark.parametrize("width, height, suffix", [(1600, 1000, ""), (1024, 768, "_1024")])
+def test_two_events_and_an_infeasible_plan_are_said_as_plotted(open_dashboard, assets_dir, width, height, suffix):
+    # issue 7: the badge names the decisive (first, severe) event, the timeline lists both events,
+    # and the outcome chip agrees with the plotted free input
+    page, errors = open_dashboard("?fa2=0.3&ta2=3&fa1=0.1&ta1=12", width=width, height=height)
+    wait_class(page, "severe")
+    assert "t_r = 3.2" in badge_text(page)
+    rows = page.locator("table.ftc-timeline tr[data-class]")
+    assert rows.count() == 2
+    assert rows.nth(0).get_attribute("data-class") == "severe" and rows.nth(0).get_attribute("data-decisive") == "1"
+    assert rows.nth(1).get_attribute("data-class") == "accommodable"
+    assert page.locator(".ftc-outcome").get_attribute("data-verdict") == "saturated"
+    page.wait_for_function("Bokeh.documents[0].get_model_by_name('regions_new_target').data.x.length === 1")
+    u2 = source_column(page, "inputs_source", "u2_free")
+    assert max(u2) > 0.6                                                # u2' beyond S2: the cut the chip reports
+    page.mouse.move(width - 5, 5)
+    page.screenshot(path=str(assets_dir / f"two_events{suffix}.png"))
+
+    page, errors_b = open_dashboard("?Tf=3", width=width, height=height)
+    wait_class(page, "plan infeasible")
+    text = badge_text(page)
+    assert "PLAN INFEASIBLE" in text and "4.51 s" in text and "ACCOMMODABLE" not in text
+    assert max(source_column(page, "inputs_source", "u2_free")) > 0.6
+    assert page.locator(".ftc-outcome").get_attribute("data-verdict") != "tracked"
+    page.mouse.move(width - 5, 5)
+    page.screenshot(path=str(assets_dir / f"infeasible_plan{suffix}.png"))
+    assert errors == [] and errors_b == []

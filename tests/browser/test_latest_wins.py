@@ -86,3 +86,17 @@ def test_two_sessions_changed_at_once_stay_independent(open_dashboard):
     assert float(slider_value(page_a, FA1)) == pytest.approx(0.45)
     assert float(slider_value(page_b, FA1)) == pytest.approx(-0.35)
     assert errors_a == [] and errors_b == []
+
+
+def test_toggles_have_accessible_names_and_the_figs_6_7_preset_replans_again(open_dashboard):
+    # issue 7, item 7: switches named by their state; the Figs. 6-7 preset replans from any state
+    page, errors = open_dashboard()
+    ftc = page.get_by_role("button", name="Fault compensation (FTC): on", exact=True)
+    ftc.click()
+    page.get_by_role("button", name="Fault compensation (FTC): off", exact=True).wait_for()
+    page.locator('.ftc-badge[data-class="ftc off"]').wait_for()
+    for _ in range(2):                                                # a second press after a replanned run
+        page.get_by_role("button", name="Figs. 6–7", exact=True).click()
+        page.locator(".ftc-badge", has_text="replanned: arrival").wait_for()
+    assert float(slider_value(page, "Target F1(T_f)")) == pytest.approx(3.5)
+    assert errors == []
