@@ -133,8 +133,9 @@ class CampaignView(pn.viewable.Viewer):
             w.param.watch(lambda _e: self._check_budget(), "value")
         self._reset_span(self.x, self.x_span)
         self._reset_span(self.y, self.y_span)
-        self._campaign: Campaign | None = None
         self._stop = threading.Event()
+        if self.state.background:                # a closed page stops its campaign
+            pn.state.on_session_destroyed(lambda _context: self._stop.set())
         self._tap = hv.streams.Tap()             # a stream of the map itself, so the page's copy of the map keeps it
         self._tap.add_subscriber(lambda x, y: self.load_cell(x, y))     # every click, the same cell again too
         dmap = hv.DynamicMap(self._map_element, streams=[self._tap])
@@ -171,7 +172,7 @@ class CampaignView(pn.viewable.Viewer):
         if len(campaign) > CAMPAIGN_BUDGET:
             self.info.object = f"Not run: {len(campaign)} cases exceed the page's budget of {CAMPAIGN_BUDGET}."
             return
-        self._campaign, self._stop = campaign, threading.Event()
+        self._stop = threading.Event()
         self._set_running(True)
         self.progress.param.update(value=0, max=len(campaign), visible=True)
         self.info.object = f"Running {len(campaign)} cases ({campaign.varied[0]} × {campaign.varied[1]} × " \
@@ -180,7 +181,6 @@ class CampaignView(pn.viewable.Viewer):
             self._finished(*self._run(campaign, self._progress))
             return
         doc = pn.state.curdoc
-        pn.state.on_session_destroyed(lambda _context, stop=self._stop: stop.set())
 
         def work():
             outcome = self._run(campaign, lambda done, _total: doc.add_next_tick_callback(

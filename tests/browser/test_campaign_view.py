@@ -55,3 +55,16 @@ def test_campaign_runs_in_the_background_and_shows_its_map(open_dashboard, asset
     assert float(slider_value(page, "Fault amplitude F_a,2")) == 0.0
     assert errors == []
     screenshot_page(page, assets_dir / "campaign_view.png")
+
+
+def test_cancel_stops_the_campaign_and_shows_what_was_done(open_dashboard):
+    page, errors = open_dashboard()
+    page.get_by_role("button", name="Run campaign", exact=True).click()            # 11 x 11 cases
+    page.locator(".ftc-campaign-info", has_text="cases done").wait_for(timeout=CAMPAIGN_TIMEOUT)
+    page.get_by_role("button", name="Cancel", exact=True).click()
+    page.locator(".ftc-campaign-info", has_text="Cancelled after").wait_for(timeout=CAMPAIGN_TIMEOUT)
+    page.wait_for_function(f"() => ({JS_MAP_CODES})()[0].some(code => code >= 0)", timeout=30_000)
+    codes = page.evaluate(JS_MAP_CODES)[0]
+    assert len(codes) == 121 and -1 in codes                   # the whole grid, some cells not run
+    assert page.get_by_role("button", name="Run campaign", exact=True).is_enabled()
+    assert errors == []
