@@ -78,3 +78,11 @@ def screenshot_page(page, path: Path) -> None:
     page.mouse.move(width - 5, 5)                     # no tooltip in the picture
     page.wait_for_timeout(1500)
     page.screenshot(path=str(path))
+
+
+def show_tab(page, title: str) -> None:
+    """Open the dashboard tab ``title`` (its plots are built when first shown) and wait for it."""
+    tab = page.locator(".bk-tab", has_text=title).first
+    tab.scroll_into_view_if_needed()
+    tab.click()
+    page.wait_for_timeout(500)                       # the tab's models arrive from the server

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from pagetools import click_in_figure, screenshot_page, slider_value
+from pagetools import click_in_figure, screenshot_page, show_tab, slider_value
 
 pytestmark = pytest.mark.browser
 
@@ -30,6 +30,7 @@ JS_SCROLL_TO = """(name) => {
 
 def test_campaign_runs_in_the_background_and_shows_its_map(open_dashboard, assets_dir):
     page, errors = open_dashboard()
+    show_tab(page, "Campaign")
     points = page.locator(".ftc-campaign-points input")
     points.fill("3")
     points.press("Enter")

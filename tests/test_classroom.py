@@ -1,0 +1,126 @@
+"""``make classroom`` (app/serve.py): the ``panel serve`` options, the LAN address, the secret.
+
+Headless: the options are parsed by the installed Panel's own ``serve``
+parser, so a renamed or removed option fails here. The running server is
+tested in ``tests/browser/test_classroom_server.py``.
+"""
+from __future__ import annotations
+
+import argparse
+import ipaddress
+import subprocess
+
+import pytest
+from bokeh.util.token import check_session_id_signature, generate_session_id
+from panel.command.serve import Serve
+from tornado.httputil import HTTPHeaders, HTTPInputError, parse_cookie
+
+from app import serve
+
+IP_ADDR = ("3: docker0    inet 172.17.0.1/16 brd 172.17.255.255 scope global docker0\\       valid_lft forever\n"
+           "4: virbr0    inet 169.254.3.1/16 scope global virbr0\\       valid_lft forever\n"
+           "5: wlan0    inet 10.1.2.3/24 brd 10.1.2.255 scope global dynamic wlan0\\       valid_lft 3000sec\n")
+IP_ROUTE = "default via 10.1.2.1 dev wlan0 proto dhcp src 10.1.2.3 metric 600\n"
+
+
+def parse_serve(args: list[str]) -> argparse.Namespace:
+    """``args`` as ``panel serve`` of the installed Panel reads them."""
+    parser = argparse.ArgumentParser()
+    Serve(parser)
+    return parser.parse_args(args)
+
+
+def fake_run(outputs: dict[str, str]):
+    """A ``subprocess.run`` answering a command from ``outputs[start of the command line]``;
+    other commands are not installed."""
+    def run(cmd, **_kwargs):
+        line = " ".join(cmd)
+        for start, out in outputs.items():
+            if line.startswith(start):
+                return subprocess.CompletedProcess(cmd, 0, stdout=out, stderr="")
+        raise FileNotFoundError(cmd[0])
+    return run
+
+
+def test_classroom_options():
+    ns = parse_serve(serve.classroom_args("10.1.2.3", 8080))
+    assert ns.files == [str(serve.APP)]
+    assert ns.address == "0.0.0.0" and ns.port == 8080
+    assert ns.allow_websocket_origin == ["10.1.2.3:8080", "localhost:8080"]
+    assert ns.warm
+    assert ns.session_ids == "signed"
+    assert ns.include_headers == [serve.NO_NAME] and ns.include_cookies == [serve.NO_NAME]
+    assert not ns.num_threads                     # the sessions compute in app.state's worker pool
+    assert ns.num_procs == 1                      # one process: a page and its websocket meet one session
+
+
+def test_local_bind_for_tests_and_benchmarks():
+    ns = parse_serve(serve.classroom_args("127.0.0.1", 5007, address="127.0.0.1"))
+    assert ns.address == "127.0.0.1"
+    assert ns.allow_websocket_origin == ["127.0.0.1:5007", "localhost:5007"]
+    assert parse_serve(serve.classroom_args("localhost", 5007)).allow_websocket_origin == ["localhost:5007"]
+
+
+def test_no_header_or_cookie_can_have_the_included_name():
+    cookies = parse_cookie(f"a=1; {serve.NO_NAME}=2; :=; =:=; {serve.NO_NAME}")
+    assert cookies and serve.NO_NAME not in cookies
+    with pytest.raises(HTTPInputError):          # tornado refuses such a request
+        HTTPHeaders.parse(f"Host: x\r\n{serve.NO_NAME}: 1\r\n")
+
+
+def test_lan_address_of_the_default_route(monkeypatch):
+    monkeypatch.setattr(serve.subprocess, "run", fake_run({"ip -4 -o addr": IP_ADDR, "ip -4 route": IP_ROUTE,
+                                                           "hostname": "10.9.9.9\n"}))
+    assert serve.lan_address() == "10.1.2.3"        # not the container bridge listed first
+
+
+def test_lan_address_without_a_default_route(monkeypatch):
+    monkeypatch.setattr(serve.subprocess, "run", fake_run({"ip -4 -o addr": IP_ADDR, "ip -4 route": ""}))
+    assert serve.lan_address() == "172.17.0.1"      # the first global one; link-local skipped
+
+
+def test_lan_address_falls_back_to_hostname_i(monkeypatch):
+    monkeypatch.setattr(serve.subprocess, "run", fake_run({"hostname -I": "fd00::2 169.254.1.1 10.9.9.9 \n"}))
+    assert serve.lan_address() == "10.9.9.9"
+
+
+def test_classroom_host_falls_back_to_the_host_name(monkeypatch):
+    monkeypatch.setattr(serve.subprocess, "run", fake_run({"hostname -I": "127.0.1.1\n"}))
+    monkeypatch.setattr(serve.socket, "gethostname", lambda: "teacher-pc")
+    assert serve.lan_address() is None
+    assert serve.classroom_host() == "teacher-pc"
+
+
+def test_lan_address_on_this_machine():
+    address = serve.lan_address()
+    assert address is None or not ipaddress.ip_address(address).is_loopback
+
+
+def test_secret_generated_unless_given():
+    env = serve.classroom_env({"PATH": "/bin"})
+    key = env["BOKEH_SECRET_KEY"]
+    assert len(key) >= 32 and env["PATH"] == "/bin"
+    assert serve.classroom_env({})["BOKEH_SECRET_KEY"] != key          # fresh for every start
+    assert serve.classroom_env({"BOKEH_SECRET_KEY": "kept" * 10})["BOKEH_SECRET_KEY"] == "kept" * 10
+    session_id = generate_session_id(secret_key=key.encode(), signed=True)
+    assert check_session_id_signature(session_id, secret_key=key.encode(), signed=True)
+
+
+def test_main_prints_the_url_and_execs_panel_serve(monkeypatch, capsys):
+    calls = []
+    monkeypatch.setattr(serve, "classroom_host", lambda: "10.1.2.3")
+    monkeypatch.setattr(serve.os, "execve", lambda exe, argv, env: calls.append((exe, argv, env)))
+    monkeypatch.delenv("BOKEH_SECRET_KEY", raising=False)
+    serve.main(["--port", "5010"])
+    assert "http://10.1.2.3:5010/main" in capsys.readouterr().out
+    (exe, argv, env), = calls
+    assert argv[1:4] == ["-m", "panel", "serve"]
+    assert argv[4:] == serve.classroom_args("10.1.2.3", 5010)
+    assert env["BOKEH_SECRET_KEY"]
+
+
+@pytest.mark.parametrize("bad", ["0", "-1", "x"])
+def test_main_rejects_a_bad_port(bad, monkeypatch):
+    monkeypatch.setattr(serve.os, "execve", lambda *a: pytest.fail("served"))
+    with pytest.raises(SystemExit):
+        serve.main(["--port", bad])
