@@ -60,6 +60,7 @@ def test_campaign_runs_in_the_background_and_shows_its_map(open_dashboard, asset
 
 def test_cancel_stops_the_campaign_and_shows_what_was_done(open_dashboard):
     page, errors = open_dashboard()
+    show_tab(page, "Campaign")
     page.get_by_role("button", name="Run campaign", exact=True).click()            # 11 x 11 cases
     page.locator(".ftc-campaign-info", has_text="cases done").wait_for(timeout=CAMPAIGN_TIMEOUT)
     page.get_by_role("button", name="Cancel", exact=True).click()
