@@ -44,6 +44,8 @@ bench: $(STAMP) browser
 	$(BIN)/python bench/bench_regions.py
 	$(BIN)/python bench/bench_dashboard.py
 	$(BIN)/python bench/bench_classroom.py
+	$(BIN)/python bench/bench_campaign.py
+	$(BIN)/python bench/bench_estimators.py
 
 clean-cache:   # numba's on-disk cache does not notice edits in other modules
 	find ftc_core -name '*.nbi' -delete -o -name '*.nbc' -delete

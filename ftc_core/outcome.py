@@ -22,6 +22,7 @@ reference it was following (the ``reason`` says so).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from math import inf, log, sqrt
 
 import numpy as np
@@ -98,6 +99,7 @@ class Outcome:
     target: tuple[float, float]
 
 
+@lru_cache(maxsize=256)
 def settling_time(K1: float, K2: float, K3: float, fraction: float = SETTLING_FRACTION) -> float:
     """Settling time of the tracking-error dynamics of (13)-(14) [s].
 
