@@ -80,9 +80,12 @@ def screenshot_page(page, path: Path) -> None:
     page.screenshot(path=str(path))
 
 
-def show_tab(page, title: str) -> None:
-    """Open the dashboard tab ``title`` (its plots are built when first shown) and wait for it."""
+def show_tab(page, title: str, model: str | None = None, timeout: float = 60_000) -> None:
+    """Open the dashboard tab ``title`` (its plots are built when first shown); wait until the
+    named Bokeh ``model`` of the tab has arrived from the server, if given."""
     tab = page.locator(".bk-tab", has_text=title).first
     tab.scroll_into_view_if_needed()
     tab.click()
-    page.wait_for_timeout(500)                       # the tab's models arrive from the server
+    if model is not None:
+        page.wait_for_function(f"({JS_SOURCE_LENGTH})('{model}') >= 0", timeout=timeout)
+    page.wait_for_timeout(500)

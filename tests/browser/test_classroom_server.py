@@ -8,6 +8,7 @@ dashboard to Chromium.
 from __future__ import annotations
 
 import asyncio
+from concurrent.futures import ThreadPoolExecutor
 import re
 import urllib.error
 import urllib.request
@@ -41,7 +42,9 @@ def first_message(base: str, token: str, origin: str) -> str | None:
             return await asyncio.wait_for(ws.read_message(), TIMEOUT)
         finally:
             ws.close()
-    return asyncio.run(talk())
+    # in a thread of its own: Playwright's sync API may already run an event loop in this one
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        return pool.submit(asyncio.run, talk()).result()
 
 
 def test_client_chosen_session_id_is_refused(classroom_server):

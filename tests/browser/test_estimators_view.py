@@ -17,7 +17,7 @@ HEADS = ".ftc-estimators-table th[data-estimator]"
 
 def compare(page, columns: int) -> None:
     """Press *Compare estimators* and wait until the table has a column for ``columns`` estimators."""
-    show_tab(page, "Estimator shoot-out")
+    show_tab(page, "Estimator shoot-out", model="estimators_faults")
     button = page.get_by_role("button", name="Compare estimators", exact=True)
     button.scroll_into_view_if_needed()
     button.click()
@@ -38,7 +38,7 @@ def table_row(page, field: str) -> dict:
 
 def test_comparison_overlays_the_estimators_with_the_table(open_dashboard, assets_dir):
     page, errors = open_dashboard()
-    show_tab(page, "Estimator shoot-out")
+    show_tab(page, "Estimator shoot-out", model="estimators_faults")
     assert page.locator(HEADS).count() == 0 and source_column(page, "estimators_faults", "dt") == []
     compare(page, len(NAMES))                                                   # nothing until asked
     assert table_names(page) == NAMES
@@ -71,7 +71,7 @@ def test_comparison_overlays_the_estimators_with_the_table(open_dashboard, asset
 
 def test_a_choice_of_estimators_and_a_stale_comparison(open_dashboard):
     page, errors = open_dashboard()
-    show_tab(page, "Estimator shoot-out")
+    show_tab(page, "Estimator shoot-out", model="estimators_faults")
     page.get_by_role("button", name="literal", exact=True).click()               # deselect two
     page.get_by_role("button", name="savgol", exact=True).click()
     compare(page, 3)
