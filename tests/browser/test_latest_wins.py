@@ -100,3 +100,41 @@ def test_toggles_have_accessible_names_and_the_figs_6_7_preset_replans_again(ope
         page.locator(".ftc-badge", has_text="replanned: arrival").wait_for()
     assert float(slider_value(page, "Target F1(T_f)")) == pytest.approx(3.5)
     assert errors == []
+
+
+def test_slider_ends_by_keyboard_are_accepted(open_dashboard):
+    # issue 7, items 4-5: End on T_f reaches its end, min(T_end - t_start, T_f,max) = 15 s, a valid value;
+    # Home its start; neither is refused or snaps back, and the page stays live
+    page, errors = open_dashboard()
+    handle = page.locator(".bk-input-group", has_text="Desired transfer time T_f [s]").locator(".noUi-handle").first
+    handle.scroll_into_view_if_needed()
+    handle.focus()
+    handle.press("End")
+    page.locator(".ftc-status", has_text="T_f = 15 s").wait_for(timeout=60_000)
+    assert float(slider_value(page, "Desired transfer time T_f [s]")) == 15.0
+    assert not page.locator(".ftc-message").is_visible()
+    handle.press("Home")
+    page.locator(".ftc-status", has_text="T_f = 0.5 s").wait_for(timeout=60_000)
+    release(page, FA1, 0.2)                                           # another slider still works
+    page.locator(".ftc-status", has_text="(+0.2").wait_for(timeout=60_000)
+    assert errors == []
+
+
+def test_a_diverging_click_moves_nothing_and_says_why(open_dashboard):
+    # issue 7, item 6: a click whose run diverges leaves the marker and the sliders where they were
+    from pagetools import click_in_figure
+
+    page, errors = open_dashboard()
+    before = source_column(page, "regions_target", "x"), source_column(page, "regions_target", "y")
+    x_range = page.evaluate("(() => { const r = window.Bokeh.documents[0].get_model_by_name('regions_fig')"
+                            ".x_range; return [r.start, r.end]; })()")
+    y_range = page.evaluate("(() => { const r = window.Bokeh.documents[0].get_model_by_name('regions_fig')"
+                            ".y_range; return [r.start, r.end]; })()")
+    fx = (1.25 - x_range[0]) / (x_range[1] - x_range[0])             # target (1.25, 5): u2* far beyond S2
+    fy = (y_range[1] - 5.0) / (y_range[1] - y_range[0])
+    click_in_figure(page, "regions_fig", fx, fy)
+    page.locator(".ftc-message", has_text="diverged").wait_for(timeout=60_000)
+    assert (source_column(page, "regions_target", "x"), source_column(page, "regions_target", "y")) == before
+    assert float(slider_value(page, "Target F1(T_f)")) == pytest.approx(2.0)
+    assert float(slider_value(page, "Target F2(T_f)")) == pytest.approx(2.5)
+    assert errors == []
