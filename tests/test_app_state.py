@@ -428,3 +428,15 @@ def test_a_refusal_outlives_the_run_that_was_in_flight(served):
     pool.run_next()
     run_loop(doc)
     assert state.message == ""
+
+
+def test_a_first_phase_arriving_after_the_complete_result_is_ignored(served):
+    # before a session exists, Bokeh may replay queued callbacks out of order
+    state, pool, doc = served
+    state.update(fa1=0.14)
+    pool.run_next()
+    first, done = doc.next_ticks                             # the run's two callbacks, swapped
+    doc.next_ticks[:] = []
+    done()
+    first()
+    assert state.result.complete and state.result.values["fa1"] == 0.14
