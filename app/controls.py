@@ -33,9 +33,12 @@ SECTIONS = {
 ADVANCED = ["K1", "K2", "K3", "Ts", "F1_start", "F2_start", "t_start", "T_end", "seed", "estimator", "family"]
 
 
-def step_format(step: float) -> str:
-    """Slider number format with as many decimals as ``step``: 0.005 -> ``0[.]000``, 1.0 -> ``0``."""
+def step_format(step: float, value: float | None = None) -> str:
+    """Slider number format with as many decimals as ``step`` (and as the ``value`` shown, should it lie
+    off the step's grid, as K3 = 2.25 on a 0.1 grid): 0.005 -> ``0[.]000``, 1.0 -> ``0``."""
     decimals = max(0, -Decimal(repr(step)).normalize().as_tuple().exponent)
+    if value is not None:
+        decimals = max(decimals, -Decimal(repr(float(value))).normalize().as_tuple().exponent)
     return "0[.]" + "0" * decimals if decimals else "0"
 
 
@@ -57,7 +60,7 @@ def make_widget(name: str, values: dict) -> pn.widgets.Widget:
     else:
         start, end = slider_range(values, name)
         cls, kw = ReleaseSlider, {"name": p.label, "start": start, "end": end, "step": p.step,
-                                  "format": step_format(p.step)}
+                                  "format": step_format(p.step, value)}
     if "description" in cls.param:                   # the parameter's doc as the widget's tooltip
         kw["description"] = p.doc
     return cls(value=value, sizing_mode="stretch_width", margin=(2, 10), **kw)

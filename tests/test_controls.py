@@ -15,6 +15,11 @@ from ftc_core import Scenario
                                        (0.01, "0[.]00"), (0.005, "0[.]000"), (0.001, "0[.]000"), (1e-4, "0[.]0000")])
 def test_slider_format_has_the_decimals_of_the_step(step, fmt):
     assert step_format(step) == fmt
+    assert step_format(step, 3.0) == fmt                       # a value on the grid adds none
+
+
+def test_slider_format_shows_a_value_off_the_grid_in_full():
+    assert step_format(0.1, 2.25) == "0[.]00"                  # K3 = 2.25 on a 0.1 grid, not "2.3"
 
 
 def test_every_widget_shows_its_parameters_label():
@@ -25,7 +30,7 @@ def test_every_widget_shows_its_parameters_label():
         assert (widget.label if isinstance(widget, pn.widgets.Toggle) else widget.name).startswith(p.label)
         assert widget.value == getattr(controls.state.scenario, name)
         if isinstance(widget, ReleaseSlider):
-            assert widget.format == step_format(p.step)
+            assert widget.format == step_format(p.step, p.default)
     assert isinstance(controls.widgets["seed"], pn.widgets.IntInput)
     assert controls.widgets["ftc"].label == "Fault compensation (FTC): on"
 

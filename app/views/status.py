@@ -56,7 +56,12 @@ def status_text(result: Result) -> str:
 
 class StatusView(pn.viewable.Viewer):
     """Badge (colour, symbol and words), observed outcome, disagreement, event timeline, status line,
-    and the message of a rejected change."""
+    and the message of a rejected change.
+
+    The badge also carries ``data-results``: how many complete results (with their regions) this
+    page has received, so that a reader of the page, such as the browser tests, can tell when the
+    answer to a change is fully drawn.
+    """
 
     state = param.ClassSelector(class_=DashboardState)
 
@@ -66,6 +71,7 @@ class StatusView(pn.viewable.Viewer):
         self.alert = pn.pane.Alert("", alert_type="danger", visible=False, sizing_mode="stretch_width",
                                    css_classes=["ftc-message"], margin=(2, 10))
         self._layout = pn.Column(self.alert, self.badge, sizing_mode="stretch_width")
+        self._shown = 0
         self.refresh()
         self.show_message()
 
@@ -79,8 +85,10 @@ class StatusView(pn.viewable.Viewer):
         color = OFF_COLOR if kind == FTC_OFF else CLASS_COLORS[kind]
         verdict = result.outcome.verdict
         note = disagreement(result)
+        self._shown += result.complete
         self.badge.object = (
-            f'<span class="ftc-badge" data-class="{html.escape(kind)}" style="background:{color}">'
+            f'<span class="ftc-badge" data-class="{html.escape(kind)}" data-results="{self._shown}" '
+            f'style="background:{color}">'
             f'{html.escape(badge_text(result))}</span>'
             f'<span class="ftc-outcome" data-verdict="{verdict}" title="{html.escape(result.outcome.reason)}" '
             f'style="background:{VERDICT_COLORS[verdict]}">{html.escape(verdict_words(result))}</span>'

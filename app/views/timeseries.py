@@ -150,10 +150,11 @@ class OutputsView(TimeSeriesView):
                             location=0, visible=False, name="outputs_arrival")
         # t_r and the arrival are labelled on the sides of their lines facing away from each other
         # (see annotate), at different heights: a line never strikes through the other's label
-        self.t_r_label = Label(x=0, y=28, y_units="screen", text="t_r", text_font_size="12pt",
-                               text_color=NEUTRAL, visible=False, x_offset=4)
-        self.arrival_label = Label(x=0, y=8, y_units="screen", text="arrival", text_font_size="12pt",
-                                   text_color=NEUTRAL, visible=False, x_offset=-4, text_align="right")
+        # on a white box: the lines running through the plot's foot never strike through them
+        box = dict(text_font_size="12pt", text_color="#444444", background_fill_color="white",
+                   background_fill_alpha=0.85, visible=False)
+        self.t_r_label = Label(x=0, y=28, y_units="screen", text="t_r", x_offset=4, **box)
+        self.arrival_label = Label(x=0, y=8, y_units="screen", text="arrival", x_offset=-4, text_align="right", **box)
         for a in (self.t_r, self.arrival, self.t_r_label, self.arrival_label):
             p.add_layout(a)
 

@@ -33,12 +33,12 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def wait_http(url: str, proc: subprocess.Popen, timeout: float) -> None:
+def wait_http(url: str, proc: subprocess.Popen, log: Path, timeout: float) -> None:
     """Wait until ``url`` answers 200 (or fail with the server's output)."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if proc.poll() is not None:
-            raise RuntimeError(f"panel serve exited with {proc.returncode}:\n{proc.stdout.read()}")
+            raise RuntimeError(f"panel serve exited with {proc.returncode}:\n{log.read_text()}")
         try:
             with urllib.request.urlopen(url, timeout=5) as r:
                 if r.status == 200:
@@ -49,15 +49,24 @@ def wait_http(url: str, proc: subprocess.Popen, timeout: float) -> None:
 
 
 @pytest.fixture(scope="session")
-def server_url():
+def server_log(tmp_path_factory) -> Path:
+    """The server's output: a file, never a pipe that nobody reads (a full pipe would block the server)."""
+    return tmp_path_factory.mktemp("server") / "panel.log"
+
+
+@pytest.fixture(scope="session")
+def server_url(server_log):
     """Base URL of a ``panel serve app/main.py`` started for the test session."""
     port = free_port()
     cmd = [sys.executable, "-m", "panel", "serve", str(ROOT / "app" / "main.py"), "--port", str(port),
            "--address", "127.0.0.1", "--allow-websocket-origin", f"127.0.0.1:{port}", "--warm"]
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    with open(server_log, "w") as out:
+        proc = subprocess.Popen(cmd, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT, text=True,
+                                env={**os.environ, "PYTHONUNBUFFERED": "1"})
     try:
-        wait_http(f"http://127.0.0.1:{port}/main", proc, STARTUP_TIMEOUT)
+        # a static file, not /main: a probe that opened a session would compute a page nobody reads
+        # while the first test's page loads
+        wait_http(f"http://127.0.0.1:{port}/static/js/bokeh.min.js", proc, server_log, STARTUP_TIMEOUT)
         yield f"http://127.0.0.1:{port}"
     finally:
         proc.terminate()
@@ -88,7 +97,7 @@ class PageErrors(list):
 
 
 @pytest.fixture
-def open_dashboard(browser, server_url):
+def open_dashboard(browser, server_url, server_log):
     """``open_dashboard(query="", theme=None) -> (page, errors)``: a new session, loaded and drawn."""
     contexts = []
 
@@ -99,7 +108,12 @@ def open_dashboard(browser, server_url):
         errors = PageErrors()
         errors.attach(page)
         page.goto(f"{server_url}/main{query}", wait_until="load")
-        wait_drawn(page)
+        try:
+            wait_drawn(page)
+        except Exception as exc:                          # say what the server said meanwhile
+            tail = "\n".join(server_log.read_text().splitlines()[-30:])
+            raise AssertionError(f"{query or 'the page'} was not drawn ({exc}); page errors {list(errors)}; "
+                                 f"server log:\n{tail}") from exc
         return page, errors
 
     yield _open

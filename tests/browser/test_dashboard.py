@@ -8,31 +8,10 @@ from __future__ import annotations
 
 import pytest
 
-from pagetools import (badge_text, click_in_figure, drag_slider, screenshot_page, slider_value,
-                      source_column)
+from pagetools import (act, badge_text, bbox, click_button, click_in_figure, drag_slider, message_text, outcome,
+                       screenshot_page, slider, slider_value, source_column, wait_changed, wait_class)
 
 pytestmark = pytest.mark.browser
-
-
-def wait_changed(page, name: str, column: str, before: list, timeout: float = 30_000) -> list:
-    """Wait until a column of a named source differs from ``before``; return it."""
-    page.wait_for_function(
-        """([name, column, before]) => {
-            const m = window.Bokeh.documents[0].get_model_by_name(name);
-            const now = Array.from(m.data[column]);
-            return now.length !== before.length || now.some((v, i) => !(v === before[i] || (v !== v && before[i] !== before[i])));
-        }""", arg=[name, column, before], timeout=timeout)
-    return source_column(page, name, column)
-
-
-def click_button(page, label: str) -> None:
-    """Click the button whose text is exactly ``label``."""
-    page.get_by_role("button", name=label, exact=True).click()
-
-
-def wait_class(page, fault_class: str) -> None:
-    """Wait until the badge shows ``fault_class``."""
-    page.locator(f'.ftc-badge[data-class="{fault_class}"]').wait_for()
 
 
 def test_page_loads_without_console_errors(open_dashboard, assets_dir):
@@ -60,7 +39,7 @@ def test_fault_slider_changes_plotted_data(open_dashboard):
     fault = source_column(page, "faults_source", "fa1")
     contours = page.evaluate("Bokeh.documents[0].get_model_by_name('regions_contours').data.xs.length")
     old_value = slider_value(page, "Fault amplitude F_a,1")
-    drag_slider(page, "Fault amplitude F_a,1", -60)
+    assert act(page, lambda: drag_slider(page, "Fault amplitude F_a,1", -60)) == "applied"   # run and regions
     new_fault = wait_changed(page, "faults_source", "fa1", fault)
     new_value = float(slider_value(page, "Fault amplitude F_a,1"))
     assert new_value < float(old_value)
@@ -137,11 +116,17 @@ def test_url_state_is_shared(open_dashboard):
 def test_rejected_values_show_a_message(open_dashboard):
     page, errors = open_dashboard("?Tf=16")
     page.locator(".ftc-message", has_text="Tf must be <= Tf_max").wait_for()
-    page.locator(".ftc-message", has_text="last good result").wait_for()
+    message = message_text(page)
+    assert "Desired transfer time T_f [s]" in message                # said by its label
+    assert message.endswith("Back to Desired transfer time T_f [s] = 6.")   # and rolled back
+    assert slider_value(page, "Desired transfer time T_f") == "6"   # the slider shows what is plotted
+    assert slider(page, "Desired transfer time T_f")["value"] == 6
     assert "Traceback" not in page.content()
     page_b, errors_b = open_dashboard("?S1=-3&fa1=0.1")
     page_b.locator(".ftc-message", has_text="S1").wait_for()
+    assert "Saturation S1 of u1" in message_text(page_b) and "must be in (0, 10]" in message_text(page_b)
     assert slider_value(page_b, "Fault amplitude F_a,1") == "0.10"
+    assert slider_value(page_b, "Saturation S1 of u1") == "1"
     assert errors == [] and errors_b == []
 
 
@@ -150,21 +135,26 @@ def test_csv_download(open_dashboard):
     with page.expect_download() as info:
         page.locator("a, button", has_text="Download the run").first.click()
     text = open(info.value.path()).read()
-    header = next(line for line in text.splitlines() if not line.startswith("#"))
+    lines = text.splitlines()
+    header = next(line for line in lines if not line.startswith("#"))
     assert header.startswith("t,x1,x2,x3")
-    assert len(text.splitlines()) > 20_000
+    assert len(lines) > 20_000
+    events = [line for line in lines if line.startswith("# event ")]       # the page's timeline, row by row
+    assert [e.split(":")[0] for e in events] == ["# event 1", "# event 2"]
+    assert "class = accommodable" in events[0] and events[0].endswith(", decisive")
+    verdict, words = outcome(page)
+    assert f"# verdict = {verdict}" in lines
+    assert f"# badge = {badge_text(page)} | {words}" in lines             # says what the page says
     assert errors == []
 
 
-def test_projector_width_stacks_the_views(open_dashboard, assets_dir):
+def test_projector_width_keeps_two_columns(open_dashboard, assets_dir):
     page, errors = open_dashboard(width=1280, height=720)
-    box = page.evaluate("""(names) => names.map((n) => {
-        const v = window.Bokeh.index.find_one(window.Bokeh.documents[0].get_model_by_name(n));
-        const r = v.el.getBoundingClientRect(); return [r.left, r.top, r.width]; })""",
-                        ["outputs_fig", "regions_fig"])
-    (out_left, out_top, out_width), (reg_left, reg_top, _) = box
-    assert reg_top > out_top and abs(reg_left - out_left) < 5        # one column, full width
-    assert out_width > 700
+    out, reg = bbox(page, "outputs_fig"), bbox(page, "regions_fig")
+    assert abs(reg["y"] - out["y"]) < 40                              # side by side
+    assert reg["x"] >= out["x"] + out["width"] - 5                   # regions right of the outputs
+    assert out["width"] > 350 and reg["width"] > 350
+    assert reg["x"] + reg["width"] <= 1280
     assert errors == []
     page.mouse.move(1275, 5)
     page.screenshot(path=str(assets_dir / "dashboard_projector.png"))
