@@ -130,7 +130,7 @@ class RegionsView(pn.viewable.Viewer):
                                        name="regions_target")
         p.scatter("x", "y", source=self.target, size=22, marker="marker", fill_color="color",
                   line_color="black", line_width=2)
-        self.target_label = Label(x=0, y=0, text="", text_font_size="14pt", text_font_style="bold",
+        self.target_label = Label(x=0, y=0, text="", text_font_size="12pt", text_font_style="bold",
                                   x_offset=14, y_offset=8, background_fill_color="white",
                                   background_fill_alpha=0.75, name="regions_target_label")
         p.add_layout(self.target_label)
@@ -187,11 +187,16 @@ class RegionsView(pn.viewable.Viewer):
                             "marker": [CLASS_MARKERS[cls]], "label": [cls]}
         self.target_label.x, self.target_label.y = target
         self.target_label.text = cls
-        right = target[0] > F1[0] + 0.6 * (F1[-1] - F1[0])            # keep the label inside the plot
+        # keep the label inside the plot, also at 1024 px where "dynamically severe" takes most of its
+        # width: beside the marker near the sides, centred above (or below) it in the middle
+        at = (target[0] - F1[0]) / (F1[-1] - F1[0])
         top = target[1] > F2[0] + 0.85 * (F2[-1] - F2[0])
-        self.target_label.text_align = "right" if right else "left"
-        self.target_label.x_offset = -16 if right else 14
-        self.target_label.y_offset = -30 if top else 8
+        align, dx = ("left", 14) if at < 0.33 else ("right", -16) if at > 0.67 else ("center", 0)
+        self.target_label.text_align, self.target_label.x_offset = align, dx
+        if align == "center":
+            self.target_label.y_offset = -38 if top else 14
+        else:
+            self.target_label.y_offset = -30 if top else 8
         if c.new_target is not None:
             nx, ny = (float(a) for a in c.new_target)
             self.new_target.data = {"x": [nx], "y": [ny]}

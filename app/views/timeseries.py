@@ -148,13 +148,13 @@ class OutputsView(TimeSeriesView):
                         location=0, visible=False, name="outputs_t_r")
         self.arrival = Span(dimension="height", line_color=NEUTRAL, line_dash="dashed", line_width=2,
                             location=0, visible=False, name="outputs_arrival")
-        # t_r and the arrival are labelled on the sides of their lines facing away from each other
-        # (see annotate), at different heights: a line never strikes through the other's label
+        # t_r and the arrival are labelled at different heights, on white boxes (see annotate)
         # on a white box: the lines running through the plot's foot never strike through them
         box = dict(text_font_size="12pt", text_color="#444444", background_fill_color="white",
                    background_fill_alpha=0.85, visible=False)
-        self.t_r_label = Label(x=0, y=28, y_units="screen", text="t_r", x_offset=4, **box)
-        self.arrival_label = Label(x=0, y=8, y_units="screen", text="arrival", x_offset=-4, text_align="right", **box)
+        self.t_r_label = Label(x=0, y=28, y_units="screen", text="t_r", x_offset=4, name="outputs_t_r_label", **box)
+        self.arrival_label = Label(x=0, y=8, y_units="screen", text="arrival", x_offset=4,
+                                   name="outputs_arrival_label", **box)
         for a in (self.t_r, self.arrival, self.t_r_label, self.arrival_label):
             p.add_layout(a)
 
@@ -177,10 +177,11 @@ class OutputsView(TimeSeriesView):
         arrival = sim.ref.arrival
         if t_r is not None:
             self.t_r.location = self.t_r_label.x = float(t_r)
-        # each label on the side of its line away from the other line
-        after = t_r is not None and t_r > arrival
-        self.t_r_label.text_align, self.t_r_label.x_offset = ("left", 4) if after else ("right", -4)
-        self.arrival_label.text_align, self.arrival_label.x_offset = ("right", -4) if after else ("left", 4)
+        # each label right of its line, unless the line is late in the run (then left of it), so that
+        # neither is cut at the plot's edge; they stand at different heights, on boxes over the lines
+        late = 0.7 * float(result.values["T_end"])
+        for label, at in ((self.t_r_label, t_r), (self.arrival_label, arrival)):
+            label.text_align, label.x_offset = ("right", -4) if at is not None and at > late else ("left", 4)
         self.arrival.location = self.arrival_label.x = arrival
         self.arrival_label.text = f"arrival {arrival:.1f} s"
         self.arrival.visible = self.arrival_label.visible = True

@@ -264,13 +264,14 @@ def _label_box(page, fig: dict, x: float, y: float, text: str, align: str, x_off
     px = (x - fig["x0"]) / (fig["x1"] - fig["x0"]) * fig["width"] + x_offset
     py = (y - fig["y0"]) / (fig["y1"] - fig["y0"]) * fig["height"] + y_offset
     w = text_width(page, text, font)
-    left = px - w if align == "right" else px
+    left = {"left": px, "center": px - w / 2, "right": px - w}[align]
     return left, left + w, py, py + 18
 
 
-def test_contour_and_target_labels_are_readable_and_inside(open_dashboard):
-    for query in ("", TWO_EVENTS, "?F1_target=3.9"):
-        page, errors = open_dashboard(query)
+@pytest.mark.parametrize("width", [1680, 1024])
+def test_contour_and_target_labels_are_readable_and_inside(open_dashboard, width):
+    for query in ("?Tf=3", TWO_EVENTS, "?F1_target=3.9"):
+        page, errors = open_dashboard(query, width=width, height=768 if width == 1024 else 1050)
         fig = frame(page, "regions_fig")
         xs, ys = source_column(page, "regions_level_labels", "x"), source_column(page, "regions_level_labels", "y")
         texts = source_column(page, "regions_level_labels", "text")
@@ -289,13 +290,13 @@ def test_contour_and_target_labels_are_readable_and_inside(open_dashboard):
             assert left >= 0 and right <= fig["width"] and bottom >= 0 and top <= fig["height"], (query, texts[i])
         label = model_attrs(page, "regions_target_label", "x", "y", "text", "text_align", "x_offset", "y_offset")
         left, right, _, _ = _label_box(page, fig, label["x"], label["y"], label["text"], label["text_align"],
-                                       label["x_offset"], label["y_offset"], "bold 14pt sans-serif")
-        assert left >= 0 and right <= fig["width"], (query, label)    # the target's class stays inside
+                                       label["x_offset"], label["y_offset"], "bold 12pt sans-serif")
+        assert left >= 0 and right <= fig["width"], (query, width, label, fig)   # the target's class: inside
         if query.endswith("F1_target=3.9"):
             assert label["x"] == pytest.approx(3.9)
             assert label["text_align"] == "right" and label["x_offset"] < 0   # flipped near the right edge
         else:
-            assert label["text_align"] == "left"
+            assert label["text_align"] == "center"                      # target F1 = 2, mid-plane
         assert errors == []
 
 
@@ -369,9 +370,9 @@ def test_figs_6_7_preset_replans_also_after_another_replanned_run(open_dashboard
     assert errors == []
 
 
-def test_projector_shows_badge_outputs_and_regions_at_once(open_dashboard, assets_dir):
-    page, errors = open_dashboard(TWO_EVENTS, width=1024, height=768)
-    wait_class(page, "severe")
+@pytest.mark.parametrize("query", [TWO_EVENTS, "?Tf=3"])
+def test_projector_shows_badge_outputs_and_regions_at_once(open_dashboard, query):
+    page, errors = open_dashboard(query, width=1024, height=768)
     badge = page.locator(".ftc-badge").bounding_box()
     out, reg = bbox(page, "outputs_fig"), bbox(page, "regions_fig")
     for name, box in (("badge", badge), ("outputs", out), ("regions", reg)):
@@ -381,3 +382,11 @@ def test_projector_shows_badge_outputs_and_regions_at_once(open_dashboard, asset
     assert reg["x"] >= out["x"] + out["width"] - 5 and abs(reg["y"] - out["y"]) < 40   # side by side
     assert out["width"] > 300 and reg["width"] > 300
     assert errors == []
+    # the t_r and arrival labels of the outputs keep inside its frame (?Tf=3: t_r just after the arrival)
+    fig = frame(page, "outputs_fig")
+    for name in ("outputs_t_r_label", "outputs_arrival_label"):
+        label = model_attrs(page, name, "x", "text", "text_align", "x_offset", "visible")
+        if label["visible"]:
+            left, right, _, _ = _label_box(page, fig, label["x"], fig["y0"], label["text"], label["text_align"],
+                                           label["x_offset"], 0, "12pt sans-serif")
+            assert left >= 0 and right <= fig["width"], (query, label)
