@@ -36,12 +36,12 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def wait_http(url: str, proc: subprocess.Popen, timeout: float) -> None:
+def wait_http(url: str, proc: subprocess.Popen, log: Path, timeout: float) -> None:
     """Wait until ``url`` answers 200 (or fail with the server's output)."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if proc.poll() is not None:
-            raise RuntimeError(f"panel serve exited with {proc.returncode}:\n{proc.stdout.read()}")
+            raise RuntimeError(f"panel serve exited with {proc.returncode}:\n{log.read_text()}")
         try:
             with urllib.request.urlopen(url, timeout=5) as r:
                 if r.status == 200:
@@ -52,13 +52,16 @@ def wait_http(url: str, proc: subprocess.Popen, timeout: float) -> None:
 
 
 @contextlib.contextmanager
-def panel_serve(args: list[str], port: int, env: dict[str, str] | None = None):
-    """Run ``panel serve *args`` (listening on 127.0.0.1:``port``) until the block ends."""
+def panel_serve(args: list[str], port: int, log: Path, env: dict[str, str] | None = None):
+    """Run ``panel serve *args`` (listening on 127.0.0.1:``port``, output to the file ``log``, never a
+    pipe that nobody reads: a full pipe would block the server) until the block ends."""
     cmd = [sys.executable, "-m", "panel", "serve", *args]
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env={**(env or os.environ), "PYTHONUNBUFFERED": "1"})
+    with open(log, "w") as out:
+        proc = subprocess.Popen(cmd, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT, text=True,
+                                env={**(env or os.environ), "PYTHONUNBUFFERED": "1"})
     try:
-        wait_http(f"http://127.0.0.1:{port}/main", proc, STARTUP_TIMEOUT)
+        # a static file, not /main: a probe that opened a session would compute a page nobody reads
+        wait_http(f"http://127.0.0.1:{port}/static/js/bokeh.min.js", proc, log, STARTUP_TIMEOUT)
         yield f"http://127.0.0.1:{port}"
     finally:
         proc.terminate()
@@ -69,21 +72,28 @@ def panel_serve(args: list[str], port: int, env: dict[str, str] | None = None):
 
 
 @pytest.fixture(scope="session")
-def server_url():
+def server_log(tmp_path_factory) -> Path:
+    """The dashboard server's output."""
+    return tmp_path_factory.mktemp("server") / "panel.log"
+
+
+@pytest.fixture(scope="session")
+def server_url(server_log):
     """Base URL of a ``panel serve app/main.py`` started for the test session."""
     port = free_port()
     with panel_serve([str(ROOT / "app" / "main.py"), "--port", str(port), "--address", "127.0.0.1",
-                      "--allow-websocket-origin", f"127.0.0.1:{port}", "--warm"], port) as url:
+                      "--allow-websocket-origin", f"127.0.0.1:{port}", "--warm"], port, server_log) as url:
         yield url
 
 
 @pytest.fixture(scope="session")
-def classroom_server():
+def classroom_server(tmp_path_factory):
     """``(base URL, secret key)`` of a ``panel serve`` with the options of ``make classroom``,
     bound to 127.0.0.1."""
     port = free_port()
     env = classroom_env(os.environ)
-    with panel_serve(classroom_args("127.0.0.1", port, address="127.0.0.1"), port, env) as url:
+    log = tmp_path_factory.mktemp("classroom") / "panel.log"
+    with panel_serve(classroom_args("127.0.0.1", port, address="127.0.0.1"), port, log, env) as url:
         yield url, env["BOKEH_SECRET_KEY"]
 
 
@@ -108,7 +118,7 @@ class PageErrors(list):
 
 
 @pytest.fixture
-def open_dashboard(browser, server_url):
+def open_dashboard(browser, server_url, server_log):
     """``open_dashboard(query="", theme=None) -> (page, errors)``: a new session, loaded and drawn."""
     contexts = []
 
@@ -119,7 +129,12 @@ def open_dashboard(browser, server_url):
         errors = PageErrors()
         errors.attach(page)
         page.goto(f"{server_url}/main{query}", wait_until="load")
-        wait_drawn(page)
+        try:
+            wait_drawn(page)
+        except Exception as exc:                          # say what the server said meanwhile
+            tail = "\n".join(server_log.read_text().splitlines()[-30:])
+            raise AssertionError(f"{query or 'the page'} was not drawn ({exc}); page errors {list(errors)}; "
+                                 f"server log:\n{tail}") from exc
         return page, errors
 
     yield _open

@@ -14,27 +14,6 @@ from pagetools import (badge_text, click_in_figure, drag_slider, screenshot_page
 pytestmark = pytest.mark.browser
 
 
-def wait_changed(page, name: str, column: str, before: list, timeout: float = 30_000) -> list:
-    """Wait until a column of a named source differs from ``before``; return it."""
-    page.wait_for_function(
-        """([name, column, before]) => {
-            const m = window.Bokeh.documents[0].get_model_by_name(name);
-            const now = Array.from(m.data[column]);
-            return now.length !== before.length || now.some((v, i) => !(v === before[i] || (v !== v && before[i] !== before[i])));
-        }""", arg=[name, column, before], timeout=timeout)
-    return source_column(page, name, column)
-
-
-def click_button(page, label: str) -> None:
-    """Click the button whose text is exactly ``label``."""
-    page.get_by_role("button", name=label, exact=True).click()
-
-
-def wait_class(page, fault_class: str) -> None:
-    """Wait until the badge shows ``fault_class``."""
-    page.locator(f'.ftc-badge[data-class="{fault_class}"]').wait_for()
-
-
 def test_page_loads_without_console_errors(open_dashboard, assets_dir):
     page, errors = open_dashboard()
     assert "ACCOMMODABLE" in badge_text(page)
@@ -65,7 +44,7 @@ def test_fault_slider_changes_plotted_data(open_dashboard):
     fault = source_column(page, "faults_source", "fa1")
     contours = page.evaluate("Bokeh.documents[0].get_model_by_name('regions_contours').data.xs.length")
     old_value = slider_value(page, "Fault amplitude F_a,1")
-    drag_slider(page, "Fault amplitude F_a,1", -60)
+    assert act(page, lambda: drag_slider(page, "Fault amplitude F_a,1", -60)) == "applied"   # run and regions
     new_fault = wait_changed(page, "faults_source", "fa1", fault)
     new_value = float(slider_value(page, "Fault amplitude F_a,1"))
     assert new_value < float(old_value)
@@ -149,7 +128,9 @@ def test_rejected_values_show_a_message(open_dashboard):
     assert "Traceback" not in page.content()
     page_b, errors_b = open_dashboard("?S1=-3&fa1=0.1")
     page_b.locator(".ftc-message", has_text="S1").wait_for()
+    assert "Saturation S1 of u1" in message_text(page_b) and "must be in (0, 10]" in message_text(page_b)
     assert slider_value(page_b, "Fault amplitude F_a,1") == "0.10"
+    assert slider_value(page_b, "Saturation S1 of u1") == "1"
     assert errors == [] and errors_b == []
 
 
@@ -158,9 +139,16 @@ def test_csv_download(open_dashboard):
     with page.expect_download() as info:
         page.locator("a, button", has_text="Download the run").first.click()
     text = open(info.value.path()).read()
-    header = next(line for line in text.splitlines() if not line.startswith("#"))
+    lines = text.splitlines()
+    header = next(line for line in lines if not line.startswith("#"))
     assert header.startswith("t,x1,x2,x3")
-    assert len(text.splitlines()) > 20_000
+    assert len(lines) > 20_000
+    events = [line for line in lines if line.startswith("# event ")]       # the page's timeline, row by row
+    assert [e.split(":")[0] for e in events] == ["# event 1", "# event 2"]
+    assert "class = accommodable" in events[0] and events[0].endswith(", decisive")
+    verdict, words = outcome(page)
+    assert f"# verdict = {verdict}" in lines
+    assert f"# badge = {badge_text(page)} | {words}" in lines             # says what the page says
     assert errors == []
 
 
