@@ -19,6 +19,7 @@ from app.style import (CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, INFEASIBLE, NEU
 LEVEL_PALETTE = ("#2c7fb8", "#7b61ff", "#b15fc9", "#e377c2")
 BACKGROUND = Blues256[40:230]                                      # T_min shading, short = dark
 MOVE_COLOR = "#CC79A7"                                             # arrow to the proposed target
+LABEL_WIDTH = 0.1        # share of the plot's width that a contour label "12.5 s" takes at 1024 px, right of its point
 SHORT_NAMES = dict(zip(CLASS_NAMES, ("accommodable", "dyn. severe", "severe")))   # legend: fits 2 columns
 
 
@@ -37,12 +38,13 @@ def level_labels(lines: dict[str, list], avoid: list[tuple[float, float]], corne
             longest[level] = (np.asarray(xs), np.asarray(ys))
     placed = [np.array(p, dtype=float) for p in avoid]
     scale = np.array(span, dtype=float)
-    lo, hi = np.asarray(corner, dtype=float), np.asarray(corner, dtype=float) + scale
+    lo = np.asarray(corner, dtype=float)
     out = {"x": [], "y": [], "text": []}
     for level, (xs, ys) in longest.items():
         idx = np.unique(np.linspace(0, len(xs) - 1, n_candidates).round().astype(int))
         cands = np.column_stack([xs[idx], ys[idx]])
-        edge = np.min(np.concatenate([(cands - lo) / scale, (hi - cands) / scale], axis=1), axis=1)
+        rel = (cands - lo) / scale              # a label extends right of its point: keep room for it there
+        edge = np.min(np.column_stack([rel[:, 0], 1 - rel[:, 0] - LABEL_WIDTH, rel[:, 1], 1 - rel[:, 1]]), axis=1)
         d = 2.0 * edge                                          # an edge counts double: labels are wide
         if placed:
             d = np.minimum(d, np.min(np.linalg.norm((cands[:, None, :] - np.array(placed)[None]) / scale,

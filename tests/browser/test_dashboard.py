@@ -120,7 +120,7 @@ def test_rejected_values_show_a_message(open_dashboard):
     assert "Desired transfer time T_f [s]" in message                # said by its label
     assert message.endswith("Back to Desired transfer time T_f [s] = 6.")   # and rolled back
     assert slider_value(page, "Desired transfer time T_f") == "6"   # the slider shows what is plotted
-    assert slider(page, "Desired transfer time T_f")["value"] == 6
+    assert slider(page, "Desired transfer time T_f [s]")["value"] == 6
     assert "Traceback" not in page.content()
     page_b, errors_b = open_dashboard("?S1=-3&fa1=0.1")
     page_b.locator(".ftc-message", has_text="S1").wait_for()
