@@ -179,7 +179,9 @@ class RegionsView(pn.viewable.Viewer):
         lines = level_lines(F1, F2, region.T_min, region.levels)
         self.contours.data = lines
         target = (v["F1_target"], v["F2_target"])
-        self.level_text.data = level_labels(lines, [(v["F1_start"], v["F2_start"]), target],
+        # away from the start, the target and the target's class label (above or below it)
+        above = (target[0], target[1] + (-0.1 if target[1] > F2[0] + 0.85 * (F2[-1] - F2[0]) else 0.1) * (F2[-1] - F2[0]))
+        self.level_text.data = level_labels(lines, [(v["F1_start"], v["F2_start"]), target, above],
                                             (F1[0], F2[0]), (F1[-1] - F1[0], F2[-1] - F2[0]))
         free = level_lines(F1, F2, region.T_min_fault_free, region.levels[:1])
         self.fault_free.data = {"xs": free["xs"], "ys": free["ys"]}
