@@ -71,9 +71,12 @@ class DashboardState(param.Parameterized):
         self._complete_at = -1        # the generation whose complete result is shown
         self._running = False         # a computation of this session is in the pool
         self._wanted: Scenario | None = None
+        self._loaded = self._doc is None   # a served page publishes only once it has been rendered
         names = [p for p in self.scenario.param if p != "name"]
         self.scenario.param.watch(self._on_scenario, names)
         self.recompute()
+        if not self._loaded:
+            pn.state.onload(self._on_load)      # at once where nothing is served (a notebook, tests)
 
     # -- user actions -------------------------------------------------------------
     def apply_replanning(self) -> None:
@@ -179,9 +182,20 @@ class DashboardState(param.Parameterized):
         if self._doc is None:
             return self._compute_here()
         self._wanted = self.scenario.copy()
-        if not self._running:
+        if self._loaded and not self._running:
             self._launch()
         return True
+
+    def _on_load(self) -> None:
+        """The browser has rendered the page: from now on, every change it is sent arrives.
+
+        Before that, results would be posted to a session that does not exist
+        yet (Bokeh replays such callbacks in no particular order) or patched into
+        a page that is still loading; so the first computation starts here.
+        """
+        self._loaded = True
+        if self._wanted is not None and not self._running:
+            self._launch()
 
     def _compute_here(self) -> bool:
         try:

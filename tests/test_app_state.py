@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
+import panel as pn
 import pytest
 from bokeh.document import Document
 
@@ -440,3 +441,21 @@ def test_a_first_phase_arriving_after_the_complete_result_is_ignored(served):
     done()
     first()
     assert state.result.complete and state.result.values["fa1"] == 0.14
+
+
+def test_a_served_page_computes_once_it_has_been_rendered(monkeypatch):
+    # results posted before the browser rendered the page could be lost or replayed out of order
+    from panel.io.state import set_curdoc
+    pool = ManualPool()
+    monkeypatch.setattr(state_module, "WORKERS", pool)
+    doc = LoopDocument()
+    pn.state._loaded[doc] = False                            # served, not rendered yet
+    with set_curdoc(doc):
+        state = DashboardState(background=True)
+        state.scenario.fa1 = 0.16                            # a link's value, set while the page loads
+        assert pool.jobs == [] and state.result is None      # nothing computed before the page is there
+        pn.state._schedule_on_load(doc, None)                # what the browser's document_ready triggers
+    assert len(pool.jobs) == 1                               # then one run, of the latest values
+    pool.run_next()
+    run_loop(doc)
+    assert state.result.complete and state.result.values["fa1"] == 0.16
