@@ -22,6 +22,7 @@ import param
 
 from app.compute import (Result, RunDiverged, check_budget, complete, compute_run, label_of, scenario_defaults,
                          scenario_values)
+from app.hold import held
 from app.ranges import slider_range
 from ftc_core import Scenario
 
@@ -92,29 +93,24 @@ class DashboardState(param.Parameterized):
         the values, a change runs the original plan (or replans, with
         :attr:`auto_replan`).
         """
-        asked = values
         values = {"replan": self.auto_replan, **values}
         if self.auto_replan:
             values["replan"] = True
         try:
-            probe = self.scenario.copy()
-            probe.param.update(**values)
-            probe.validate()
-            check_budget(probe)
+            self._probe(values)
         except (ValueError, TypeError) as exc:
-            self._reject(self._refusal(asked, exc))
+            self._reject(self._refusal(values, exc))
             return False
-        self._adjusting = True
-        try:
-            self.scenario.param.update(**values)
-        finally:
-            self._adjusting = False
+        self._set_quietly(values)
         return self.recompute()
 
     def apply_each(self, values: dict) -> None:
         """Apply the acceptable ones of ``values`` (one run) and report the others.
 
-        Used for values from a shared link, which may be out of bounds or malformed.
+        Used for values from a shared link, which may be out of bounds, malformed or
+        contradict one another: the values that fit together are applied (all of
+        them if they can be), each of the others is named with the range it
+        allows now.
         """
         good, bad = {}, []
         probe = Scenario()
@@ -122,14 +118,15 @@ class DashboardState(param.Parameterized):
             try:
                 setattr(probe, k, v)
             except (ValueError, TypeError) as exc:
-                bad.append(str(exc))
+                bad.append(self._refusal({k: v}, exc))
             else:
                 good[k] = v
-        applied = self.update(**good)
+        kept, refused = self._fitting(good)
+        if kept:
+            self.update(**kept)
+        bad += [self._refusal({k: v}, exc) for k, (v, exc) in refused.items()]
         if bad:
             self._reject("Some values of the link were ignored: " + "; ".join(bad), roll_back=False)
-        elif not applied:
-            self._reject(f"The link's values were not applied: {self.message}", roll_back=False)
 
     def load(self, values: dict) -> bool:
         """Reset the scenario to its defaults, then apply ``values`` (one run)."""
@@ -159,15 +156,17 @@ class DashboardState(param.Parameterized):
         names = {e.name for e in events}
         want = self.auto_replan or ("replan" in names and self.scenario.replan)
         if self.scenario.replan != want:
-            self._adjusting = True
-            try:
-                self.scenario.replan = want
-            finally:
-                self._adjusting = False
+            self._set_quietly({"replan": want})
         try:
             self.scenario.validate()
         except ValueError as exc:
-            self._reject(str(exc))
+            asked = {e.name: e.new for e in events if e.name != "replan"}
+            before = {e.name: e.old for e in events if e.name != "replan"}
+            if len(asked) <= 1:
+                self._reject(self._refusal(asked, exc, now={**scenario_values(self.scenario), **before}))
+            else:                       # several at once (a link): keep those that fit together
+                self._set_quietly(before)
+                self.apply_each(asked)
             return
         self.recompute()
 
@@ -233,7 +232,7 @@ class DashboardState(param.Parameterized):
 
     def _mark_busy(self, gen: int) -> None:
         if gen == self._generation and self._running:
-            with param.edit_constant(self):
+            with held(self._doc), param.edit_constant(self):
                 self.param.update(updating_run=self.result is None or self.result.values != scenario_values(
                     self.scenario), updating_regions=True)
 
@@ -248,7 +247,8 @@ class DashboardState(param.Parameterized):
         if gen != self._generation:
             self._launch()
         elif exc is not None:
-            self._failed(exc)
+            with held(self._doc):
+                self._failed(exc)
         elif result is not None:
             self._publish(result, gen)
 
@@ -257,7 +257,7 @@ class DashboardState(param.Parameterized):
         message = "" if gen > self._rejected_at else self.message
         if result.complete:
             self._complete_at = gen
-        with pn.io.hold(self._doc), param.edit_constant(self):
+        with held(self._doc), param.edit_constant(self):
             self.param.update(result=result, message=message, updating_run=False,
                               updating_regions=not result.complete and self.updating_regions)
 
@@ -270,13 +270,53 @@ class DashboardState(param.Parameterized):
         with param.edit_constant(self):
             self.param.update(updating_run=False, updating_regions=False)
 
-    def _refusal(self, asked: dict, exc: Exception) -> str:
-        """Why ``asked`` was refused; for one slider, its label and the range it allows now."""
+    def _probe(self, values: dict) -> None:
+        """Raise ``ValueError`` or ``TypeError`` if the scenario with ``values`` is refused (a
+        parameter's range, a combination of :meth:`Scenario.validate`, the page's budget)."""
+        probe = self.scenario.copy()
+        probe.param.update(**values)
+        probe.validate()
+        check_budget(probe)
+
+    def _fitting(self, values: dict) -> tuple[dict, dict]:
+        """The values that the scenario accepts together (all of them if it can; else grown one
+        at a time, in passes until none more fits), and the others with the reason each fails."""
+        try:
+            self._probe(values)
+            return dict(values), {}
+        except (ValueError, TypeError):
+            pass
+        kept, pending, why = {}, dict(values), {}
+        grew = True
+        while pending and grew:
+            grew = False
+            for k, v in list(pending.items()):
+                try:
+                    self._probe({**kept, k: v})
+                except (ValueError, TypeError) as exc:
+                    why[k] = (v, exc)
+                else:
+                    kept[k] = pending.pop(k)
+                    grew = True
+        return kept, {k: why[k] for k in pending}
+
+    def _set_quietly(self, values: dict) -> None:
+        """Set scenario parameters without running them (a roll-back, a kept choice)."""
+        self._adjusting = True
+        try:
+            self.scenario.param.update(**values)
+        finally:
+            self._adjusting = False
+
+    def _refusal(self, asked: dict, exc: Exception, now: dict | None = None) -> str:
+        """Why ``asked`` was refused; for one number, its label and the range it allows beside the
+        values ``now`` (the scenario's, by default)."""
+        asked = {k: v for k, v in asked.items() if k != "replan"}
         if len(asked) == 1:
             (name, value), = asked.items()
             p = Scenario.param[name]
             if isinstance(p, param.Number) and not isinstance(p, param.Integer) and isinstance(value, (int, float)):
-                lo, hi = slider_range(scenario_values(self.scenario), name, soft=False)
+                lo, hi = slider_range(now if now is not None else scenario_values(self.scenario), name, soft=False)
                 return f"{label_of(name)} = {value:g} is not allowed: it must be in [{lo:g}, {hi:g}] now ({exc})"
         return str(exc)
 
@@ -299,11 +339,7 @@ class DashboardState(param.Parameterized):
         now = scenario_values(self.scenario)
         changed = {k: v for k, v in good.items() if now.get(k) != v}
         if changed:
-            self._adjusting = True
-            try:
-                self.scenario.param.update(**changed)
-            finally:
-                self._adjusting = False
+            self._set_quietly(changed)
         if self.result is None and changed:
             self.recompute()
         return [(k, v) for k, v in changed.items() if k != "replan"]

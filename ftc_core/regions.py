@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit, prange
 
 from .flatness import rest_u2
-from .model import C2, K_U1, K_U2, M1, PAPER_BODY, RigidBody
+from .model import K_U1, K_U2, M1, PAPER_BODY, RigidBody
 from .reference import BEZIER, FAMILIES, ReferenceFamily, horner3
 from .saturation import admissible_interval
 

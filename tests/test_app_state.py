@@ -166,6 +166,25 @@ def test_link_values_applied_one_by_one(state):
     assert "S1" in state.message
 
 
+def test_a_refused_link_value_names_its_label_and_range(state):
+    # what Location does with ?Tf=19.5: the scenario's parameter is set directly
+    state.scenario.Tf = 19.5
+    assert state.message.startswith("Desired transfer time T_f [s] = 19.5 is not allowed: it must be in "
+                                    "[0.1, 15] now")           # min(T_end - t_start, Tf_max) beside the others
+    assert state.scenario.Tf == 6.0 and state.message.endswith("Back to Desired transfer time T_f [s] = 6.")
+
+
+def test_link_values_that_fit_together_are_kept(state):
+    # ?Tf=16&fa1=0.2 sets both at once: fa1 is kept, Tf (beyond Tf_max = 15) is named with its range
+    state.scenario.param.update(Tf=16.0, fa1=0.2)
+    assert (state.scenario.Tf, state.scenario.fa1) == (6.0, 0.2) and state.result.values["fa1"] == 0.2
+    assert "Desired transfer time T_f [s] = 16 is not allowed: it must be in [0.1, 15] now" in state.message
+    # values valid only together are applied together, whatever their order in the link
+    state.apply_each({"Tf": 25.0, "T_end": 30.0, "Tf_max": 40.0, "fa1": 0.25, "S1": -3.0})
+    assert (state.scenario.Tf, state.scenario.T_end, state.scenario.Tf_max, state.scenario.fa1) == (25, 30, 40, 0.25)
+    assert state.result.values["Tf"] == 25.0 and "S1" in state.message and "Tf" not in state.message
+
+
 def test_set_target_rounds_and_clips(state):
     assert state.set_target(1.234, -99.0)
     lo, hi = state.scenario.param.F2_target.softbounds

@@ -18,6 +18,7 @@ from bokeh.models import ColumnDataSource, Range1d
 
 from app.compute import scenario_values
 from app.downsample import minmax_decimate
+from app.hold import held
 from app.state import WORKERS, DashboardState
 from app.style import VERDICT_COLORS, add_hover, explained, make_figure, style_legend
 from ftc_core import ESTIMATORS, Scenario
@@ -191,6 +192,11 @@ class EstimatorsView(pn.viewable.Viewer):
         """Publish the comparison of request ``gen`` (a later request supersedes it)."""
         if gen != self._generation:
             return
+        with held(doc):
+            self._draw(scenario, runs, table, error)
+
+    def _draw(self, scenario: Scenario, runs, table, error) -> None:
+        """Show the runs of ``scenario`` and their table (or why the comparison failed)."""
         self._layout.loading = False
         if error is not None:
             self.note.object = f"The comparison failed ({html.escape(error)})."
@@ -200,22 +206,21 @@ class EstimatorsView(pn.viewable.Viewer):
         faults = {k: windows.get(k, blank) for k in self.faults.data}       # estimators not chosen: no line
         t, errors = error_series(runs)
         blank = np.full(len(t), np.nan)
-        with pn.io.hold(doc):
-            for n, lines in self._lines.items():
-                for line in lines:
-                    line.visible = n in runs
-            for p in (*self.fault_figs, self.error_fig):         # no legend entry for what is not drawn
-                for item in p.legend[0].items:
-                    item.visible = all(r.visible for r in item.renderers)
-            self.faults.data = faults
-            self.errors.data = {"t": t, **{n: errors.get(n, blank) for n in ESTIMATORS}}
-            self.table.object = table_html(table)
-            for i, p in zip((1, 2), self.fault_figs):
-                fa = getattr(scenario, f"fa{i}")
-                lo, hi = sorted((0.0, fa))
-                pad = 0.6 * abs(fa) if fa else 0.1
-                p.y_range.start, p.y_range.end = lo - pad, hi + pad
-            self.error_fig.x_range.start, self.error_fig.x_range.end = 0.0, float(t[-1])
+        for n, lines in self._lines.items():
+            for line in lines:
+                line.visible = n in runs
+        for p in (*self.fault_figs, self.error_fig):         # no legend entry for what is not drawn
+            for item in p.legend[0].items:
+                item.visible = all(r.visible for r in item.renderers)
+        self.faults.data = faults
+        self.errors.data = {"t": t, **{n: errors.get(n, blank) for n in ESTIMATORS}}
+        self.table.object = table_html(table)
+        for i, p in zip((1, 2), self.fault_figs):
+            fa = getattr(scenario, f"fa{i}")
+            lo, hi = sorted((0.0, fa))
+            pad = 0.6 * abs(fa) if fa else 0.1
+            p.y_range.start, p.y_range.end = lo - pad, hi + pad
+        self.error_fig.x_range.start, self.error_fig.x_range.end = 0.0, float(t[-1])
         self._values = compared_values(scenario)
         off = " The literal form leaves the axes of the estimates." if "literal" in runs else ""
         self.note.object = (f"Compared {', '.join(runs)} on the current scenario (noise ±{scenario.noise:g}, "

@@ -228,16 +228,16 @@ class Campaign:
         t0 = time.perf_counter()
         try:
             while True:
-                for cases in itertools.islice(chunks, max(0, IN_FLIGHT_PER_SLOT * slots - len(pending))):
-                    pending[executor.submit(run_chunk, self._base, design, cases)] = cases
+                for chunk in itertools.islice(chunks, max(0, IN_FLIGHT_PER_SLOT * slots - len(pending))):
+                    pending[executor.submit(run_chunk, self._base, design, chunk)] = chunk
                 if not pending:
                     break
                 finished, _ = cf.wait(pending, timeout=POLL_SECONDS, return_when=cf.FIRST_COMPLETED)
                 for future in finished:
-                    cases = pending.pop(future)
-                    table.fill(cases, future.result())
-                    done += len(cases)
-                    bar.update(len(cases))
+                    chunk = pending.pop(future)
+                    table.fill(chunk, future.result())
+                    done += len(chunk)
+                    bar.update(len(chunk))
                     if callable(progress):
                         progress(done, n)
                 if cancel is not None and cancel.is_set():

@@ -252,7 +252,10 @@ def act(page, action, timeout: float = 45.0) -> str:
         if text and text != message:
             return "refused"
         page.wait_for_timeout(100)
-    raise TimeoutError(f"the page did not answer within {timeout:.0f} s")
+    sliders = page.evaluate("""() => Array.from(window.Bokeh.documents[0].all_models)
+        .filter((m) => m.type === "Slider").map((m) => `${m.title}=${m.value}`)""")
+    raise TimeoutError(f"the page did not answer within {timeout:.0f} s: {shown(page)} results shown (was {before}), "
+                       f"badge {badge_text(page)!r}, message {message_text(page)!r}, sliders {sliders}")
 
 
 def slider_handle(page, label: str):

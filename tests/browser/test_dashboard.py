@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import pytest
 
-from pagetools import (badge_text, click_in_figure, drag_slider, screenshot_page, show_tab, slider_value,
-                      source_column)
+from pagetools import (act, badge_text, click_button, click_in_figure, drag_slider, message_text, outcome,
+                       screenshot_page, show_tab, slider, slider_value, source_column, wait_changed, wait_class)
 
 pytestmark = pytest.mark.browser
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import pytest
 
-from pagetools import show_tab, slider_value, source_column
+from pagetools import model_attrs, press_slider, show_tab, shown, slider, slider_value, source_column
 
 pytestmark = pytest.mark.browser
 
@@ -137,4 +137,17 @@ def test_a_diverging_click_moves_nothing_and_says_why(open_dashboard):
     assert (source_column(page, "regions_target", "x"), source_column(page, "regions_target", "y")) == before
     assert float(slider_value(page, "Target F1(T_f)")) == pytest.approx(2.0)
     assert float(slider_value(page, "Target F2(T_f)")) == pytest.approx(2.5)
+    assert errors == []
+
+
+def test_every_change_arrives_whole(open_dashboard):
+    # each change is published in two patches (the run, then its regions); both must reach the page,
+    # change after change (Panel's pn.io.hold once dropped the second about one time in three)
+    page, errors = open_dashboard()
+    for k, key in enumerate(["End", "Home", "End", "ArrowLeft", "Home", "ArrowRight"]):
+        assert press_slider(page, "Desired transfer time T_f [s]", key) == "applied", (k, key)
+        tf = slider(page, "Desired transfer time T_f [s]")["value"]
+        arrival = model_attrs(page, "outputs_arrival", "location")["location"]
+        assert arrival == pytest.approx(1 + tf), (k, key)              # t_start + T_f: the run drawn
+        assert shown(page) == str(k + 2)                                # its complete result counted
     assert errors == []

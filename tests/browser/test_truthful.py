@@ -11,8 +11,8 @@ import re
 
 import pytest
 
-from pagetools import (act, badge_class, badge_text, bbox, click_at, click_button, frame, message_text,
-                       model_attrs, open_card, outcome, press_slider, shown, screenshot_both, slider,
+from pagetools import (act, badge_text, bbox, click_at, click_button, frame, message_text,
+                       model_attrs, open_card, outcome, press_slider, screenshot_both, show_tab, shown, slider,
                        slider_titles, source_column, text_width, timeline, wait_class)
 
 pytestmark = pytest.mark.browser
@@ -174,9 +174,6 @@ def test_link_beyond_the_range_is_rolled_back_and_the_page_stays_live(open_dashb
     assert errors == []
 
 
-@pytest.mark.xfail(strict=True, reason="a value from a link that breaks a combination is refused with the raw "
-                                       "ValueError (DashboardState._on_scenario -> _reject(str(exc))), without "
-                                       "the range [lo, hi] that DashboardState._refusal gives for a slider")
 def test_link_refusal_names_the_allowed_range(open_dashboard):
     page, errors = open_dashboard("?Tf=19.5")
     page.locator(".ftc-message", has_text=TF).wait_for()
@@ -313,6 +310,7 @@ JS_LEGEND = """(name) => {
 def test_legend_entries_have_a_drawn_glyph(open_dashboard):
     for query in ("", TWO_SEVERE):                                    # TWO_SEVERE: no region left, no contour
         page, errors = open_dashboard(query)
+        show_tab(page, "Tolerance map", "tolerance_cells")               # built when first shown
         for name in ("regions_fig", "tolerance_fig"):
             items = page.evaluate(JS_LEGEND, name)
             labelled = [it for it in items if it["label"] is not None]
