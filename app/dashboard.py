@@ -1,6 +1,8 @@
 """The page: sidebar controls, status, time series, regions, tolerance map, comparison, estimators."""
 from __future__ import annotations
 
+import json
+
 import panel as pn
 import param
 from bokeh.models import Range1d
@@ -105,6 +107,17 @@ class Dashboard(pn.viewable.Viewer):
         names = [p for p in self.state.scenario.param if p not in URL_EXCLUDE]
         location.sync(self.state.scenario, names, on_error=self.state.apply_each)
         location.sync(self.state, ["auto_replan"])
+        doc = pn.state.curdoc
+
+        def kept_values(*_events) -> None:
+            """The link shows the values kept, not refused ones (once the location is done with it)."""
+            scenario = self.state.scenario
+            query = {k: scenario.param[k].serialize(getattr(scenario, k))
+                     for k in location.query_params if k in names}
+            location.update_query(**{k: v if isinstance(v, str) else json.dumps(v) for k, v in query.items()})
+
+        self.state.param.watch(lambda _e: doc.add_next_tick_callback(kept_values) if doc else kept_values(),
+                               "rejected")
 
     def __panel__(self):
         return self.main_area()

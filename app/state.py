@@ -38,11 +38,12 @@ class DashboardState(param.Parameterized):
 
     Every accepted change of the scenario (one parameter, or a batch from a
     preset, a click or a link) triggers one computation. A change that
-    :mod:`ftc_core` rejects, or whose run diverges or fails, is rolled back: the
-    scenario returns to the values of the shown result, :attr:`message` says
-    what was refused (by the slider's label) and why, and :attr:`rejected` fires
-    so that the widgets show the restored values. The page therefore never
-    stays on a value that it does not plot.
+    :mod:`ftc_core` or the page's budget rejects is rolled back to the latest
+    accepted request (shown, or being computed); one whose run diverges or
+    fails, to the values of the shown result. :attr:`message` says what was
+    refused (by the slider's label, with the range it allows) and why, and
+    :attr:`rejected` fires so that the widgets show the restored values. The
+    page therefore never stays on a value that it does not plot.
     """
 
     scenario = param.ClassSelector(class_=Scenario, constant=True,
@@ -99,7 +100,7 @@ class DashboardState(param.Parameterized):
         try:
             self._probe(values)
         except (ValueError, TypeError) as exc:
-            self._reject(self._refusal(values, exc))
+            self._reject(self._refusal(values, exc), back_to=self._accepted)
             return False
         self._set_quietly(values)
         return self.recompute()
@@ -126,7 +127,7 @@ class DashboardState(param.Parameterized):
             self.update(**kept)
         bad += [self._refusal({k: v}, exc) for k, (v, exc) in refused.items()]
         if bad:
-            self._reject("Some values of the link were ignored: " + "; ".join(bad), roll_back=False)
+            self._reject("Some values of the link were ignored: " + "; ".join(bad))
 
     def load(self, values: dict) -> bool:
         """Reset the scenario to its defaults, then apply ``values`` (one run)."""
@@ -163,7 +164,8 @@ class DashboardState(param.Parameterized):
             asked = {e.name: e.new for e in events if e.name != "replan"}
             before = {e.name: e.old for e in events if e.name != "replan"}
             if len(asked) <= 1:
-                self._reject(self._refusal(asked, exc, now={**scenario_values(self.scenario), **before}))
+                self._reject(self._refusal(asked, exc, now={**scenario_values(self.scenario), **before}),
+                             back_to=self._accepted)
             else:                       # several at once (a link): keep those that fit together
                 self._set_quietly(before)
                 self.apply_each(asked)
@@ -178,6 +180,7 @@ class DashboardState(param.Parameterized):
         computed next, and a superseded result is never published.
         """
         self._generation += 1
+        self._accepted = scenario_values(self.scenario)
         if self._doc is None:
             return self._compute_here()
         self._wanted = self.scenario.copy()
@@ -262,11 +265,17 @@ class DashboardState(param.Parameterized):
                               updating_regions=not result.complete and self.updating_regions)
 
     def _failed(self, exc: Exception) -> None:
+        """The latest request failed: back to the shown result's values (the defaults if none)."""
         if isinstance(exc, (ValueError, RunDiverged)):
-            self._reject(str(exc))
+            text = str(exc)
         else:                           # never a traceback in the page; the log keeps it
             log.error("computation failed", exc_info=exc)
-            self._reject(f"The computation failed ({type(exc).__name__}: {exc})")
+            text = f"The computation failed ({type(exc).__name__}: {exc})"
+        shown = self.result is not None
+        if self._reject(text, back_to=self.result.values if shown else scenario_defaults()) and not shown:
+            self.recompute()
+        else:
+            self._accepted = scenario_values(self.scenario)
         with param.edit_constant(self):
             self.param.update(updating_run=False, updating_regions=False)
 
@@ -320,9 +329,14 @@ class DashboardState(param.Parameterized):
                 return f"{label_of(name)} = {value:g} is not allowed: it must be in [{lo:g}, {hi:g}] now ({exc})"
         return str(exc)
 
-    def _reject(self, text: str, roll_back: bool = True) -> None:
-        """Say why a change was refused; restore the shown result's values (or the defaults)."""
-        changed = self._roll_back() if roll_back else []
+    def _reject(self, text: str, back_to: dict | None = None) -> bool:
+        """Say why a change was refused; put the scenario back to the values ``back_to`` (if given).
+
+        A value refused before computing goes back to the latest accepted request
+        (which is shown, or will be once computed); a computation that fails goes
+        back to the shown result. ``True`` if a value changed.
+        """
+        changed = self._roll_back(back_to) if back_to is not None else []
         back = ""
         if changed:
             labels = ", ".join(f"{label_of(k)} = {v:g}" if isinstance(v, float) else f"{label_of(k)} = {v}"
@@ -332,14 +346,12 @@ class DashboardState(param.Parameterized):
         with param.edit_constant(self):
             self.message = f"{text.rstrip('.')}.{back}"
         self.param.trigger("rejected")
+        return bool(changed)
 
-    def _roll_back(self) -> list[tuple[str, object]]:
-        """Put the scenario back to the values of the shown result; return what changed."""
-        good = self.result.values if self.result is not None else scenario_defaults()   # nothing shown: defaults
+    def _roll_back(self, good: dict) -> list[tuple[str, object]]:
+        """Put the scenario back to the values ``good``; return what changed."""
         now = scenario_values(self.scenario)
         changed = {k: v for k, v in good.items() if now.get(k) != v}
         if changed:
             self._set_quietly(changed)
-        if self.result is None and changed:
-            self.recompute()
         return [(k, v) for k, v in changed.items() if k != "replan"]

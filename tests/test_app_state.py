@@ -478,3 +478,33 @@ def test_a_served_page_computes_once_it_has_been_rendered(monkeypatch):
     pool.run_next()
     run_loop(doc)
     assert state.result.complete and state.result.values["fa1"] == 0.16
+
+
+def test_a_refusal_rolls_back_to_the_request_in_flight(served):
+    # an accepted change still computing is not undone by a refused one made meanwhile
+    state, pool, doc = served
+    state.update(fa1=0.2)                                    # accepted, in flight
+    state.scenario.Tf = 16.0                                 # refused (Tf_max = 15), e.g. from a link
+    assert state.scenario.Tf == 6.0 and state.scenario.fa1 == 0.2
+    pool.run_next()
+    run_loop(doc)
+    assert state.result.values["fa1"] == 0.2 == state.scenario.fa1   # the sliders show what is plotted
+
+
+def test_a_link_refused_before_the_first_result_keeps_its_good_values(monkeypatch):
+    # a served page computes nothing before it is rendered; the link is applied (and re-applied when
+    # the browser reports its URL) meanwhile: the refusal of Tf must not undo fa1
+    pool = ManualPool()
+    monkeypatch.setattr(state_module, "WORKERS", pool)
+    doc = LoopDocument()
+    pn.state._loaded[doc] = False
+    from panel.io.state import set_curdoc
+    with set_curdoc(doc):
+        state = DashboardState(background=True)
+        state.scenario.param.update(Tf=16.0, fa1=0.2)        # ?Tf=16&fa1=0.2
+        state.scenario.Tf = 16.0                             # the same link once more
+        assert (state.scenario.Tf, state.scenario.fa1) == (6.0, 0.2) and "T_f" in state.message
+        pn.state._schedule_on_load(doc, None)
+    pool.run_next()
+    run_loop(doc)
+    assert state.result.values["fa1"] == 0.2 and state.result.values["Tf"] == 6.0

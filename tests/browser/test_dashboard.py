@@ -128,13 +128,24 @@ def test_rejected_values_show_a_message(open_dashboard):
     assert message.endswith("Back to Desired transfer time T_f [s] = 6.")   # and rolled back
     assert slider_value(page, "Desired transfer time T_f") == "6"   # the slider shows what is plotted
     assert slider(page, "Desired transfer time T_f [s]")["value"] == 6
+    page.wait_for_function(JS_URL_HAS, arg=["Tf", "6.0"])              # the link shows what is kept
     assert "Traceback" not in page.content()
     page_b, errors_b = open_dashboard("?S1=-3&fa1=0.1")
     page_b.locator(".ftc-message", has_text="S1").wait_for()
     assert "Saturation S1 of u1" in message_text(page_b) and "must be in (0, 10]" in message_text(page_b)
     assert slider_value(page_b, "Fault amplitude F_a,1") == "0.10"
     assert slider_value(page_b, "Saturation S1 of u1") == "1"
-    assert errors == [] and errors_b == []
+    # a value the link breaks together with the others: the rest of the link is kept, in page and URL
+    page_c, errors_c = open_dashboard("?Tf=16&fa1=0.2")
+    page_c.locator(".ftc-message", has_text="must be in [0.1, 15] now").wait_for()
+    assert slider(page_c, "Fault amplitude F_a,1")["value"] == pytest.approx(0.2)
+    assert source_column(page_c, "outputs_source", "t")                    # and drawn
+    page_c.wait_for_function(JS_URL_HAS, arg=["Tf", "6.0"])
+    page_c.wait_for_function(JS_URL_HAS, arg=["fa1", "0.2"])
+    assert errors == [] and errors_b == [] and errors_c == []
+
+
+JS_URL_HAS = "([k, v]) => new URL(window.location.href).searchParams.get(k) === v"
 
 
 def test_csv_download(open_dashboard):
