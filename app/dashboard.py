@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+from functools import cached_property
 
 import panel as pn
 import param
@@ -51,25 +52,45 @@ class Dashboard(pn.viewable.Viewer):
         if "state" not in params:
             params["state"] = DashboardState()
         super().__init__(**params)
-        time_range = Range1d(0, self.state.scenario.T_end, name="time_range")
+        self.time_range = Range1d(0, self.state.scenario.T_end, name="time_range")
         s = self.state
         self.controls = Controls(state=s)
         self.status = StatusView(state=s)
-        self.outputs = OutputsView(state=s, x_range=time_range)
-        self.inputs = InputsView(state=s, x_range=time_range)
-        self.faults = FaultsView(state=s, x_range=time_range)
-        self.compare = ComparisonView(state=s, x_range=time_range)
+        self.outputs = OutputsView(state=s, x_range=self.time_range)
+        self.inputs = InputsView(state=s, x_range=self.time_range)
         self.regions = RegionsView(state=s)
-        self.tolerance = ToleranceView(state=s)
-        self.estimators = EstimatorsView(state=s)
-        # views off the first screen sit in tabs that build their plots when first shown (lighter pages)
-        self.left_tabs = pn.Tabs(("Faults", self.faults), ("Replanning comparison", self.compare),
-                                 ("Estimator shoot-out", self.estimators), dynamic=True,
+        # the views off the first screen sit in tabs and are built when first shown (lighter pages:
+        # a student who never opens them costs neither their models nor their updates)
+        self.left_tabs = pn.Tabs(("Faults", self._later("faults")), ("Replanning comparison", self._later("compare")),
+                                 ("Estimator shoot-out", self._later("estimators")), dynamic=True,
                                  sizing_mode="stretch_width", name="left_tabs")
-        self.campaign = CampaignView(state=s)
-        self.right_tabs = pn.Tabs(("Regions", self.regions), ("Tolerance map", self.tolerance),
-                                  ("Campaign", self.campaign), dynamic=True, sizing_mode="stretch_width",
+        self.right_tabs = pn.Tabs(("Regions", self.regions), ("Tolerance map", self._later("tolerance")),
+                                  ("Campaign", self._later("campaign")), dynamic=True, sizing_mode="stretch_width",
                                   name="right_tabs")
+
+    def _later(self, view: str) -> pn.param.ParamFunction:
+        """The view ``view`` (an attribute below), built when its tab is first rendered."""
+        return pn.param.ParamFunction(lambda: getattr(self, view), lazy=True, sizing_mode="stretch_width")
+
+    @cached_property
+    def faults(self) -> FaultsView:
+        return FaultsView(state=self.state, x_range=self.time_range)
+
+    @cached_property
+    def compare(self) -> ComparisonView:
+        return ComparisonView(state=self.state, x_range=self.time_range)
+
+    @cached_property
+    def estimators(self) -> EstimatorsView:
+        return EstimatorsView(state=self.state)
+
+    @cached_property
+    def tolerance(self) -> ToleranceView:
+        return ToleranceView(state=self.state)
+
+    @cached_property
+    def campaign(self) -> CampaignView:
+        return CampaignView(state=self.state)
 
     def main_area(self) -> pn.Column:
         """Status on top; time series left, regions and tolerance map right, so that the badge,

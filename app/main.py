@@ -2,6 +2,8 @@
 
 Each browser session gets its own :class:`app.state.DashboardState`.
 """
+import contextlib
+
 import panel as pn
 
 from app.dashboard import Dashboard
@@ -11,6 +13,10 @@ from app.warmup import warm_up
 warm_up()
 pn.extension()
 
-dashboard = Dashboard(state=DashboardState(background=True))   # computations off the event loop
-dashboard.sync_url()
-dashboard.template().servable()
+doc = pn.state.curdoc
+# the document's model graph is walked once, when the page is complete, not on each of its roots
+# (half of the page's build time; the build runs on the server's one event loop)
+with doc.models.freeze() if doc is not None else contextlib.nullcontext():
+    dashboard = Dashboard(state=DashboardState(background=True))   # computations off the event loop
+    dashboard.sync_url()
+    dashboard.template().servable()
