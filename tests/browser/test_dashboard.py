@@ -17,6 +17,8 @@ pytestmark = pytest.mark.browser
 def test_page_loads_without_console_errors(open_dashboard, assets_dir):
     page, errors = open_dashboard()
     assert "ACCOMMODABLE" in badge_text(page)
+    scripts = page.evaluate("Array.from(document.scripts).map((s) => s.src)")
+    assert any("bokeh.min.js" in s for s in scripts) and not any("mathjax" in s for s in scripts)   # 1.8 MB spared
     columns = {"outputs_source": "t", "inputs_source": "t", "faults_source": "t", "regions_contours": "xs",
                "regions_shading": "image", "regions_target": "x"}
     for name, column in columns.items():
