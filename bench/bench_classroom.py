@@ -9,8 +9,9 @@ every phase is bounded in time.
   one asyncio loop of this process so that they cost the server's CPU next
   to nothing. Each fetches the page (HTTP GET: the server builds the
   session), opens the websocket with the page's token, pulls the document
-  and says ``document_ready``, like Bokeh's JavaScript client. Page-open
-  time runs from the GET to the pulled document. Then, every ``--period``
+  and says ``document_ready``, like Bokeh's JavaScript client; the page
+  then sends its plots one by one. Page-open time runs from the GET to the
+  outputs plot's data. Then, every ``--period``
   seconds, the student moves its own session's slider *Fault amplitude
   F_a,1*: a ``PATCH-DOC`` setting the widget model's ``value`` and
   ``value_throttled``, what the browser sends on a release. Update latency
@@ -43,12 +44,14 @@ import collections
 import os
 import random
 import re
+import shlex
 import signal
 import statistics
 import subprocess
 import sys
 import time
 import urllib.request
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -87,9 +90,10 @@ DOCUMENT_READY = {"kind": "MessageSent", "msg_type": "bokeh_event",
 
 # -- the server -------------------------------------------------------------------------------
 
-def start_server(port: int) -> subprocess.Popen:
-    """``panel serve`` with the classroom options on 127.0.0.1:``port``; returns once it answers."""
-    cmd = [sys.executable, "-m", "panel", "serve", *classroom_args("127.0.0.1", port, address="127.0.0.1")]
+def start_server(port: int, extra: Sequence[str] = ()) -> subprocess.Popen:
+    """``panel serve`` with the classroom options (and ``extra`` ones) on 127.0.0.1:``port``; returns
+    once it answers."""
+    cmd = [sys.executable, "-m", "panel", "serve", *classroom_args("127.0.0.1", port, address="127.0.0.1"), *extra]
     env = {**classroom_env(os.environ), "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
     deadline = time.monotonic() + STARTUP_TIMEOUT
@@ -216,6 +220,15 @@ def find_model(models: dict[str, dict], attr: str, value: str) -> dict:
     raise LookupError(f"no model with {attr} = {value!r}")
 
 
+def has_rows(source: dict) -> bool:
+    """Whether a serialized ``ColumnDataSource`` holds data (its column ``t`` is not empty)."""
+    entries = dict(source.get("attributes", {}).get("data", {}).get("entries", []))
+    t = entries.get("t")
+    if isinstance(t, dict):
+        return bool(t.get("shape", [0])[0]) if "shape" in t else bool(t.get("entries") or t.get("array"))
+    return bool(t)
+
+
 def updates_source(message, source_id: str) -> bool:
     """Whether a server ``PATCH-DOC`` replaces (or patches) the data of ``source_id``."""
     for event in message.content.get("events", []):
@@ -242,8 +255,9 @@ class Student(Client):
     """A protocol-level student: a Bokeh session spoken to over one websocket."""
 
     html_bytes: int = 0
-    doc_bytes: int = 0
+    doc_bytes: int = 0               # the pulled document and the patches that bring the plots
     n_models: int = 0
+    _t0: float = 0.0
 
     async def run(self, base: str, delay: float, seconds: float, period: float) -> None:
         """Open the page after ``delay`` s, then move the slider for ``seconds`` s."""
@@ -251,10 +265,9 @@ class Student(Client):
         ws = reader = None
         try:
             ws, receiver, models = await asyncio.wait_for(self._open(base), OPEN_TIMEOUT)
-            slider, source = find_model(models, "title", SLIDER_TITLE), find_model(models, "name", SOURCE_NAME)
+            slider, source = await asyncio.wait_for(self._plots(ws, receiver, models), OPEN_TIMEOUT)
             updated = asyncio.Event()
             reader = asyncio.ensure_future(self._read(ws, receiver, source["id"], updated))
-            await send_events(ws, [DOCUMENT_READY])
             value = slider["attributes"]["value"]
 
             async def change(timeout: float) -> float | None:
@@ -300,11 +313,33 @@ class Student(Client):
         self.doc_bytes = 0
         while (reply := await self._next(ws, receiver, count=True)).msgtype != "PULL-DOC-REPLY":
             pass
-        self.open_time = time.perf_counter() - t0
+        self._t0 = t0
         models: dict[str, dict] = {}
         walk_models(reply.content["doc"], models)
         self.n_models = len(models)
         return ws, receiver, models
+
+    async def _plots(self, ws: WebSocketClientConnectionWrapper, receiver: Receiver,
+                     models: dict[str, dict]) -> tuple[dict, dict]:
+        """Say ``document_ready`` and read on until the outputs' source has come (the page sends
+        its plots once shown): the page is then open. Returns the slider and that source."""
+        await send_events(ws, [DOCUMENT_READY])
+        while True:
+            try:
+                found = find_model(models, "title", SLIDER_TITLE), find_model(models, "name", SOURCE_NAME)
+            except LookupError:
+                message = await self._next(ws, receiver, count=True)
+                if message.msgtype == "PATCH-DOC":
+                    walk_models(message.content, models)
+                continue
+            source_id = found[1]["id"]
+            while not has_rows(models[source_id]):         # built before the first result: wait for it
+                message = await self._next(ws, receiver, count=True)
+                if message.msgtype == "PATCH-DOC" and updates_source(message, source_id):
+                    break
+            self.open_time = time.perf_counter() - self._t0
+            self.n_models = len(models)
+            return found
 
     async def _next(self, ws: WebSocketClientConnectionWrapper, receiver: Receiver, count: bool = False):
         """The next whole message from the server (counting its bytes into ``doc_bytes``)."""
@@ -464,8 +499,9 @@ def report(phases: list[Phase]) -> None:
             print(f"  {ph.kind} N={ph.n}: {(ph.rss_after - ph.rss_before) / ph.n:.1f} MB more per session")
     student = next((c for ph in phases for c in ph.clients if getattr(c, "n_models", 0)), None)
     if student is not None:
-        print(f"initial page: HTML {student.html_bytes / 1024:.0f} kB, then over the websocket a document of "
-              f"{student.doc_bytes / 1024:.0f} kB with {student.n_models} models")
+        print(f"a page until its outputs are drawn: HTML {student.html_bytes / 1024:.0f} kB, then over the websocket "
+              f"{student.doc_bytes / 1024:.0f} kB (the document, then the plots sent after it) with "
+              f"{student.n_models} models")
     page = next((c for ph in phases for c in ph.clients if getattr(c, "resource_bytes", 0)), None)
     if page is not None:
         print(f"Chromium: page, scripts and style sheets {page.resource_bytes / 1024:.0f} kB as transferred")
@@ -479,11 +515,14 @@ def main() -> None:
     parser.add_argument("--period", type=float, default=3.0, help="seconds between a student's slider moves")
     parser.add_argument("--chromium-pages", type=int, nargs="*", default=[1, 5],
                         help="numbers of Chromium pages, one phase each (none: no Chromium)")
+    parser.add_argument("--server-args", default="",
+                        help="more options for panel serve, to compare (e.g. \"--num-procs 2\")")
     args = parser.parse_args()
+    extra = shlex.split(args.server_args)
     port = free_port()
     base = f"http://127.0.0.1:{port}"
     t_start = time.perf_counter()
-    proc = start_server(port)
+    proc = start_server(port, extra)
     phases: list[Phase] = []
     try:
         rss_start = rss_mb(proc.pid)
@@ -501,7 +540,7 @@ def main() -> None:
     finally:
         stop_server(proc)
     print(f"{len(phases)} phases against panel serve with the classroom options "
-          f"({' '.join(classroom_args('127.0.0.1', port, address='127.0.0.1')[1:])}); "
+          f"({' '.join([*classroom_args('127.0.0.1', port, address='127.0.0.1')[1:], *extra])}); "
           f"a slider move every {args.period:g} s for {args.seconds:g} s per phase")
     report(phases)
     print(f"server RSS: {rss_start:.0f} MB after start, {rss_end:.0f} MB at the end "
