@@ -33,9 +33,11 @@ NO_NAME = ":="
 # pool (one thread per core; the compiled kernels release the GIL) and publishes back on
 # the loop, so a heavy run never blocks another student's updates or page build. Panel's
 # --num-threads is not used: it would run one session's callbacks concurrently (an older
-# result could overtake a newer one) and split pn.io.hold batches. --num-procs neither:
+# result could overtake a newer one) and split their batched patches. --num-procs neither:
 # its workers share one socket, a page and its websocket often reach different workers,
-# and the second builds the session again.
+# and the second builds the session again (bench/bench_classroom.py --server-args
+# "--num-procs 2": 30 students' p95 238 against 313 ms, for 18 % more CPU and 37 % more
+# memory, and 10 pages open slower).
 
 
 def _output(cmd: list[str]) -> str:

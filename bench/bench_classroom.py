@@ -33,8 +33,14 @@ one page costs to send (HTML, pulled document and its models, Chromium's
 scripts and style sheets). A one-client phase after others waits until
 the server has dropped their sessions. The defaults take about 5 minutes.
 
+The CPU columns give the server's time and the clients' (this script, Playwright and
+Chromium, which share the machine's cores with the server). ``--cycles 3 --students 10``
+runs the phase three times, each once the server has dropped the sessions of the one
+before: memory that grows from cycle to cycle would be a leak. ``--server-args`` adds
+options to ``panel serve``, to compare them side by side.
+
 Usage: ``python bench/bench_classroom.py [--students 1 10 30] [--seconds 20]
-[--period 3] [--chromium-pages 1 5]``.
+[--period 3] [--chromium-pages 1 5] [--cycles 1] [--server-args "--num-procs 2"]``.
 """
 from __future__ import annotations
 
@@ -143,6 +149,12 @@ def process_tree(pid: int) -> list[int]:
     return pids
 
 
+def clients_cpu(server: int) -> float:
+    """CPU time [s] of this script and its descendants (Playwright's driver, Chromium and its
+    renderers, which share this machine's cores with the server), the ``server``'s tree apart."""
+    return cpu_seconds(os.getpid()) - cpu_seconds(server)
+
+
 def rss_mb(pid: int) -> float:
     """Resident memory [MB] of ``pid`` and its descendants (``VmRSS``)."""
     total = 0
@@ -156,13 +168,13 @@ def rss_mb(pid: int) -> float:
 
 
 def cpu_seconds(pid: int) -> float:
-    """User + system CPU time [s] of ``pid`` and its descendants."""
+    """User + system CPU time [s] of ``pid`` and its descendants (with their children that exited)."""
     total, tick = 0.0, os.sysconf("SC_CLK_TCK")
     for p in process_tree(pid):
         try:
             with open(f"/proc/{p}/stat") as f:
                 fields = f.read().rsplit(")", 1)[1].split()
-            total += (int(fields[11]) + int(fields[12])) / tick
+            total += sum(int(x) for x in fields[11:15]) / tick
         except (OSError, IndexError):
             pass
     return total
@@ -446,7 +458,7 @@ class Phase:
     rss_before: float
     rss_after: float
     cpu: float                       # the server's CPU time [s]
-    client_cpu: float                # this script's CPU time [s] (Chromium's own processes apart)
+    client_cpu: float                # the clients' CPU time [s]: this script, Playwright and Chromium
     wall: float
 
     def latencies(self) -> list[float]:
@@ -473,7 +485,7 @@ def report(phases: list[Phase]) -> None:
           f"{'CPU [s]':<12} |")
     print(f"{'clients':<9}{'N':>3} | {'p50':>5} {'p95':>5} {'max':>5} {'n':>4} {'skip':>4} {'t/o':>3} | "
           f"{'p50':>6} {'p95':>6} {'max':>6} | {'before':>6} {'after':>6} {'growth':>6} | {'server':>6} "
-          f"{'bench':>5} | {'wall s':>6} | errors")
+          f"{'client':>6} | {'wall s':>6} | errors")
     for ph in phases:
         lat = [1000 * x for x in ph.latencies()]
         opens = ph.opens()
@@ -482,7 +494,7 @@ def report(phases: list[Phase]) -> None:
               f"{max(lat, default=float('nan')):>5.0f} {len(lat):>4} {sum(c.skipped for c in ph.clients):>4} "
               f"{sum(c.timeouts for c in ph.clients):>3} | {quantile(opens, 0.5):>6.2f} {quantile(opens, 0.95):>6.2f} "
               f"{max(opens, default=float('nan')):>6.2f} | {ph.rss_before:>6.0f} {ph.rss_after:>6.0f} "
-              f"{ph.rss_after - ph.rss_before:>+6.0f} | {ph.cpu:>6.1f} {ph.client_cpu:>5.1f} | {ph.wall:>6.1f} | "
+              f"{ph.rss_after - ph.rss_before:>+6.0f} | {ph.cpu:>6.1f} {ph.client_cpu:>6.1f} | {ph.wall:>6.1f} | "
               f"{errors}")
     for kind in dict.fromkeys(ph.kind for ph in phases):
         runs = [ph for ph in phases if ph.kind == kind]
@@ -515,6 +527,9 @@ def main() -> None:
     parser.add_argument("--period", type=float, default=3.0, help="seconds between a student's slider moves")
     parser.add_argument("--chromium-pages", type=int, nargs="*", default=[1, 5],
                         help="numbers of Chromium pages, one phase each (none: no Chromium)")
+    parser.add_argument("--cycles", type=int, default=1,
+                        help="run the protocol phases this many times, each on a server that has dropped the "
+                             "sessions of the one before (memory growth across cycles is a leak)")
     parser.add_argument("--server-args", default="",
                         help="more options for panel serve, to compare (e.g. \"--num-procs 2\")")
     args = parser.parse_args()
@@ -526,16 +541,16 @@ def main() -> None:
     phases: list[Phase] = []
     try:
         rss_start = rss_mb(proc.pid)
-        plan = [("protocol", n) for n in args.students] + [("chromium", n) for n in args.chromium_pages]
+        plan = [("protocol", n) for n in args.students] * args.cycles + [("chromium", n) for n in args.chromium_pages]
         for kind, n in plan:
-            time.sleep(SETTLE if n == 1 and phases else 2.0)
-            rss0, cpu0, t0, own0 = rss_mb(proc.pid), cpu_seconds(proc.pid), time.perf_counter(), time.process_time()
+            time.sleep(SETTLE if phases and (n == 1 or args.cycles > 1) else 2.0)
+            rss0, cpu0, t0, own0 = rss_mb(proc.pid), cpu_seconds(proc.pid), time.perf_counter(), clients_cpu(proc.pid)
             if kind == "protocol":
                 clients = asyncio.run(run_students(base, n, args.seconds, args.period))
             else:
                 clients = asyncio.run(run_chromium(f"{base}/main", n, args.seconds, args.period))
             phases.append(Phase(kind, n, clients, rss0, rss_mb(proc.pid), cpu_seconds(proc.pid) - cpu0,
-                                time.process_time() - own0, time.perf_counter() - t0))
+                                clients_cpu(proc.pid) - own0, time.perf_counter() - t0))
         rss_end = rss_mb(proc.pid)
     finally:
         stop_server(proc)
