@@ -37,10 +37,13 @@ The CPU columns give the server's time and the clients' (this script, Playwright
 Chromium, which share the machine's cores with the server). ``--cycles 3 --students 10``
 runs the phase three times, each once the server has dropped the sessions of the one
 before: memory that grows from cycle to cycle would be a leak. ``--server-args`` adds
-options to ``panel serve``, to compare them side by side.
+options to ``panel serve``, to compare them side by side. ``--heavy 1`` (the default)
+puts one student beside another who asks for the heaviest run the page allows (the
+longest simulated time and estimator window): the first's update latency, against its
+median alone.
 
 Usage: ``python bench/bench_classroom.py [--students 1 10 30] [--seconds 20]
-[--period 3] [--chromium-pages 1 5] [--cycles 1] [--server-args "--num-procs 2"]``.
+[--period 3] [--chromium-pages 1 5] [--heavy 1] [--cycles 1] [--server-args "--num-procs 2"]``.
 """
 from __future__ import annotations
 
@@ -77,6 +80,7 @@ from bench_dashboard import (CHROMIUM_ARGS, JS_ARM, JS_DONE, JS_INSTALL, JS_LATE
                              SYSTEM_CHROMIUM, free_port)
 
 SLIDER_TITLE = "Fault amplitude F_a,1"
+HEAVY_SLIDERS = ("Simulated time [s]", "Estimator window T_win [s]")   # at their ends: the page's budget
 SOURCE_NAME = "outputs_source"
 FA1_RANGE = (0.05, 0.6)          # values the students choose from (step 0.01)
 STARTUP_TIMEOUT = 180.0          # server start, numba warm-up included
@@ -266,6 +270,7 @@ def new_value(old: float) -> float:
 class Student(Client):
     """A protocol-level student: a Bokeh session spoken to over one websocket."""
 
+    heavy: bool = False              # asks for the heaviest run the page allows, then moves as the others
     html_bytes: int = 0
     doc_bytes: int = 0               # the pulled document and the patches that bring the plots
     n_models: int = 0
@@ -281,6 +286,13 @@ class Student(Client):
             updated = asyncio.Event()
             reader = asyncio.ensure_future(self._read(ws, receiver, source["id"], updated))
             value = slider["attributes"]["value"]
+            if self.heavy:                         # the longest run and window the sliders reach
+                events = [{"kind": "ModelChanged", "model": {"id": m["id"]}, "attr": attr, "new": m["attributes"]["end"]}
+                          for m in (find_model(models, "title", t) for t in HEAVY_SLIDERS)
+                          for attr in ("value", "value_throttled")]
+                updated.clear()
+                await send_events(ws, events)
+                await asyncio.wait_for(updated.wait(), UPDATE_TIMEOUT)
 
             async def change(timeout: float) -> float | None:
                 nonlocal value
@@ -374,9 +386,10 @@ class Student(Client):
                 updated.set()
 
 
-async def run_students(base: str, n: int, seconds: float, period: float) -> list[Student]:
-    """``n`` students opening their pages 0.1 s one after the other, then moving sliders."""
-    students = [Student() for _ in range(n)]
+async def run_students(base: str, n: int, seconds: float, period: float, heavy: bool = False) -> list[Student]:
+    """``n`` students opening their pages 0.1 s one after the other, then moving sliders; with
+    ``heavy``, one more (the first) whose every change is the heaviest run the page allows."""
+    students = [Student(heavy=True)] * heavy + [Student() for _ in range(n)]
     await asyncio.gather(*(s.run(base, 0.1 * k, seconds, period) for k, s in enumerate(students)))
     return students
 
@@ -462,8 +475,8 @@ class Phase:
     wall: float
 
     def latencies(self) -> list[float]:
-        """Every update latency [s] of the phase."""
-        return [x for c in self.clients for x in c.latencies]
+        """Every update latency [s] of the phase (a heavy student's apart)."""
+        return [x for c in self.clients if not getattr(c, "heavy", False) for x in c.latencies]
 
     def opens(self) -> list[float]:
         """Every page-open time [s] of the phase."""
@@ -503,6 +516,12 @@ def report(phases: list[Phase]) -> None:
         ratios = ", ".join(f"N={ph.n}: update {quantile(ph.latencies(), 0.95) / base:.1f}x, "
                            f"open {quantile(ph.opens(), 0.95) / base_open:.1f}x" for ph in runs)
         print(f"{kind}: p95 at N / median at N={runs[0].n}: {ratios}")
+    alone = next((ph for ph in phases if ph.kind == "protocol" and ph.n == 1), None)
+    for ph in (ph for ph in phases if ph.kind == "heavy" and alone is not None):
+        median = 1000 * quantile(alone.latencies(), 0.5)
+        print(f"heavy neighbour: {ph.n} student(s) beside the heaviest allowed runs: p95 "
+              f"{1000 * quantile(ph.latencies(), 0.95):.0f} ms against 3 x {median:.0f} ms (median alone) + 300 ms "
+              f"= {3 * median + 300:.0f} ms")
     for ph in phases:
         errors = collections.Counter(c.error for c in ph.clients if c.error)
         for error, count in errors.items():
@@ -527,6 +546,8 @@ def main() -> None:
     parser.add_argument("--period", type=float, default=3.0, help="seconds between a student's slider moves")
     parser.add_argument("--chromium-pages", type=int, nargs="*", default=[1, 5],
                         help="numbers of Chromium pages, one phase each (none: no Chromium)")
+    parser.add_argument("--heavy", type=int, nargs="*", default=[1],
+                        help="numbers of students beside one who asks for the heaviest allowed runs, one phase each")
     parser.add_argument("--cycles", type=int, default=1,
                         help="run the protocol phases this many times, each on a server that has dropped the "
                              "sessions of the one before (memory growth across cycles is a leak)")
@@ -541,12 +562,13 @@ def main() -> None:
     phases: list[Phase] = []
     try:
         rss_start = rss_mb(proc.pid)
-        plan = [("protocol", n) for n in args.students] * args.cycles + [("chromium", n) for n in args.chromium_pages]
+        plan = ([("protocol", n) for n in args.students] * args.cycles + [("heavy", n) for n in args.heavy]
+                + [("chromium", n) for n in args.chromium_pages])
         for kind, n in plan:
             time.sleep(SETTLE if phases and (n == 1 or args.cycles > 1) else 2.0)
             rss0, cpu0, t0, own0 = rss_mb(proc.pid), cpu_seconds(proc.pid), time.perf_counter(), clients_cpu(proc.pid)
-            if kind == "protocol":
-                clients = asyncio.run(run_students(base, n, args.seconds, args.period))
+            if kind in ("protocol", "heavy"):
+                clients = asyncio.run(run_students(base, n, args.seconds, args.period, heavy=kind == "heavy"))
             else:
                 clients = asyncio.run(run_chromium(f"{base}/main", n, args.seconds, args.period))
             phases.append(Phase(kind, n, clients, rss0, rss_mb(proc.pid), cpu_seconds(proc.pid) - cpu0,
