@@ -7,11 +7,14 @@ releases it, ``REPEATS`` times per page; each latency runs from the
 the page's watched models has received its new data:
 
 * dashboard: the sources of the outputs, inputs and faults plots, the region
-  contours, the fault marker of the tolerance map, and the status line (the
-  comparison plot stays empty until "Apply replanning", as in the benchmark);
+  contours and the status line (the tabs not shown are not built);
 * floor: the one line's source.
 
-Prints both medians and their ratio. Usage: ``python bench/bench_dashboard.py [--repeats N]``.
+Then bursts: ``BURST`` values of the fault slider set at once (a fast drag, key
+repeat), against one value set the same way, each timed until the faults plot
+shows the last value (the page coalesces: only the newest is computed).
+
+Prints both medians and their ratio, and the burst's ratio to one change. Usage: ``python bench/bench_dashboard.py [--repeats N]``.
 """
 from __future__ import annotations
 
@@ -31,8 +34,8 @@ ROOT = Path(__file__).resolve().parents[1]
 SYSTEM_CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking"]
 REPEATS, WARMUP = 20, 3
-DASHBOARD_MODELS = ["outputs_source", "inputs_source", "faults_source", "regions_contours",
-                    "tolerance_current"]
+BURST = 10
+DASHBOARD_MODELS = ["outputs_source", "inputs_source", "faults_source", "regions_contours"]   # the first screen
 DASHBOARD_TEXT = "ftc-status"            # the status line's HTML model, found by its content
 FLOOR_MODELS = ["floor_source"]
 
@@ -136,6 +139,46 @@ def measure(browser, url: str, models: list[str], text_marker: str | None, slide
     return latencies, first
 
 
+JS_BURST = """([label, values]) => new Promise((resolve) => {
+    const doc = window.Bokeh.documents[0];
+    const slider = Array.from(doc.all_models).find((m) => m.title === label && 'value_throttled' in m);
+    const source = doc.get_model_by_name('faults_source');
+    const last = values[values.length - 1], t0 = performance.now();
+    const check = () => {
+        const fa = source.data.fa1;
+        if (fa.length && Math.abs(fa[fa.length - 1] - last) < 1e-6)           // sent as float32
+            requestAnimationFrame(() => resolve(performance.now() - t0));
+    };
+    source.properties.data.change.connect(check);
+    setTimeout(() => resolve(-1), 20000);
+    for (const v of values) { slider.value = v; slider.value_throttled = v; }
+})"""
+
+
+def bursts(browser, url: str, repeats: int) -> tuple[list[float], list[float]]:
+    """Times [ms] until the last value is drawn: of one value set, and of ``BURST`` values set at once."""
+    page = browser.new_page(viewport={"width": 1680, "height": 1050})
+    page.goto(url)
+    page.wait_for_function("window.Bokeh && Bokeh.documents.length > 0 && "
+                           "Bokeh.documents[0].get_model_by_name('faults_source') && "
+                           "Bokeh.documents[0].get_model_by_name('faults_source').data.fa1.length > 0",
+                           timeout=60_000)
+    page.wait_for_timeout(1500)
+    one, many = [], []
+    for k in range(WARMUP + repeats):
+        base = 0.1 + 0.02 * (k % 5)
+        for n, out in ((1, one), (BURST, many)):
+            values = [round(base + 0.01 * j + (0.3 if n == 1 else 0.0), 2) for j in range(n)]
+            ms = page.evaluate(JS_BURST, ["Fault amplitude F_a,1", values])
+            if ms < 0:
+                raise TimeoutError(f"{values} were not drawn within 20 s")
+            if k >= WARMUP:
+                out.append(ms)
+            page.wait_for_timeout(400)
+    page.close()
+    return one, many
+
+
 def summary(name: str, ms: list[float]) -> str:
     q = statistics.quantiles(ms, n=10)
     return (f"{name:<10} median {statistics.median(ms):7.1f} ms   p10 {q[0]:7.1f}   p90 {q[-1]:7.1f}   "
@@ -156,6 +199,7 @@ def main() -> None:
             floor, floor_rt = measure(browser, f"{base}/floor_app", FLOOR_MODELS, None, "Frequency", args.repeats)
             dash, dash_rt = measure(browser, f"{base}/main", DASHBOARD_MODELS, DASHBOARD_TEXT,
                            "Fault amplitude F_a,1", args.repeats)
+            one, many = bursts(browser, f"{base}/main", max(5, args.repeats // 2))
             browser.close()
     finally:
         proc.terminate()
@@ -167,6 +211,9 @@ def main() -> None:
           f"floor {statistics.median(floor_rt):.1f} ms, dashboard {statistics.median(dash_rt):.1f} ms")
     ratio = statistics.median(dash) / statistics.median(floor)
     print(f"ratio dashboard / floor (medians): {ratio:.2f}")
+    print(summary("1 value", one))
+    print(summary(f"{BURST} values", many))
+    print(f"ratio {BURST} values at once / one value (medians): {statistics.median(many) / statistics.median(one):.2f}")
 
 
 if __name__ == "__main__":
