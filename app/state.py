@@ -272,10 +272,8 @@ class DashboardState(param.Parameterized):
             log.error("computation failed", exc_info=exc)
             text = f"The computation failed ({type(exc).__name__}: {exc})"
         shown = self.result is not None
-        if self._reject(text, back_to=self.result.values if shown else scenario_defaults()) and not shown:
-            self.recompute()
-        else:
-            self._accepted = scenario_values(self.scenario)
+        self._reject(text, back_to=self.result.values if shown else scenario_defaults(), recompute=not shown)
+        self._accepted = scenario_values(self.scenario)
         with param.edit_constant(self):
             self.param.update(updating_run=False, updating_regions=False)
 
@@ -329,14 +327,18 @@ class DashboardState(param.Parameterized):
                 return f"{label_of(name)} = {value:g} is not allowed: it must be in [{lo:g}, {hi:g}] now ({exc})"
         return str(exc)
 
-    def _reject(self, text: str, back_to: dict | None = None) -> bool:
+    def _reject(self, text: str, back_to: dict | None = None, recompute: bool = False) -> None:
         """Say why a change was refused; put the scenario back to the values ``back_to`` (if given).
 
         A value refused before computing goes back to the latest accepted request
         (which is shown, or will be once computed); a computation that fails goes
-        back to the shown result. ``True`` if a value changed.
+        back to the shown result, or with none shown yet to the defaults, which are
+        then computed (``recompute``): that result keeps the message, as part of
+        the refusal.
         """
         changed = self._roll_back(back_to) if back_to is not None else []
+        if changed and recompute:
+            self.recompute()
         back = ""
         if changed:
             labels = ", ".join(f"{label_of(k)} = {v:g}" if isinstance(v, float) else f"{label_of(k)} = {v}"
@@ -346,7 +348,6 @@ class DashboardState(param.Parameterized):
         with param.edit_constant(self):
             self.message = f"{text.rstrip('.')}.{back}"
         self.param.trigger("rejected")
-        return bool(changed)
 
     def _roll_back(self, good: dict) -> list[tuple[str, object]]:
         """Put the scenario back to the values ``good``; return what changed."""

@@ -508,3 +508,23 @@ def test_a_link_refused_before_the_first_result_keeps_its_good_values(monkeypatc
     pool.run_next()
     run_loop(doc)
     assert state.result.values["fa1"] == 0.2 and state.result.values["Tf"] == 6.0
+
+
+def test_a_first_run_beyond_the_budget_keeps_its_message(monkeypatch):
+    # ?Ts=0.00001: valid for the scenario, refused by the page's budget once computed, before any
+    # result is shown: the defaults are computed instead, and their result keeps the message
+    pool = ManualPool()
+    monkeypatch.setattr(state_module, "WORKERS", pool)
+    doc = LoopDocument()
+    pn.state._loaded[doc] = False
+    from panel.io.state import set_curdoc
+    with set_curdoc(doc):
+        state = DashboardState(background=True)
+        state.scenario.Ts = 1e-5                             # the link, before the page is rendered
+        pn.state._schedule_on_load(doc, None)
+    pool.run_next()
+    run_loop(doc)                                            # refused: back to the defaults, computed next
+    assert "budget" in state.message and state.scenario.Ts == 0.001
+    pool.run_next()
+    run_loop(doc)
+    assert state.result.values["Ts"] == 0.001 and "budget" in state.message
