@@ -5,6 +5,7 @@ import numpy as np
 import panel as pn
 import pytest
 from bokeh.document import Document
+from panel.io.state import set_curdoc
 
 import app.compute as compute_module
 import app.state as state_module
@@ -375,6 +376,20 @@ def served(monkeypatch):
     return state, pool, doc
 
 
+@pytest.fixture
+def loading(monkeypatch):
+    """``(state, pool, doc, render)``: a background DashboardState of a served page that the browser
+    has not rendered yet, a manual worker pool, and ``render()``, what the browser's
+    ``document_ready`` triggers."""
+    pool = ManualPool()
+    monkeypatch.setattr(state_module, "WORKERS", pool)
+    doc = LoopDocument()
+    pn.state._loaded[doc] = False                            # served, not rendered yet
+    with set_curdoc(doc):
+        state = DashboardState(background=True)
+    return state, pool, doc, lambda: pn.state._schedule_on_load(doc, None)
+
+
 def test_background_publishes_the_run_then_the_regions(served, monkeypatch):
     state, pool, doc = served
     phases = []
@@ -462,18 +477,12 @@ def test_a_first_phase_arriving_after_the_complete_result_is_ignored(served):
     assert state.result.complete and state.result.values["fa1"] == 0.14
 
 
-def test_a_served_page_computes_once_it_has_been_rendered(monkeypatch):
+def test_a_served_page_computes_once_it_has_been_rendered(loading):
     # results posted before the browser rendered the page could be lost or replayed out of order
-    from panel.io.state import set_curdoc
-    pool = ManualPool()
-    monkeypatch.setattr(state_module, "WORKERS", pool)
-    doc = LoopDocument()
-    pn.state._loaded[doc] = False                            # served, not rendered yet
-    with set_curdoc(doc):
-        state = DashboardState(background=True)
-        state.scenario.fa1 = 0.16                            # a link's value, set while the page loads
-        assert pool.jobs == [] and state.result is None      # nothing computed before the page is there
-        pn.state._schedule_on_load(doc, None)                # what the browser's document_ready triggers
+    state, pool, doc, render = loading
+    state.scenario.fa1 = 0.16                                # a link's value, set while the page loads
+    assert pool.jobs == [] and state.result is None          # nothing computed before the page is there
+    render()
     assert len(pool.jobs) == 1                               # then one run, of the latest values
     pool.run_next()
     run_loop(doc)
@@ -491,37 +500,25 @@ def test_a_refusal_rolls_back_to_the_request_in_flight(served):
     assert state.result.values["fa1"] == 0.2 == state.scenario.fa1   # the sliders show what is plotted
 
 
-def test_a_link_refused_before_the_first_result_keeps_its_good_values(monkeypatch):
+def test_a_link_refused_before_the_first_result_keeps_its_good_values(loading):
     # a served page computes nothing before it is rendered; the link is applied (and re-applied when
     # the browser reports its URL) meanwhile: the refusal of Tf must not undo fa1
-    pool = ManualPool()
-    monkeypatch.setattr(state_module, "WORKERS", pool)
-    doc = LoopDocument()
-    pn.state._loaded[doc] = False
-    from panel.io.state import set_curdoc
-    with set_curdoc(doc):
-        state = DashboardState(background=True)
-        state.scenario.param.update(Tf=16.0, fa1=0.2)        # ?Tf=16&fa1=0.2
-        state.scenario.Tf = 16.0                             # the same link once more
-        assert (state.scenario.Tf, state.scenario.fa1) == (6.0, 0.2) and "T_f" in state.message
-        pn.state._schedule_on_load(doc, None)
+    state, pool, doc, render = loading
+    state.scenario.param.update(Tf=16.0, fa1=0.2)            # ?Tf=16&fa1=0.2
+    state.scenario.Tf = 16.0                                 # the same link once more
+    assert (state.scenario.Tf, state.scenario.fa1) == (6.0, 0.2) and "T_f" in state.message
+    render()
     pool.run_next()
     run_loop(doc)
     assert state.result.values["fa1"] == 0.2 and state.result.values["Tf"] == 6.0
 
 
-def test_a_first_run_beyond_the_budget_keeps_its_message(monkeypatch):
+def test_a_first_run_beyond_the_budget_keeps_its_message(loading):
     # ?Ts=0.00001: valid for the scenario, refused by the page's budget once computed, before any
     # result is shown: the defaults are computed instead, and their result keeps the message
-    pool = ManualPool()
-    monkeypatch.setattr(state_module, "WORKERS", pool)
-    doc = LoopDocument()
-    pn.state._loaded[doc] = False
-    from panel.io.state import set_curdoc
-    with set_curdoc(doc):
-        state = DashboardState(background=True)
-        state.scenario.Ts = 1e-5                             # the link, before the page is rendered
-        pn.state._schedule_on_load(doc, None)
+    state, pool, doc, render = loading
+    state.scenario.Ts = 1e-5                                 # the link, before the page is rendered
+    render()
     pool.run_next()
     run_loop(doc)                                            # refused: back to the defaults, computed next
     assert "budget" in state.message and state.scenario.Ts == 0.001
