@@ -21,7 +21,7 @@ def rhs(mc, x1: float, x2: float, x3: float, u1: float, u2: float, f1: float, f2
             (mc[C3] * x1 * x2) * mc[IM3])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")   # inlined: a call per step cost 12 %
 def _rk4(mc, F, x1, x2, x3, t, h, u1, u2):
     """One classical RK4 step of (2) on ``[t, t + h]``, inside which no fault switches."""
     f10, df1 = fault_affine(F, 0, t, u1)

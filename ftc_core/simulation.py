@@ -213,6 +213,7 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
         Z[(-i) & mask, _U1], Z[(-i) & mask, _U2] = u_rest[0], u_rest[1]
     _resync(M, Z, taps, poly, mask, -1)       # moment sums of the window ending at k = -1
     fir = np.empty(N_CHANNELS)
+    all_poly = poly.all()                     # loop-invariant: the channel loop is unswitched on it
     z = np.empty(N_CHANNELS)
     K1, K2, K3 = gains[0], gains[1], gains[2]
     x1, x2, x3 = x0[0], x0[1], x0[2]
@@ -244,7 +245,7 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
                 _resync(M, Z, taps, poly, mask, k)
             for c in range(N_CHANNELS):
                 L = taps[c]
-                if poly[c]:                           # O(1): slide the moment sums by one sample
+                if all_poly or poly[c]:               # O(1): slide the moment sums by one sample
                     if not resync:
                         old = Z[(k - L) & mask, c]
                         M[c, 2] += 2.0 * M[c, 1] + M[c, 0] - L * L * old
