@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 MAX_POINTS = 1200          # about two points per pixel column of a plot
 
@@ -33,20 +34,32 @@ def minmax_decimate(t: np.ndarray, columns: dict[str, np.ndarray],
         return t, columns
     buckets = max_points // 2
     width = -(-n // buckets)                     # ceil: every sample lands in a bucket
-    pad = buckets * width - n
-    idx = np.minimum(np.arange(buckets * width), n - 1).reshape(buckets, width)
+    lo = np.minimum(np.arange(buckets) * width, n - 1)          # each bucket's first and last sample
+    last = np.minimum(np.arange(1, buckets + 1) * width - 1, n - 1)
     t_out = np.empty(2 * buckets)
-    t_out[0::2] = t[idx[:, 0]]
-    t_out[1::2] = t[idx[:, -1]]
-    if pad:
-        t_out[-1] = t[-1]
-    names = list(columns)
-    Y = np.column_stack([np.asarray(columns[k], dtype=float) for k in names])[idx]   # (buckets, width, k)
-    nan = np.isnan(Y)
-    i_min = np.argmin(np.where(nan, np.inf, Y), axis=1)                              # (buckets, k)
-    i_max = np.argmax(np.where(nan, -np.inf, Y), axis=1)
-    rows, cols = np.arange(buckets)[:, None], np.arange(len(names))[None, :]
-    out = np.empty((2 * buckets, len(names)))
-    out[0::2] = Y[rows, np.minimum(i_min, i_max), cols]
-    out[1::2] = Y[rows, np.maximum(i_min, i_max), cols]
-    return t_out, {k: out[:, j] for j, k in enumerate(names)}
+    t_out[0::2], t_out[1::2] = t[lo], t[last]
+    return t_out, {k: _minmax(np.asarray(y, dtype=float), buckets, width) for k, y in columns.items()}
+
+
+@njit(cache=True)
+def _minmax(y, buckets, width):
+    """Per bucket of ``width`` samples of ``y`` (the last one cut at ``n``; past ``n``, the last
+    sample): its minimum and maximum, the earlier first. NaN is skipped; an all-NaN bucket gives
+    NaN. One pass over the data."""
+    n = len(y)
+    out = np.empty(2 * buckets)
+    for b in range(buckets):
+        lo = min(b * width, n - 1)
+        hi = max(min((b + 1) * width, n), lo + 1)
+        i_min = i_max = lo
+        for i in range(lo, hi):
+            v = y[i]
+            if np.isnan(v):
+                continue
+            if np.isnan(y[i_min]) or v < y[i_min]:
+                i_min = i
+            if np.isnan(y[i_max]) or v > y[i_max]:
+                i_max = i
+        out[2 * b] = y[min(i_min, i_max)]
+        out[2 * b + 1] = y[max(i_min, i_max)]
+    return out

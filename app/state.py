@@ -6,8 +6,10 @@ several parameters in one batch), runs :mod:`app.compute`. On a server
 (``background=True``) the work runs in a thread pool shared by all sessions,
 off the event loop, so one session never blocks another; changes that arrive
 meanwhile are coalesced (the latest wins, stale results are dropped), and the
-result is published in two steps: first the run (time series, badge), then
-the regions. A change that is refused is rolled back, and the page says why.
+result is published in two steps when the regions take long: first the run
+(time series, badge), then the regions; regions ready within
+:data:`FIRST_WAIT_MS` of the run go out with it, as one patch. A change that
+is refused is rolled back, and the page says why.
 """
 from __future__ import annotations
 
@@ -31,6 +33,7 @@ log = logging.getLogger(__name__)
 WORKERS = ThreadPoolExecutor(max_workers=os.cpu_count() or 2, thread_name_prefix="ftc-compute")
 """Runs the sessions' computations off the server's event loop (the compiled kernels release the GIL)."""
 BUSY_DELAY_MS = 150          # a view shows that it is updating once its data is this late
+FIRST_WAIT_MS = 40           # the run waits this long for its regions, to be drawn with them in one go
 
 
 class DashboardState(param.Parameterized):
@@ -220,7 +223,7 @@ class DashboardState(param.Parameterized):
             except Exception as exc:
                 doc.add_next_tick_callback(partial(self._done, gen, None, exc))
                 return
-            doc.add_next_tick_callback(partial(self._first, gen, first))
+            doc.add_next_tick_callback(partial(self._first_ready, gen, first))
             if gen != self._generation:               # superseded: skip the regions of a stale run
                 doc.add_next_tick_callback(partial(self._done, gen, None, None))
                 return
@@ -238,6 +241,11 @@ class DashboardState(param.Parameterized):
             with held(self._doc), param.edit_constant(self):
                 self.param.update(updating_run=self.result is None or self.result.values != scenario_values(
                     self.scenario), updating_regions=True)
+
+    def _first_ready(self, gen: int, result: Result) -> None:
+        """The run of request ``gen`` is computed: show it in :data:`FIRST_WAIT_MS`, unless its
+        regions are done by then and go out with it (one patch, one redraw of the page)."""
+        self._doc.add_timeout_callback(partial(self._first, gen, result), FIRST_WAIT_MS)
 
     def _first(self, gen: int, result: Result) -> None:
         """The run of request ``gen`` is ready: show it, unless a newer request came in."""

@@ -34,7 +34,8 @@ scripts and style sheets). A one-client phase after others waits until
 the server has dropped their sessions. The defaults take about 5 minutes.
 
 The CPU columns give the server's time and the clients' (this script, Playwright and
-Chromium, which share the machine's cores with the server). ``--cycles 3 --students 10``
+Chromium, which share the machine's cores with the server); *busy* is the share of the
+machine's cores in use during the phase, by any process. ``--cycles 3 --students 10``
 runs the phase three times, each once the server has dropped the sessions of the one
 before: memory that grows from cycle to cycle would be a leak. ``--server-args`` adds
 options to ``panel serve``, to compare them side by side. ``--heavy 1`` (the default)
@@ -68,7 +69,6 @@ from bokeh.client.websocket import WebSocketClientConnectionWrapper
 from bokeh.protocol import Protocol
 from bokeh.protocol.messages.patch_doc import patch_doc
 from bokeh.protocol.receiver import Receiver
-from playwright.async_api import TimeoutError as PlaywrightTimeoutError
 from playwright.async_api import async_playwright
 from tornado.httpclient import AsyncHTTPClient, HTTPRequest
 from tornado.websocket import websocket_connect
@@ -76,7 +76,7 @@ from tornado.websocket import websocket_connect
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from app.serve import classroom_args, classroom_env  # noqa: E402
-from bench_dashboard import (CHROMIUM_ARGS, JS_ARM, JS_DONE, JS_INSTALL, JS_LATENCY,  # noqa: E402
+from bench_dashboard import (CHROMIUM_ARGS, JS_ARM, JS_INSTALL, JS_LATENCY, JS_WAIT, OPEN_POLL_MS,  # noqa: E402
                              SYSTEM_CHROMIUM, free_port)
 
 SLIDER_TITLE = "Fault amplitude F_a,1"
@@ -182,6 +182,15 @@ def cpu_seconds(pid: int) -> float:
         except (OSError, IndexError):
             pass
     return total
+
+
+def machine_jiffies() -> tuple[int, int]:
+    """Busy and total CPU time of the whole machine so far, in clock ticks (``/proc/stat``): what
+    any process used, also those the process trees above miss."""
+    with open("/proc/stat") as f:
+        values = [int(x) for x in f.readline().split()[1:9]]
+    idle = values[3] + values[4]                   # idle, iowait
+    return sum(values) - idle, sum(values)
 
 
 # -- the clients -------------------------------------------------------------------------------
@@ -414,7 +423,7 @@ class ChromiumPage(Client):
             await page.wait_for_function(
                 f"window.Bokeh && Bokeh.documents.length > 0 && Bokeh.documents[0].get_model_by_name('{SOURCE_NAME}')"
                 f" && Bokeh.documents[0].get_model_by_name('{SOURCE_NAME}').data.t.length > 0",
-                timeout=OPEN_TIMEOUT * 1000)
+                timeout=OPEN_TIMEOUT * 1000, polling=OPEN_POLL_MS)
             self.open_time = time.perf_counter() - t0
             self.resource_bytes = await page.evaluate(JS_RESOURCE_BYTES)
             await page.evaluate(JS_INSTALL, [[SOURCE_NAME], None])
@@ -432,9 +441,7 @@ class ChromiumPage(Client):
                 await page.mouse.move(x + (10 if moves % 2 == 0 else -10), y, steps=4)
                 await page.mouse.up()
                 moves += 1
-                try:
-                    await page.wait_for_function(JS_DONE, timeout=timeout * 1000, polling=5)
-                except PlaywrightTimeoutError:
+                if not await page.evaluate(JS_WAIT, timeout * 1000):
                     return None
                 total, _ = await page.evaluate(JS_LATENCY)
                 return total / 1000
@@ -473,6 +480,7 @@ class Phase:
     cpu: float                       # the server's CPU time [s]
     client_cpu: float                # the clients' CPU time [s]: this script, Playwright and Chromium
     wall: float
+    busy: float                      # share of the machine's cores busy during the phase (any process)
 
     def latencies(self) -> list[float]:
         """Every update latency [s] of the phase (a heavy student's apart)."""
@@ -495,10 +503,10 @@ def quantile(values: list[float], q: float) -> float:
 def report(phases: list[Phase]) -> None:
     """Print the table, the ratios to N = 1 and the size of the initial document."""
     print(f"{'':<12} | {'update latency [ms]':<31} | {'page open [s]':<20} | {'RSS [MB]':<20} | "
-          f"{'CPU [s]':<12} |")
+          f"{'CPU [s]':<12} | {'':<6} | {'':<4} |")
     print(f"{'clients':<9}{'N':>3} | {'p50':>5} {'p95':>5} {'max':>5} {'n':>4} {'skip':>4} {'t/o':>3} | "
           f"{'p50':>6} {'p95':>6} {'max':>6} | {'before':>6} {'after':>6} {'growth':>6} | {'server':>6} "
-          f"{'client':>6} | {'wall s':>6} | errors")
+          f"{'client':>6} | {'wall s':>6} | busy | errors")
     for ph in phases:
         lat = [1000 * x for x in ph.latencies()]
         opens = ph.opens()
@@ -508,7 +516,7 @@ def report(phases: list[Phase]) -> None:
               f"{sum(c.timeouts for c in ph.clients):>3} | {quantile(opens, 0.5):>6.2f} {quantile(opens, 0.95):>6.2f} "
               f"{max(opens, default=float('nan')):>6.2f} | {ph.rss_before:>6.0f} {ph.rss_after:>6.0f} "
               f"{ph.rss_after - ph.rss_before:>+6.0f} | {ph.cpu:>6.1f} {ph.client_cpu:>6.1f} | {ph.wall:>6.1f} | "
-              f"{errors}")
+              f"{100 * ph.busy:>3.0f}% | {errors}")
     for kind in dict.fromkeys(ph.kind for ph in phases):
         runs = [ph for ph in phases if ph.kind == kind]
         base = quantile(runs[0].latencies(), 0.5)
@@ -567,12 +575,15 @@ def main() -> None:
         for kind, n in plan:
             time.sleep(SETTLE if phases and (n == 1 or args.cycles > 1) else 2.0)
             rss0, cpu0, t0, own0 = rss_mb(proc.pid), cpu_seconds(proc.pid), time.perf_counter(), clients_cpu(proc.pid)
+            busy0, total0 = machine_jiffies()
             if kind in ("protocol", "heavy"):
                 clients = asyncio.run(run_students(base, n, args.seconds, args.period, heavy=kind == "heavy"))
             else:
                 clients = asyncio.run(run_chromium(f"{base}/main", n, args.seconds, args.period))
+            busy1, total1 = machine_jiffies()
             phases.append(Phase(kind, n, clients, rss0, rss_mb(proc.pid), cpu_seconds(proc.pid) - cpu0,
-                                clients_cpu(proc.pid) - own0, time.perf_counter() - t0))
+                                clients_cpu(proc.pid) - own0, time.perf_counter() - t0,
+                                (busy1 - busy0) / max(total1 - total0, 1)))
         rss_end = rss_mb(proc.pid)
     finally:
         stop_server(proc)

@@ -41,14 +41,14 @@ FLOOR_MODELS = ["floor_source"]
 
 JS_INSTALL = """([names, textMarker]) => {
     const doc = window.Bokeh.documents[0];
-    const bench = window.__bench = {pending: null, t0: null, first: null, done: null};
+    const bench = window.__bench = {pending: null, t0: null, first: null, done: null, settled: null};
     const mark = (key) => {
         if (bench.pending === null || bench.t0 === null) return;
         if (bench.first === null) bench.first = performance.now();
         bench.pending.delete(key);
         if (bench.pending.size === 0 && bench.done === null) {
             bench.done = -1;
-            requestAnimationFrame(() => { bench.done = performance.now(); });
+            requestAnimationFrame(() => { bench.done = performance.now(); bench.settled(); });
         }
     };
     const keys = [];
@@ -72,8 +72,13 @@ JS_INSTALL = """([names, textMarker]) => {
     return keys.length;
 }"""
 JS_ARM = ("() => { const b = window.__bench; b.pending = new Set(b.keys); "
-          "b.t0 = null; b.first = null; b.done = null; }")
-JS_DONE = "() => window.__bench.done !== null && window.__bench.done > 0"
+          "b.t0 = null; b.first = null; b.done = null; "
+          "b.wait = new Promise((resolve) => { b.settled = resolve; }); }")
+# waits for the armed change without polling (a page polled every few ms or every frame is a page
+# kept busy: with ten of them the harness, not the dashboard, would fill the cores); false on time-out
+JS_WAIT = ("(ms) => Promise.race([window.__bench.wait.then(() => true), "
+           "new Promise((resolve) => setTimeout(() => resolve(false), ms))])")
+OPEN_POLL_MS = 100       # how often a loading page is asked whether its plot has data
 JS_LATENCY = "() => [window.__bench.done - window.__bench.t0, window.__bench.first - window.__bench.t0]"
 
 
@@ -114,7 +119,7 @@ def measure(browser, url: str, models: list[str], text_marker: str | None, slide
     page.wait_for_function(f"window.Bokeh && Bokeh.documents.length > 0 && "
                            f"Bokeh.documents[0].get_model_by_name('{models[0]}') && "
                            f"Object.values(Bokeh.documents[0].get_model_by_name('{models[0]}').data)[0].length > 0",
-                           timeout=60_000)
+                           timeout=60_000, polling=OPEN_POLL_MS)
     page.wait_for_timeout(1500)
     page.evaluate(JS_INSTALL, [models, text_marker])
     handle = page.locator(".bk-input-group", has_text=slider_label).locator(".noUi-handle").first
@@ -129,7 +134,8 @@ def measure(browser, url: str, models: list[str], text_marker: str | None, slide
         page.mouse.down()
         page.mouse.move(x + dx, y, steps=4)
         page.mouse.up()
-        page.wait_for_function(JS_DONE, timeout=30_000, polling=5)
+        if not page.evaluate(JS_WAIT, 30_000):
+            raise TimeoutError("the page did not settle within 30 s")
         if k >= WARMUP:
             total, round_trip = page.evaluate(JS_LATENCY)
             latencies.append(total)
@@ -162,7 +168,7 @@ def bursts(browser, url: str, repeats: int) -> tuple[list[float], list[float]]:
     page.wait_for_function("window.Bokeh && Bokeh.documents.length > 0 && "
                            "Bokeh.documents[0].get_model_by_name('faults_source') && "
                            "Bokeh.documents[0].get_model_by_name('faults_source').data.fa1.length > 0",
-                           timeout=60_000)
+                           timeout=60_000, polling=OPEN_POLL_MS)
     page.wait_for_timeout(1500)
     one, many = [], []
     for k in range(WARMUP + repeats):

@@ -390,16 +390,29 @@ def loading(monkeypatch):
     return state, pool, doc, lambda: pn.state._schedule_on_load(doc, None)
 
 
-def test_background_publishes_the_run_then_the_regions(served, monkeypatch):
+def test_background_publishes_the_run_first_when_its_regions_are_late(served):
     state, pool, doc = served
     phases = []
     state.param.watch(lambda e: phases.append(e.new.complete), "result")
     state.update(fa1=0.1)
     assert state.result.values["fa1"] == 0.3                 # nothing computed on the caller's thread
     pool.run_next()
-    run_loop(doc)
+    doc.next_ticks.pop(0)()                                  # the run is ready: it waits FIRST_WAIT_MS ...
+    run_loop(doc, timeouts=True)                             # ... which end before the regions' callback runs
     assert phases == [False, True]                           # time series first, regions after
     assert state.result.values["fa1"] == 0.1 and state.result.complete
+
+
+def test_regions_ready_within_the_wait_go_out_with_the_run(served):
+    state, pool, doc = served
+    phases = []
+    state.param.watch(lambda e: phases.append(e.new.complete), "result")
+    state.update(fa1=0.1)
+    pool.run_next()
+    run_loop(doc)                                            # both phases done before the wait ends
+    run_loop(doc, timeouts=True)                             # then the run's own publication is void
+    assert phases == [True]                                  # one publication: one patch, one redraw
+    assert state.result.values["fa1"] == 0.1
 
 
 def test_changes_during_a_run_are_coalesced_latest_wins(served, count_computes):

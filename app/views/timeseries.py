@@ -46,6 +46,7 @@ class TimeSeriesView(pn.viewable.Viewer):
         style_legend(self.figure, place="below", ncols=3)
         self._pane = pn.pane.Bokeh(self.figure, sizing_mode="stretch_width")
         self._layout = explained(self._pane, text=self.explanation)
+        self._drawn = None                   # the run whose series the source holds
         if self.state.result is not None:
             self.refresh()
 
@@ -74,8 +75,12 @@ class TimeSeriesView(pn.viewable.Viewer):
 
     @param.depends("state.result", watch=True)
     def refresh(self) -> None:
-        """Replace the source's data from the current result, in place."""
+        """Replace the source's data from the current result, in place (not again when only the
+        result's second phase, the regions, is new: its run is the one drawn)."""
         result = self.state.result
+        if result.sim is self._drawn:
+            return
+        self._drawn = result.sim
         if self.shows(result):
             t, cols = minmax_decimate(result.sim.t, self.series(result))
             # float32 halves what goes over the websocket; plenty for pixels and tooltips
