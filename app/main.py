@@ -22,6 +22,8 @@ doc = pn.state.curdoc
 # the document's model graph is walked once, when the page is complete, not on each of its roots
 # (half of the page's build time; the build runs on the server's one event loop)
 with doc.models.freeze() if doc is not None else contextlib.nullcontext():
-    dashboard = Dashboard(state=DashboardState(background=True))   # computations off the event loop
+    state = DashboardState(background=True)          # computations off the event loop
+    dashboard = Dashboard(state=state)
     dashboard.sync_url()
+    state.settle_first()                              # a small first run is sent with the page
     dashboard.template().servable()

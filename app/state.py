@@ -33,6 +33,7 @@ log = logging.getLogger(__name__)
 WORKERS = ThreadPoolExecutor(max_workers=os.cpu_count() or 2, thread_name_prefix="ftc-compute")
 """Runs the sessions' computations off the server's event loop (the compiled kernels release the GIL)."""
 BUSY_DELAY_MS = 150          # a view shows that it is updating once its data is this late
+INLINE_MAX_SAMPLES = 50_000  # a page's first run up to this size is computed as the page is built (~15 ms)
 FIRST_WAIT_MS = 40           # the run waits this long for its regions, to be drawn with them in one go
 
 
@@ -190,6 +191,22 @@ class DashboardState(param.Parameterized):
         if self._loaded and not self._running:
             self._launch()
         return True
+
+    def settle_first(self) -> None:
+        """Compute the first result now, in the caller's thread, if its run is small (at most
+        :data:`INLINE_MAX_SAMPLES` samples).
+
+        For a served page under construction: the page then leaves with its plots
+        filled, which spares the browser a second layout and drawing of every
+        plot (a fifth of its work to open the page) and the page a round trip.
+        A larger first run waits, as any other, for the page to be rendered and
+        runs in the worker pool.
+        """
+        s = self._wanted
+        if s is None or self._loaded or self._running or s.T_end / s.Ts > INLINE_MAX_SAMPLES:
+            return
+        self._wanted = None
+        self._compute_here()
 
     def _on_load(self) -> None:
         """The browser has rendered the page: from now on, every change it is sent arrives.

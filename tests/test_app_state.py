@@ -538,3 +538,39 @@ def test_a_first_run_beyond_the_budget_keeps_its_message(loading):
     pool.run_next()
     run_loop(doc)
     assert state.result.values["Ts"] == 0.001 and "budget" in state.message
+
+
+def test_a_small_first_run_is_sent_with_the_page(loading):
+    # computed while the page is built: the page leaves with its plots filled (no second drawing)
+    state, pool, doc, render = loading
+    state.scenario.fa1 = 0.16                                # a link's value, set while the page loads
+    state.settle_first()
+    assert state.result.complete and state.result.values["fa1"] == 0.16
+    assert pool.jobs == [] and doc.next_ticks == []          # nothing posted to a session not there yet
+    render()
+    assert pool.jobs == []                                   # rendered: nothing is left to compute
+
+
+def test_a_large_first_run_waits_for_the_rendered_page(loading):
+    state, pool, doc, render = loading
+    state.scenario.param.update(T_end=60.0, Ts=0.0005)       # 120 000 samples: in the budget, not inline
+    assert 60.0 / 0.0005 > state_module.INLINE_MAX_SAMPLES
+    state.settle_first()
+    assert state.result is None and pool.jobs == []
+    render()
+    pool.run_next()
+    run_loop(doc)
+    assert state.result.values["T_end"] == 60.0 and state.result.complete
+
+
+def test_a_first_run_refused_as_the_page_is_built_keeps_its_message(loading):
+    # T_win / Ts = 2500 samples per window: beyond the page's budget, found when computing inline
+    state, pool, doc, render = loading
+    state.scenario.param.update(Ts=0.0004, T_win=1.0)
+    state.settle_first()
+    assert "budget" in state.message and state.result is None
+    assert (state.scenario.Ts, state.scenario.T_win) == (0.001, 0.1)   # back to the defaults ...
+    render()
+    pool.run_next()                                          # ... computed once the page is there
+    run_loop(doc)
+    assert state.result.values["Ts"] == 0.001 and "budget" in state.message
