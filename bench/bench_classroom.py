@@ -33,9 +33,9 @@ one page costs to send (HTML, pulled document and its models, Chromium's
 scripts and style sheets). A one-client phase after others waits until
 the server has dropped their sessions. The defaults take about 5 minutes.
 
-The CPU columns give the server's time and the clients' (this script, Playwright and
-Chromium, which share the machine's cores with the server); *busy* is the share of the
-machine's cores in use during the phase, by any process. ``--cycles 3 --students 10``
+The CPU columns give the server's time and the rest of the machine's (the clients: this
+script, Playwright and Chromium, which share the machine's cores with the server); *busy* is
+the share of the machine's cores in use during the phase. ``--cycles 3 --students 10``
 runs the phase three times, each once the server has dropped the sessions of the one
 before: memory that grows from cycle to cycle would be a leak. ``--server-args`` adds
 options to ``panel serve``, to compare them side by side. ``--heavy 1`` (the default)
@@ -153,12 +153,6 @@ def process_tree(pid: int) -> list[int]:
     return pids
 
 
-def clients_cpu(server: int) -> float:
-    """CPU time [s] of this script and its descendants (Playwright's driver, Chromium and its
-    renderers, which share this machine's cores with the server), the ``server``'s tree apart."""
-    return cpu_seconds(os.getpid()) - cpu_seconds(server)
-
-
 def rss_mb(pid: int) -> float:
     """Resident memory [MB] of ``pid`` and its descendants (``VmRSS``)."""
     total = 0
@@ -185,8 +179,10 @@ def cpu_seconds(pid: int) -> float:
 
 
 def machine_jiffies() -> tuple[int, int]:
-    """Busy and total CPU time of the whole machine so far, in clock ticks (``/proc/stat``): what
-    any process used, also those the process trees above miss."""
+    """Busy and total CPU time of the whole machine so far, in clock ticks (``/proc/stat``). The
+    clients' share is the machine's less the server's: Chromium starts its renderers from a thread
+    other than its main one, and ``/proc/PID/task/PID/children`` (:func:`process_tree`) lists only
+    the main thread's children, so a process tree from here misses most of the browsers' time."""
     with open("/proc/stat") as f:
         values = [int(x) for x in f.readline().split()[1:9]]
     idle = values[3] + values[4]                   # idle, iowait
@@ -478,9 +474,15 @@ class Phase:
     rss_before: float
     rss_after: float
     cpu: float                       # the server's CPU time [s]
-    client_cpu: float                # the clients' CPU time [s]: this script, Playwright and Chromium
+    machine_cpu: float               # CPU time [s] of every process on the machine during the phase
     wall: float
-    busy: float                      # share of the machine's cores busy during the phase (any process)
+    busy: float                      # share of the machine's cores busy during the phase
+
+    @property
+    def client_cpu(self) -> float:
+        """CPU time [s] of everything but the server: the clients (this script, Playwright,
+        Chromium) and whatever else ran on the machine meanwhile."""
+        return self.machine_cpu - self.cpu
 
     def latencies(self) -> list[float]:
         """Every update latency [s] of the phase (a heavy student's apart)."""
@@ -574,7 +576,7 @@ def main() -> None:
                 + [("chromium", n) for n in args.chromium_pages])
         for kind, n in plan:
             time.sleep(SETTLE if phases and (n == 1 or args.cycles > 1) else 2.0)
-            rss0, cpu0, t0, own0 = rss_mb(proc.pid), cpu_seconds(proc.pid), time.perf_counter(), clients_cpu(proc.pid)
+            rss0, cpu0, t0 = rss_mb(proc.pid), cpu_seconds(proc.pid), time.perf_counter()
             busy0, total0 = machine_jiffies()
             if kind in ("protocol", "heavy"):
                 clients = asyncio.run(run_students(base, n, args.seconds, args.period, heavy=kind == "heavy"))
@@ -582,7 +584,7 @@ def main() -> None:
                 clients = asyncio.run(run_chromium(f"{base}/main", n, args.seconds, args.period))
             busy1, total1 = machine_jiffies()
             phases.append(Phase(kind, n, clients, rss0, rss_mb(proc.pid), cpu_seconds(proc.pid) - cpu0,
-                                clients_cpu(proc.pid) - own0, time.perf_counter() - t0,
+                                (busy1 - busy0) / os.sysconf("SC_CLK_TCK"), time.perf_counter() - t0,
                                 (busy1 - busy0) / max(total1 - total0, 1)))
         rss_end = rss_mb(proc.pid)
     finally:

@@ -4,8 +4,10 @@ from __future__ import annotations
 import pytest
 
 import ftc_core
+from app.presets import PRESETS
 from app.state import DashboardState
 from app.style import INFEASIBLE
+from app.views.status import transfer_words
 from app.words import FTC_OFF, badge_text, disagreement, headline, timeline_rows, verdict_words
 
 
@@ -77,3 +79,28 @@ def test_badge_class_matches_the_data(values):
         assert kind == FTC_OFF
     else:
         assert kind == c.fault_class == max(c.events, key=lambda e: e.code, default=c).fault_class
+
+
+def test_a_plan_that_still_fits_is_called_kept_not_a_minimal_time():
+    # online, T_min of a kept plan is the planned T_f itself: not to be read as a minimal time
+    r = result(Tf=3.0)                                       # infeasible plan; faults after its arrival
+    c = r.classification
+    assert c.fault_class == ftc_core.ACCOMMODABLE and not c.adapted and c.T_min == pytest.approx(3.0)
+    words = transfer_words(r)
+    assert "plan kept" in words and f"arrival {c.arrival:.2f} s" in words
+    assert "3.00 s with the faults" not in words and "4.51 s without" in words
+
+
+def test_no_fault_says_so_beside_the_fault_free_time():
+    r = result(fa1=0.0, fa2=0.0)
+    assert not r.classification.detected
+    assert transfer_words(r).startswith("<b>no fault</b>") and "with the faults" not in transfer_words(r)
+
+
+def test_a_postponed_or_unreachable_transfer_gives_its_time_with_the_faults():
+    r = result(fa2=0.3, ta2=3.0, fa1=0.1, ta1=12.0)          # severe: nothing reaches the target
+    assert "∞ (unreachable) with the faults" in transfer_words(r)
+    slow = result(**PRESETS["dynamically_severe"].values)     # the target only later: T_f < T_min <= T_f,max
+    c = slow.classification
+    assert c.fault_class == ftc_core.DYNAMICALLY_SEVERE and 6.0 < c.T_min <= 15.0
+    assert f"{c.T_min:.2f} s with the faults" in transfer_words(slow) and "plan kept" not in transfer_words(slow)

@@ -6,6 +6,8 @@ import html
 import panel as pn
 import param
 
+import ftc_core
+
 from app.compute import Result
 from app.state import DashboardState
 from app.style import CLASS_COLORS, OFF_COLOR, VERDICT_COLORS
@@ -41,11 +43,27 @@ def timeline_html(result: Result) -> str:
     return f'<table class="ftc-timeline">{head}{body}</table>'
 
 
-def status_text(result: Result) -> str:
-    """One line: T_min, estimated faults, estimator delay and cutoff, run time, note."""
+def transfer_words(result: Result) -> str:
+    """What the faults leave of the transfer time, beside the fault-free ``T_min``.
+
+    A plan that still fits is *kept*: its ``T_min`` online is then the planned
+    ``T_f`` itself, not a smaller minimal time, and is not called one.
+    """
     c, v = result.classification, result.values
-    parts = [f"<b>T_min</b> {seconds(c.T_min)} with the faults, {seconds(c.T_min_fault_free)} without "
-             f"(T_f = {v['Tf']:g} s, T_f,max = {v['Tf_max']:g} s)",
+    limits = f"(T_f = {v['Tf']:g} s, T_f,max = {v['Tf_max']:g} s)"
+    free = seconds(c.T_min_fault_free)
+    if not c.detected:
+        return f"<b>no fault</b> detected; <b>T_min</b> {free} {limits}"
+    if c.fault_class == ftc_core.ACCOMMODABLE and not c.adapted:
+        return f"<b>plan kept</b> with the faults, arrival {c.arrival:.2f} s; <b>T_min</b> {free} without {limits}"
+    return f"<b>T_min</b> {seconds(c.T_min)} with the faults, {free} without {limits}"
+
+
+def status_text(result: Result) -> str:
+    """One line: what the faults leave of the transfer, estimated faults, estimator delay and
+    cutoff, run time, note."""
+    c, v = result.classification, result.values
+    parts = [transfer_words(result),
              f"<b>F̂a</b> ({c.Fa_hat[0]:+.3f}, {c.Fa_hat[1]:+.3f})",
              f"<b>estimator</b> {html.escape(v['estimator'])}"
              + ("" if result.delay != result.delay else
