@@ -24,6 +24,20 @@ JS_COUNT_UPDATES = """(name) => {
     source.properties.data.change.connect(() => { window.__updates += 1; });
 }"""
 
+JS_RECORD_PATCHES = """(names) => {
+    // each websocket message is applied in one task; a microtask queued by the first change of a
+    // task runs when that task's changes are done, so changes sharing a number came in one message
+    const doc = window.Bokeh.documents[0];
+    const log = window.__patches = [];
+    let message = 0, open = false;
+    for (const name of names) {
+        doc.get_model_by_name(name).properties.data.change.connect(() => {
+            log.push([name, message]);
+            if (!open) { open = true; queueMicrotask(() => { message += 1; open = false; }); }
+        });
+    }
+}"""
+
 FA1 = "Fault amplitude F_a,1"
 
 
@@ -150,4 +164,21 @@ def test_every_change_arrives_whole(open_dashboard):
         arrival = model_attrs(page, "outputs_arrival", "location")["location"]
         assert arrival == pytest.approx(1 + tf), (k, key)              # t_start + T_f: the run drawn
         assert shown(page) == str(k + 2)                                # its complete result counted
+    assert errors == []
+
+
+def test_a_change_is_drawn_from_one_message(open_dashboard):
+    # every plot of a change arrives in one patch (Bokeh alone sends each change as its own message,
+    # some thirty, and the browser draws frames between them), the regions with the time series
+    page, errors = open_dashboard()
+    show_faults(page)
+    names = ["outputs_source", "inputs_source", "faults_source", "regions_contours", "regions_target"]
+    for k, value in enumerate((0.42, 0.17, 0.33)):
+        page.evaluate(JS_RECORD_PATCHES, names)
+        release(page, FA1, value)
+        wait_fault_step(page, value)
+        page.wait_for_timeout(500)
+        patches = page.evaluate("window.__patches")
+        assert sorted(name for name, _ in patches) == sorted(names), patches   # each plot once
+        assert len({message for _, message in patches}) == 1, patches            # all in one message
     assert errors == []
