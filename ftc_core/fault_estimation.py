@@ -48,7 +48,6 @@ from functools import lru_cache
 
 import numpy as np
 from numba import njit
-from scipy.signal import savgol_coeffs
 
 from .derivative import causal_fir, derivative_weights, window_samples
 from .ekf import KalmanFaultEstimator, ekf_record, filter_workspace, kalman_estimator
@@ -154,6 +153,8 @@ def savgol_weights(T_win: float, Ts: float) -> np.ndarray:
     (which multiply the window oldest first), reversed.
     """
     L = window_samples(T_win, Ts)
+    from scipy.signal import savgol_coeffs     # here: scipy.signal is half of ``import ftc_core``'s time
+
     return savgol_coeffs(L + 1, SAVGOL_ORDER, deriv=1, delta=Ts, pos=L, use="dot")[::-1]
 
 

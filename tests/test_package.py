@@ -1,7 +1,9 @@
-"""The package's structure: no import cycle inside ftc_core, no GUI import in the library."""
+"""The package's structure: no import cycle inside ftc_core, no GUI import in the library, a light import."""
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import ftc_core
@@ -54,3 +56,14 @@ def test_library_imports_no_gui():
         names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
         names |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
         assert not {m for m in names if m.split(".")[0] in ("panel", "bokeh", "holoviews")}, path
+
+
+def test_import_leaves_the_heavy_optional_modules_for_later():
+    # pandas (campaign tables, comparison tables) and scipy.signal (the savgol estimator) are imported
+    # where they are used: a script, a notebook or a campaign worker that needs neither skips their
+    # import (0.7 of 1.2 s)
+    code = ("import sys, ftc_core; "
+            "print(','.join(m for m in ('pandas', 'scipy.signal', 'matplotlib', 'dask') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         cwd=PACKAGE.parent)
+    assert out.stdout.strip() == ""

@@ -8,12 +8,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from .cases import CATEGORIES, INVALID, MEASURES
 from .design import Design, Factorial
+
+if TYPE_CHECKING:                 # pandas is imported where a table is made: ``import ftc_core`` does without it
+    import pandas as pd
 
 
 class TableBuilder:
@@ -40,6 +43,8 @@ class TableBuilder:
 
     def table(self) -> pd.DataFrame:
         """The finished cases, in case order (column ``case``), with categorical columns."""
+        import pandas as pd
+
         done = self.done
         data = {"case": np.flatnonzero(done)}
         for name, column in self.columns.items():
@@ -145,6 +150,8 @@ class CampaignResult:
         """
         if predicted not in ("offline_class", "fault_class"):
             raise ValueError(f"predicted must be 'offline_class' or 'fault_class', got {predicted!r}")
+        import pandas as pd
+
         judged = self.table[self.table["status"] != INVALID]
         return pd.crosstab(judged[predicted], judged["verdict"], dropna=False)
 
