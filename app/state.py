@@ -74,7 +74,7 @@ class DashboardState(param.Parameterized):
         self._doc = (doc if doc is not None else pn.state.curdoc) if self.background else None
         self._generation = 0          # of the latest request; a result of an older one is stale
         self._rejected_at = -1        # the generation current when a change was last refused
-        self._complete_at = -1        # the generation whose complete result is shown
+        self._finished_at = -1        # the latest generation shown whole, or failed: its run alone is not shown
         self._running = False         # a computation of this session is in the pool
         self._wanted: Scenario | None = None
         self._loaded = self._doc is None   # a served page publishes only once it has been rendered
@@ -266,7 +266,7 @@ class DashboardState(param.Parameterized):
 
     def _first(self, gen: int, result: Result) -> None:
         """The run of request ``gen`` is ready: show it, unless a newer request came in."""
-        if gen == self._generation and self._complete_at != gen:   # callbacks may run out of order
+        if gen == self._generation and self._finished_at != gen:   # callbacks may run out of order
             self._publish(result, gen)
 
     def _done(self, gen: int, result: Result | None, exc: Exception | None) -> None:
@@ -275,6 +275,7 @@ class DashboardState(param.Parameterized):
         if gen != self._generation:
             self._launch()
         elif exc is not None:
+            self._finished_at = gen                   # its run, still waiting, is not shown either
             with held(self._doc):
                 self._failed(exc)
         elif result is not None:
@@ -284,7 +285,7 @@ class DashboardState(param.Parameterized):
         """Show ``result`` of request ``gen``; its success clears a refusal made before the request."""
         message = "" if gen > self._rejected_at else self.message
         if result.complete:
-            self._complete_at = gen
+            self._finished_at = gen
         with held(self._doc), param.edit_constant(self):
             self.param.update(result=result, message=message, updating_run=False,
                               updating_regions=not result.complete and self.updating_regions)

@@ -574,3 +574,19 @@ def test_a_first_run_refused_as_the_page_is_built_keeps_its_message(loading):
     pool.run_next()                                          # ... computed once the page is there
     run_loop(doc)
     assert state.result.values["Ts"] == 0.001 and "budget" in state.message
+
+
+def test_regions_that_fail_do_not_let_their_run_show_later(served, monkeypatch):
+    # the run waits FIRST_WAIT_MS for its regions; if the regions fail meanwhile, the change is rolled
+    # back to what is shown, and the waiting run must not be published over the roll-back
+    state, pool, doc = served
+
+    def broken(result, scenario):
+        raise RuntimeError("no regions")
+    monkeypatch.setattr(state_module, "complete", broken)
+    state.update(fa1=0.2)
+    pool.run_next()
+    run_loop(doc)                                            # the run is ready, then its regions fail
+    run_loop(doc, timeouts=True)                             # the run's wait ends
+    assert "no regions" in state.message and state.scenario.fa1 == 0.3
+    assert state.result.values["fa1"] == 0.3 == state.scenario.fa1   # what is plotted is what is set
