@@ -5,7 +5,7 @@ import math
 import numpy as np
 import param
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from ftc_core import Scenario
@@ -107,9 +107,12 @@ REAL_NUMBERS = st.one_of(st.floats(), st.integers(), st.floats().map(np.float64)
 
 @FUZZ
 @given(name=st.sampled_from(REAL), value=REAL_NUMBERS)
+@example(name="Ts", value=np.float32(1e-5))          # just below the bound once a Python float (a fuzz find)
 def test_real_parameters_take_numbers_as_python_floats_within_bounds(name, value):
     p, s = Scenario.param[name], Scenario()
-    if math.isfinite(value) and _inside(p, value):
+    # the bounds hold for the Python float the parameter stores: float32(1e-5) is 9.99999975e-06 < 1e-5,
+    # though NumPy compares it with 1e-5 in float32, where the two are equal
+    if math.isfinite(value) and _inside(p, float(value)):
         setattr(s, name, value)
         assert type(getattr(s, name)) is float and getattr(s, name) == float(value)
     else:
