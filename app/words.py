@@ -1,8 +1,9 @@
 """What the page says about a run, as plain functions of a :class:`app.state.Result`.
 
-The badge, the observed outcome, the disagreement sentence and the event
-timeline are derived here, so that the words can be tested against the data
-and the CSV export says the same as the page.
+The badge, the observed outcome, the disagreement sentence, the event
+timeline and the status line's transfer words are derived here, so that the
+words can be tested against the data and the CSV export says the same as the
+page.
 """
 from __future__ import annotations
 
@@ -57,6 +58,22 @@ def badge_text(result: Result) -> str:
     if not np.allclose(ref.target, orig.target):
         return text + f" \u2014 replanned: new target ({ref.target[0]:.2f}, {ref.target[1]:.2f})"
     return text + f" \u2014 replanned: arrival {orig.arrival:.1f} s \u2192 {ref.arrival:.1f} s"
+
+
+def transfer_words(result: Result) -> str:
+    """What the faults leave of the transfer time, beside the fault-free ``T_min``.
+
+    A plan that still fits is *kept*: its ``T_min`` online is then the planned
+    ``T_f`` itself, not a smaller minimal time, and is not called one.
+    """
+    c, v = result.classification, result.values
+    limits = f"(T_f = {v['Tf']:g} s, T_f,max = {v['Tf_max']:g} s)"
+    free = seconds(c.T_min_fault_free)
+    if not c.detected:
+        return f"<b>no fault</b> detected; <b>T_min</b> {free} {limits}"
+    if c.fault_class == ftc_core.ACCOMMODABLE:             # as the timeline's "plan kept"
+        return f"<b>plan kept</b> with the faults, arrival {c.arrival:.2f} s; <b>T_min</b> {free} without {limits}"
+    return f"<b>T_min</b> {seconds(c.T_min)} with the faults, {free} without {limits}"
 
 
 def verdict_words(result: Result) -> str:

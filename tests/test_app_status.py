@@ -7,8 +7,7 @@ import ftc_core
 from app.presets import PRESETS
 from app.state import DashboardState
 from app.style import INFEASIBLE
-from app.views.status import transfer_words
-from app.words import FTC_OFF, badge_text, disagreement, headline, timeline_rows, verdict_words
+from app.words import FTC_OFF, badge_text, disagreement, headline, timeline_rows, transfer_words, verdict_words
 
 
 def result(**values):

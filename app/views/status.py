@@ -6,12 +6,10 @@ import html
 import panel as pn
 import param
 
-import ftc_core
-
 from app.compute import Result
 from app.state import DashboardState
 from app.style import CLASS_COLORS, OFF_COLOR, VERDICT_COLORS
-from app.words import FTC_OFF, badge_text, disagreement, headline, seconds, timeline_rows, verdict_words
+from app.words import FTC_OFF, badge_text, disagreement, headline, timeline_rows, transfer_words, verdict_words
 
 BADGE_CSS = """
 .ftc-badge {font-size: 1.35em; font-weight: 700; padding: 4px 12px; border-radius: 6px;
@@ -41,22 +39,6 @@ def timeline_html(result: Result) -> str:
         f'<td style="background:{CLASS_COLORS[r["class"]]}">{html.escape(r["class"])}</td>'
         f'<td>{html.escape(r["action"])}</td></tr>' for r in rows)
     return f'<table class="ftc-timeline">{head}{body}</table>'
-
-
-def transfer_words(result: Result) -> str:
-    """What the faults leave of the transfer time, beside the fault-free ``T_min``.
-
-    A plan that still fits is *kept*: its ``T_min`` online is then the planned
-    ``T_f`` itself, not a smaller minimal time, and is not called one.
-    """
-    c, v = result.classification, result.values
-    limits = f"(T_f = {v['Tf']:g} s, T_f,max = {v['Tf_max']:g} s)"
-    free = seconds(c.T_min_fault_free)
-    if not c.detected:
-        return f"<b>no fault</b> detected; <b>T_min</b> {free} {limits}"
-    if c.fault_class == ftc_core.ACCOMMODABLE and not c.adapted:
-        return f"<b>plan kept</b> with the faults, arrival {c.arrival:.2f} s; <b>T_min</b> {free} without {limits}"
-    return f"<b>T_min</b> {seconds(c.T_min)} with the faults, {free} without {limits}"
 
 
 def status_text(result: Result) -> str:
