@@ -333,8 +333,11 @@ class Student(Client):
         token = re.search(r'"token":\s*"([^"]+)"', page.body.decode()).group(1)
         request = HTTPRequest(base.replace("http", "ws", 1) + "/main/ws", headers={"Origin": base},
                               connect_timeout=OPEN_TIMEOUT, request_timeout=OPEN_TIMEOUT)
-        ws = WebSocketClientConnectionWrapper(await websocket_connect(
-            request, subprotocols=["bokeh", token], max_message_size=MAX_MESSAGE))
+        connection = await websocket_connect(request, subprotocols=["bokeh", token], max_message_size=MAX_MESSAGE)
+        # as browsers do: a message is several frames, and with Nagle's algorithm the frames after the
+        # first wait for the server's delayed ACK (40 ms on Linux), which the latency would then include
+        connection.protocol.set_nodelay(True)
+        ws = WebSocketClientConnectionWrapper(connection)
         receiver = Receiver(Protocol())
         while (await self._next(ws, receiver)).msgtype != "ACK":
             pass

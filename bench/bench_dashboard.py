@@ -8,7 +8,10 @@ the page's watched models has received its new data:
 
 * dashboard: the sources of the outputs, inputs and faults plots, the region
   contours and the status line (the tabs not shown are not built);
-* floor: the one line's source.
+* floor: the one line's source;
+* floor with as many plots as the dashboard's first screen (``?plots=4``): every
+  line's source. What the framework and the browser alone need to redraw that
+  many plots, the least the first screen can cost.
 
 Then bursts: ``BURST`` values of the fault slider set at once (a fast drag, key
 repeat), against one value set the same way, each timed until the faults plot
@@ -38,6 +41,8 @@ BURST = 10
 DASHBOARD_MODELS = ["outputs_source", "inputs_source", "faults_source", "regions_contours"]   # the first screen
 DASHBOARD_TEXT = "ftc-status"            # the status line's HTML model, found by its content
 FLOOR_MODELS = ["floor_source"]
+FIRST_SCREEN_PLOTS = len(DASHBOARD_MODELS)
+FLOOR_SCREEN_MODELS = FLOOR_MODELS + [f"floor_source_{k}" for k in range(1, FIRST_SCREEN_PLOTS)]
 
 JS_INSTALL = """([names, textMarker]) => {
     const doc = window.Bokeh.documents[0];
@@ -203,6 +208,8 @@ def main() -> None:
             browser = p.chromium.launch(executable_path=exe, args=CHROMIUM_ARGS)
             base = f"http://127.0.0.1:{port}"
             floor, floor_rt = measure(browser, f"{base}/floor_app", FLOOR_MODELS, None, "Frequency", args.repeats)
+            screen, screen_rt = measure(browser, f"{base}/floor_app?plots={FIRST_SCREEN_PLOTS}", FLOOR_SCREEN_MODELS,
+                                        None, "Frequency", args.repeats)
             dash, dash_rt = measure(browser, f"{base}/main", DASHBOARD_MODELS, DASHBOARD_TEXT,
                            "Fault amplitude F_a,1", args.repeats)
             one, many = bursts(browser, f"{base}/main", max(5, args.repeats // 2))
@@ -212,11 +219,14 @@ def main() -> None:
         proc.wait(timeout=15)
     print("slider release -> every watched view updated in the browser")
     print(summary("floor", floor))
+    print(summary(f"floor x{FIRST_SCREEN_PLOTS}", screen))
     print(summary("dashboard", dash))
     print(f"of which release -> first new data in the page (server and network): "
-          f"floor {statistics.median(floor_rt):.1f} ms, dashboard {statistics.median(dash_rt):.1f} ms")
-    ratio = statistics.median(dash) / statistics.median(floor)
-    print(f"ratio dashboard / floor (medians): {ratio:.2f}")
+          f"floor {statistics.median(floor_rt):.1f} ms, floor x{FIRST_SCREEN_PLOTS} {statistics.median(screen_rt):.1f} ms, "
+          f"dashboard {statistics.median(dash_rt):.1f} ms")
+    print(f"ratio dashboard / floor (medians): {statistics.median(dash) / statistics.median(floor):.2f}")
+    print(f"ratio floor x{FIRST_SCREEN_PLOTS} / floor (medians): {statistics.median(screen) / statistics.median(floor):.2f}"
+          f"   dashboard / floor x{FIRST_SCREEN_PLOTS}: {statistics.median(dash) / statistics.median(screen):.2f}")
     print(summary("1 value", one))
     print(summary(f"{BURST} values", many))
     print(f"ratio {BURST} values at once / one value (medians): {statistics.median(many) / statistics.median(one):.2f}")
