@@ -1,6 +1,8 @@
-"""Compile (or load from numba's cache) every kernel the dashboard calls, once per process."""
+"""Prepare a serving process, once: compile (or load from numba's cache) every kernel the dashboard
+calls, then set the cyclic garbage collector for a server (fewer, shorter pauses of the event loop)."""
 from __future__ import annotations
 
+import gc
 import logging
 import time
 
@@ -10,6 +12,7 @@ log = logging.getLogger(__name__)
 _warm = False
 # (F_a1, T_a1): accommodable, dynamically severe, severe with a new target, severe without one
 WARM_FAULTS = ((-0.5, 0.5), (-0.7, 0.5), (-0.9, 0.5), (-0.7, 3.0))
+FULL_COLLECTION_AFTER = 100   # collections of the middle generation before a full one (Python: 10)
 
 
 def warm_up() -> float:
@@ -19,6 +22,17 @@ def warm_up() -> float:
     every branch of the classification (kept plan, postponed arrival, new
     target, no continuation), the region map and the fault-tolerance map.
     Later calls return at once. Returns the seconds spent.
+
+    Then the cyclic garbage collector is set for a server. A full collection
+    stops the event loop while it scans every object: 0.1-0.6 s once 5-20
+    pages are open (a page is some 32 000 objects), and by Python's
+    defaults one came every second to seventh page built. The objects alive
+    after the warm-up (the libraries, the compiled kernels: some 280 000)
+    live as long as the process and are frozen (:func:`gc.freeze`), out of
+    every scan; a full collection waits for :data:`FULL_COLLECTION_AFTER`
+    collections of the middle generation, about 20 pages built (measured:
+    one full collection in 21 page builds instead of five, 0.55 s of pauses
+    instead of 1.3 s).
     """
     global _warm
     if _warm:
@@ -33,6 +47,10 @@ def warm_up() -> float:
             except RunDiverged:         # compiled all the same
                 pass
     _warm = True
+    gc.collect()
+    gc.freeze()
+    young, middle, _ = gc.get_threshold()
+    gc.set_threshold(young, middle, FULL_COLLECTION_AFTER)
     spent = time.perf_counter() - t0
     log.info("numba kernels warm in %.1f s", spent)
     return spent
