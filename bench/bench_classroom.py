@@ -205,13 +205,18 @@ class Client:
 async def move_every(client: Client, period: float, seconds: float, change) -> None:
     """Await ``change(timeout)`` (one slider move: its latency [s], or None after ``timeout`` s)
     every ``period`` s, from a random phase, for ``seconds`` s; stop at the first timeout."""
-    end = time.perf_counter() + seconds
-    tick = time.perf_counter() + random.uniform(0, period)
+    start = time.perf_counter()
+    end = start + seconds
+    tick = start + random.uniform(0, period)
     while tick < end:
         await asyncio.sleep(max(0.0, tick - time.perf_counter()))
-        latency = await change(min(UPDATE_TIMEOUT, end + DRAIN - time.perf_counter()))
+        sent = time.perf_counter()
+        timeout = min(UPDATE_TIMEOUT, end + DRAIN - sent)
+        latency = await change(timeout)
         if latency is None:
             client.timeouts += 1
+            client.error = client.error or (f"no new data within {timeout:.0f} s for the change sent "
+                                            f"{sent - start:.1f} s into the slider moves (change {len(client.latencies) + 1})")
             return
         client.latencies.append(latency)
         now = time.perf_counter()
