@@ -25,6 +25,7 @@ import param
 from app.compute import (Result, RunDiverged, check_budget, complete, compute_run, label_of, scenario_defaults,
                          scenario_values)
 from app.hold import held
+from app.post import SessionPost
 from app.ranges import slider_range
 from ftc_core import Scenario
 
@@ -72,6 +73,7 @@ class DashboardState(param.Parameterized):
         self._adjusting = False
         # the session's document publishes the results on its event loop (without one: compute at once)
         self._doc = (doc if doc is not None else pn.state.curdoc) if self.background else None
+        self._post = SessionPost(self._doc) if self._doc is not None else None   # from the worker threads
         self._generation = 0          # of the latest request; a result of an older one is stale
         self._rejected_at = -1        # the generation current when a change was last refused
         self._finished_at = -1        # the latest generation shown whole, or failed: its run alone is not shown
@@ -230,26 +232,26 @@ class DashboardState(param.Parameterized):
 
     def _launch(self) -> None:
         """Start the latest wanted computation in the pool (called on the event loop)."""
-        gen, scenario, doc = self._generation, self._wanted, self._doc
+        gen, scenario, post = self._generation, self._wanted, self._post
         self._running = True
-        doc.add_timeout_callback(partial(self._mark_busy, gen), BUSY_DELAY_MS)
+        self._doc.add_timeout_callback(partial(self._mark_busy, gen), BUSY_DELAY_MS)
 
         def work():
             try:
                 first = compute_run(scenario)
             except Exception as exc:
-                doc.add_next_tick_callback(partial(self._done, gen, None, exc))
+                post(partial(self._done, gen, None, exc))
                 return
-            doc.add_next_tick_callback(partial(self._first_ready, gen, first))
+            post(partial(self._first_ready, gen, first))
             if gen != self._generation:               # superseded: skip the regions of a stale run
-                doc.add_next_tick_callback(partial(self._done, gen, None, None))
+                post(partial(self._done, gen, None, None))
                 return
             try:
                 full = complete(first, scenario)
             except Exception as exc:
-                doc.add_next_tick_callback(partial(self._done, gen, None, exc))
+                post(partial(self._done, gen, None, exc))
                 return
-            doc.add_next_tick_callback(partial(self._done, gen, full, None))
+            post(partial(self._done, gen, full, None))
 
         WORKERS.submit(work)
 

@@ -27,6 +27,7 @@ import param
 from bokeh.models import CustomJSHover
 
 from app.compute import scenario_values
+from app.post import SessionPost
 from app.ranges import slider_range
 from app.state import DashboardState
 from app.style import CLASS_COLORS, TEXT_STYLE, VERDICT_COLORS, explained
@@ -180,12 +181,11 @@ class CampaignView(pn.viewable.Viewer):
         if not self.state.background:
             self._finished(*self._run(campaign, self._progress))
             return
-        doc = pn.state.curdoc
+        post = SessionPost(pn.state.curdoc)
 
         def work():
-            outcome = self._run(campaign, lambda done, _total: doc.add_next_tick_callback(
-                partial(self._progress, done, _total)))
-            doc.add_next_tick_callback(partial(self._finished, *outcome))
+            outcome = self._run(campaign, lambda done, _total: post(partial(self._progress, done, _total)))
+            post(partial(self._finished, *outcome))
 
         threading.Thread(target=work, name="ftc-campaign", daemon=True).start()
 

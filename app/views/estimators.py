@@ -19,6 +19,7 @@ from bokeh.models import ColumnDataSource, Range1d
 from app.compute import scenario_values
 from app.downsample import minmax_decimate
 from app.hold import held
+from app.post import SessionPost
 from app.state import WORKERS, DashboardState
 from app.style import VERDICT_COLORS, add_hover, explained, make_figure, style_legend
 from ftc_core import ESTIMATORS, Scenario
@@ -173,8 +174,10 @@ class EstimatorsView(pn.viewable.Viewer):
             self._show(gen, scenario, None, *self._work(scenario, names))
             return
 
+        post = SessionPost(doc)
+
         def work():
-            doc.add_next_tick_callback(partial(self._show, gen, scenario, doc, *self._work(scenario, names)))
+            post(partial(self._show, gen, scenario, doc, *self._work(scenario, names)))
 
         WORKERS.submit(work)
 

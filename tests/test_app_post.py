@@ -1,0 +1,77 @@
+"""app.post: a worker thread's result reaches its session through the event loop only."""
+import asyncio
+import contextlib
+import threading
+import weakref
+
+import bokeh.io.doc
+import pytest
+from bokeh.document import Document
+from bokeh.server.contexts import BokehSessionContext
+from tornado.ioloop import IOLoop
+
+from app.post import SessionPost
+
+
+@pytest.fixture
+def curdoc_threads(monkeypatch):
+    """The threads in which Bokeh put a document on its process-wide ``curdoc`` stack."""
+    threads = []
+    original = bokeh.io.doc.patch_curdoc
+
+    @contextlib.contextmanager
+    def recording(doc):
+        threads.append(threading.current_thread())
+        with original(doc):
+            yield
+
+    monkeypatch.setattr(bokeh.io.doc, "patch_curdoc", recording)
+    return threads
+
+
+def served_document() -> Document:
+    """A document with a session context, as Bokeh's server gives each page."""
+    doc = Document()
+    context = BokehSessionContext("a-session", None, doc)
+    doc._session_context = weakref.ref(context)
+    doc.context_alive = context             # the document holds it only weakly
+    doc.receiver = lambda event: None       # stands in for the session, which listens to the document
+    doc.on_change(doc.receiver)
+    return doc
+
+
+def hand_over(doc: Document, callback, close_first: bool = False) -> None:
+    """Make the session's post on a running event loop, call it with ``callback`` from a worker
+    thread (the session closed first, if asked), and let the loop run what the worker handed it."""
+    async def scenario():
+        post = SessionPost(doc, loop=IOLoop.current())      # made with the page, on the loop
+        if close_first:                                      # as the server closes a session
+            doc.destroy(doc.receiver)
+        worker = threading.Thread(target=post, args=(callback,))
+        worker.start()
+        worker.join(5)
+        await asyncio.sleep(0)                               # the loop's next iteration
+    asyncio.run(scenario())
+
+
+def test_a_worker_never_puts_its_document_on_bokehs_curdoc_stack(curdoc_threads):
+    # another session's callback running on the loop meanwhile would take that document for its own
+    doc, ran = served_document(), []
+    hand_over(doc, lambda: ran.append(threading.current_thread()))
+    assert len(doc.session_callbacks) == 1
+    assert curdoc_threads and set(curdoc_threads) == {threading.main_thread()}
+    doc.session_callbacks[0].callback()     # what the session runs on its next tick
+    assert ran == [threading.main_thread()]
+
+
+def test_a_result_for_a_closed_session_is_dropped(caplog):
+    doc = served_document()
+    hand_over(doc, lambda: None, close_first=True)           # the student closed the page meanwhile
+    assert doc.session_callbacks == []
+    assert not [r for r in caplog.records if r.levelname == "ERROR"]     # nothing raised on the loop
+
+
+def test_an_unserved_document_gets_its_callback_at_once():
+    doc = Document()
+    SessionPost(doc)(lambda: None)          # a test or a notebook: no event loop to cross to
+    assert len(doc.session_callbacks) == 1
