@@ -11,8 +11,8 @@ hands its session's models a style sheet of the other document, and the next
 change of either page whose style sheets change raises "Models must be owned by
 only a single document" and is not drawn. Measured with 30 protocol students
 changing a slider every 0.5 s: 3 lost changes in some 40 runs of 700-850
-changes; with that window widened to 3 ms, 3 in the first run, and none once
-the workers hand over through the loop.
+changes; with that window widened to 3 ms, lost changes in 3 of 6 runs, and in
+none of 6 once the workers hand over through the loop.
 
 :class:`SessionPost` therefore crosses over to the event loop first (Tornado's
 ``IOLoop.add_callback`` is safe from any thread) and adds the next-tick callback
