@@ -1,5 +1,4 @@
 """app.post: a worker thread's result reaches its session through the event loop only."""
-import asyncio
 import contextlib
 import threading
 import weakref
@@ -40,28 +39,36 @@ def served_document() -> Document:
     return doc
 
 
-def hand_over(doc: Document, callback, close_first: bool = False) -> None:
-    """Make the session's post on a running event loop, call it with ``callback`` from a worker
-    thread (the session closed first, if asked), and let the loop run what the worker handed it."""
-    async def scenario():
-        post = SessionPost(doc, loop=IOLoop.current())      # made with the page, on the loop
-        if close_first:                                      # as the server closes a session
-            doc.destroy(doc.receiver)
-        worker = threading.Thread(target=post, args=(callback,))
-        worker.start()
-        worker.join(5)
-        await asyncio.sleep(0)                               # the loop's next iteration
-    asyncio.run(scenario())
+def hand_over(doc: Document, callback, close_first: bool = False) -> threading.Thread:
+    """Serve ``doc`` from an event loop in a thread of its own; call the session's post with
+    ``callback`` from a worker thread (the session closed first, if asked), let the loop run what
+    the worker handed it, and return the loop's thread."""
+    loop = IOLoop(make_current=False)
+    loop_thread = threading.Thread(target=loop.start, name="event-loop")
+    loop_thread.start()
+    post = SessionPost(doc, loop=loop)                       # made with the page
+    if close_first:                                          # as the server closes a session
+        doc.destroy(doc.receiver)
+    worker = threading.Thread(target=post, args=(callback,), name="worker")
+    worker.start()
+    worker.join(5)
+    handed = threading.Event()
+    loop.add_callback(handed.set)                            # runs after the worker's hand-over
+    handed.wait(5)
+    loop.add_callback(loop.stop)
+    loop_thread.join(5)
+    loop.close()
+    return loop_thread
 
 
 def test_a_worker_never_puts_its_document_on_bokehs_curdoc_stack(curdoc_threads):
     # another session's callback running on the loop meanwhile would take that document for its own
     doc, ran = served_document(), []
-    hand_over(doc, lambda: ran.append(threading.current_thread()))
+    loop_thread = hand_over(doc, lambda: ran.append(True))
     assert len(doc.session_callbacks) == 1
-    assert curdoc_threads and set(curdoc_threads) == {threading.main_thread()}
+    assert curdoc_threads and {t.name for t in curdoc_threads} == {loop_thread.name}
     doc.session_callbacks[0].callback()     # what the session runs on its next tick
-    assert ran == [threading.main_thread()]
+    assert ran == [True]
 
 
 def test_a_result_for_a_closed_session_is_dropped(caplog):
