@@ -21,7 +21,7 @@ from app.presets import PRESETS
 from app.compute import scenario_defaults, scenario_values
 from app.ranges import slider_range
 from app.state import DashboardState
-from app.widgets import ReleaseSlider
+from app.widgets import Markdown, ReleaseSlider
 from ftc_core import Scenario
 
 SECTIONS = {
@@ -130,7 +130,7 @@ class Controls(pn.viewable.Viewer):
                                   color="light", sizing_mode="stretch_width", margin=(2, 3))
             b.on_click(lambda _event, key=key: self.load_preset(key))
             self.preset_buttons.append(b)
-        self.note = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10),
+        self.note = Markdown("", sizing_mode="stretch_width", margin=(0, 10),
                                      css_classes=["ftc-preset-note"])
         self._preset = None
         self.replan_button = pn.widgets.Button(label="Apply replanning", color="primary",

@@ -31,6 +31,7 @@ from app.post import SessionPost
 from app.ranges import slider_range
 from app.state import DashboardState
 from app.style import CLASS_COLORS, TEXT_STYLE, VERDICT_COLORS, explained
+from app.widgets import HTML, Markdown
 from ftc_core import FAULT_CLASSES, VERDICTS, Scenario
 from ftc_core.campaign import CATEGORIES, Campaign, CampaignResult, local_pool
 
@@ -123,9 +124,9 @@ class CampaignView(pn.viewable.Viewer):
                                                sizing_mode="stretch_width")
         self.progress = pn.indicators.Progress(value=0, max=1, visible=False, sizing_mode="stretch_width",
                                                css_classes=["ftc-campaign-progress"])
-        self.info = pn.pane.Markdown("", styles=TEXT_STYLE, sizing_mode="stretch_width",
+        self.info = Markdown("", styles=TEXT_STYLE, sizing_mode="stretch_width",
                                      css_classes=["ftc-campaign-info"])
-        self.legend = pn.pane.HTML("", sizing_mode="stretch_width")
+        self.legend = HTML("", sizing_mode="stretch_width")
         self.run_button.on_click(lambda _event: self.start())
         self.cancel_button.on_click(lambda _event: self.cancel())
         self.x.param.watch(lambda _e: self._reset_span(self.x, self.x_span), "value")

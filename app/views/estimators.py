@@ -22,6 +22,7 @@ from app.hold import held
 from app.post import SessionPost
 from app.state import WORKERS, DashboardState
 from app.style import VERDICT_COLORS, add_hover, explained, make_figure, style_legend
+from app.widgets import HTML, Markdown
 from ftc_core import ESTIMATORS, Scenario
 from ftc_core.compare import ESTIMATOR_COLORS, comparison_table, estimator_runs
 
@@ -117,7 +118,7 @@ class EstimatorsView(pn.viewable.Viewer):
                                                   margin=(5, 10), css_classes=["ftc-estimator-choice"])
         self.button = pn.widgets.Button(label="Compare estimators", color="primary", margin=(5, 10))
         self.button.on_click(self.compare)
-        self.note = pn.pane.Markdown("Press *Compare estimators* to run them on the current scenario.",
+        self.note = Markdown("Press *Compare estimators* to run them on the current scenario.",
                                      margin=(0, 10), css_classes=["ftc-estimators-note"])
         empty = {k: np.array([]) for k in ["dt", "true1", "true2"] + [f"{n}_{i}" for n in names for i in (1, 2)]}
         self.faults = ColumnDataSource(data=empty, name="estimators_faults")
@@ -133,7 +134,7 @@ class EstimatorsView(pn.viewable.Viewer):
         add_hover(self.error_fig, self._lines[names[0]][-1:],
                   [("t", "@t{0.00} s")] + [(n, f"@{n}{{0.0000}}") for n in names])
         style_legend(self.error_fig, place="below", ncols=len(names))
-        self.table = pn.pane.HTML("", stylesheets=[TABLE_CSS], css_classes=["ftc-estimators-table-pane"])
+        self.table = HTML("", stylesheets=[TABLE_CSS], css_classes=["ftc-estimators-table-pane"])
         self._generation = 0
         self._values: dict | None = None          # the scenario the shown comparison is for
         plots = pn.Column(pn.Row(*(pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.fault_figs),

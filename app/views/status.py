@@ -10,6 +10,7 @@ from app.compute import Result
 from app.state import DashboardState
 from app.style import CLASS_COLORS, OFF_COLOR, VERDICT_COLORS
 from app.words import FTC_OFF, badge_text, disagreement, headline, timeline_rows, transfer_words, verdict_words
+from app.widgets import HTML, Alert
 
 BADGE_CSS = """
 .ftc-badge {font-size: 1.35em; font-weight: 700; padding: 4px 12px; border-radius: 6px;
@@ -69,8 +70,8 @@ class StatusView(pn.viewable.Viewer):
 
     def __init__(self, **params):
         super().__init__(**params)
-        self.badge = pn.pane.HTML("", stylesheets=[BADGE_CSS], margin=(2, 10), sizing_mode="stretch_width")
-        self.alert = pn.pane.Alert("", alert_type="danger", visible=False, sizing_mode="stretch_width",
+        self.badge = HTML("", stylesheets=[BADGE_CSS], margin=(2, 10), sizing_mode="stretch_width")
+        self.alert = Alert("", alert_type="danger", visible=False, sizing_mode="stretch_width",
                                    css_classes=["ftc-message"], margin=(2, 10))
         self._layout = pn.Column(self.alert, self.badge, sizing_mode="stretch_width")
         self._shown = 0

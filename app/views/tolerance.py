@@ -9,6 +9,7 @@ from bokeh.models import ColumnDataSource, Legend, LegendItem, LinearColorMapper
 from app.compute import Result
 from app.state import DashboardState
 from app.style import CLASS_COLORS, CLASS_NAMES, add_hover, explained, make_figure, style_legend
+from app.widgets import Markdown
 
 
 def tolerance_image(tmap) -> dict[str, list]:
@@ -70,7 +71,7 @@ class ToleranceView(pn.viewable.Viewer):
                                    for label, style in keys]))
         style_legend(p, place="below", ncols=2)
         self._map = None
-        self.margins = pn.pane.Markdown("", margin=(0, 10), sizing_mode="stretch_width")
+        self.margins = Markdown("", margin=(0, 10), sizing_mode="stretch_width")
         self._layout = explained(pn.pane.Bokeh(p, sizing_mode="stretch_width"), self.margins, text=self.explanation)
         if self.state.result is not None:
             self.refresh()
