@@ -143,12 +143,15 @@ class DashboardState(param.Parameterized):
         """Move the target, rounded to the sliders' step and clipped to their ranges.
 
         If the run to the new target is refused (it diverges, say), the target
-        stays where it was and :attr:`message` says why.
+        stays where it was and :attr:`message` says why. A target where the
+        scenario already is (the second click of a double click) runs nothing.
         """
         new, values = {}, scenario_values(self.scenario)
         for name, v in (("F1_target", F1), ("F2_target", F2)):
             step = self.scenario.param[name].step or 0.01
             new[name] = float(np.clip(round(v / step) * step, *slider_range(values, name)))
+        if all(values[k] == v for k, v in new.items()):
+            return True
         return self.update(**new)
 
     # -- machinery -----------------------------------------------------------------

@@ -193,6 +193,12 @@ def test_set_target_rounds_and_clips(state):
     assert state.scenario.F2_target == pytest.approx(lo)
 
 
+def test_a_second_click_at_the_same_point_runs_nothing(state, count_computes):
+    assert state.set_target(3.0, 1.5)                        # a double click: the tap ...
+    assert state.set_target(3.0, 1.5)                        # ... then the double tap, at the same point
+    assert len(count_computes) == 1 and state.result.values["F1_target"] == 3.0
+
+
 @pytest.mark.parametrize("key, expected", [("accommodable", ftc_core.ACCOMMODABLE),
                                            ("dynamically_severe", ftc_core.DYNAMICALLY_SEVERE),
                                            ("severe", ftc_core.SEVERE),

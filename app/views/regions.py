@@ -5,7 +5,7 @@ import contourpy
 import numpy as np
 import panel as pn
 import param
-from bokeh.events import Tap
+from bokeh.events import DoubleTap, Tap
 from bokeh.models import (Arrow, ColumnDataSource, Label, LabelSet, LegendItem, LinearColorMapper, Range1d,
                           Title, VeeHead)
 from bokeh.palettes import Blues256
@@ -146,7 +146,10 @@ class RegionsView(pn.viewable.Viewer):
         style_legend(p, place="below", ncols=2)
         self.limits = Title(text="", text_font_size="11pt", text_font_style="normal", name="regions_limits")
         p.add_layout(self.limits, "above")
+        # BokehJS counts a click within 300 ms of the one before as a double tap, wherever it lands:
+        # it moves the target as well, so that two quick clicks end at the second point
         p.on_event(Tap, self._on_tap)
+        p.on_event(DoubleTap, self._on_tap)
         self._layout = explained(pn.pane.Bokeh(p, sizing_mode="stretch_width"), text=self.explanation)
         if self.state.result is not None:
             self.refresh()
@@ -155,7 +158,7 @@ class RegionsView(pn.viewable.Viewer):
     def _busy(self) -> None:
         self._layout.loading = self.state.updating_regions
 
-    def _on_tap(self, event: Tap) -> None:
+    def _on_tap(self, event: Tap | DoubleTap) -> None:
         self.state.set_target(event.x, event.y)
 
     @param.depends("state.result", watch=True)

@@ -255,6 +255,22 @@ def test_click_on_a_diverging_target_changes_nothing_and_says_why(open_dashboard
     assert errors == []
 
 
+def test_two_quick_clicks_move_the_target_to_the_second_point(open_dashboard):
+    # BokehJS calls a click within 300 ms of the one before a double tap, wherever it lands
+    page, errors = open_dashboard()
+
+    def two_clicks():
+        click_at(page, "regions_fig", 3.5, 1.0)
+        click_at(page, "regions_fig", 3.0, 1.5)
+
+    assert act(page, two_clicks) == "applied"
+    page.wait_for_function("""() => { const m = window.Bokeh.documents[0].get_model_by_name("regions_target");
+        return m.data.x[0] === 3.0 && m.data.y[0] === 1.5; }""", timeout=30_000)
+    assert slider(page, "Target F1(T_f)")["value"] == pytest.approx(3.0)
+    assert slider(page, "Target F2(T_f)")["value"] == pytest.approx(1.5)
+    assert errors == []
+
+
 def _label_box(page, fig: dict, x: float, y: float, text: str, align: str, x_offset: float, y_offset: float,
                font: str) -> tuple[float, float, float, float]:
     """Pixel box (left, right, bottom, top from the frame's lower left) of a canvas label."""
