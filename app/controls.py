@@ -130,8 +130,7 @@ class Controls(pn.viewable.Viewer):
                                   color="light", sizing_mode="stretch_width", margin=(2, 3))
             b.on_click(lambda _event, key=key: self.load_preset(key))
             self.preset_buttons.append(b)
-        self.note = Markdown("", sizing_mode="stretch_width", margin=(0, 10),
-                                     css_classes=["ftc-preset-note"])
+        self.note = Markdown("", sizing_mode="stretch_width", margin=(0, 10), css_classes=["ftc-preset-note"])
         self._preset = None
         self.replan_button = pn.widgets.Button(label="Apply replanning", color="primary",
                                                sizing_mode="stretch_width",

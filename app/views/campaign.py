@@ -124,8 +124,7 @@ class CampaignView(pn.viewable.Viewer):
                                                sizing_mode="stretch_width")
         self.progress = pn.indicators.Progress(value=0, max=1, visible=False, sizing_mode="stretch_width",
                                                css_classes=["ftc-campaign-progress"])
-        self.info = Markdown("", styles=TEXT_STYLE, sizing_mode="stretch_width",
-                                     css_classes=["ftc-campaign-info"])
+        self.info = Markdown("", styles=TEXT_STYLE, sizing_mode="stretch_width", css_classes=["ftc-campaign-info"])
         self.legend = HTML("", sizing_mode="stretch_width")
         self.run_button.on_click(lambda _event: self.start())
         self.cancel_button.on_click(lambda _event: self.cancel())

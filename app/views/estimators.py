@@ -119,7 +119,7 @@ class EstimatorsView(pn.viewable.Viewer):
         self.button = pn.widgets.Button(label="Compare estimators", color="primary", margin=(5, 10))
         self.button.on_click(self.compare)
         self.note = Markdown("Press *Compare estimators* to run them on the current scenario.",
-                                     margin=(0, 10), css_classes=["ftc-estimators-note"])
+                             margin=(0, 10), css_classes=["ftc-estimators-note"])
         empty = {k: np.array([]) for k in ["dt", "true1", "true2"] + [f"{n}_{i}" for n in names for i in (1, 2)]}
         self.faults = ColumnDataSource(data=empty, name="estimators_faults")
         self.errors = ColumnDataSource(data={k: np.array([]) for k in ["t", *names]}, name="estimators_errors")

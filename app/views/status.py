@@ -9,8 +9,8 @@ import param
 from app.compute import Result
 from app.state import DashboardState
 from app.style import CLASS_COLORS, OFF_COLOR, VERDICT_COLORS
-from app.words import FTC_OFF, badge_text, disagreement, headline, timeline_rows, transfer_words, verdict_words
 from app.widgets import HTML, Alert
+from app.words import FTC_OFF, badge_text, disagreement, headline, timeline_rows, transfer_words, verdict_words
 
 BADGE_CSS = """
 .ftc-badge {font-size: 1.35em; font-weight: 700; padding: 4px 12px; border-radius: 6px;
@@ -72,7 +72,7 @@ class StatusView(pn.viewable.Viewer):
         super().__init__(**params)
         self.badge = HTML("", stylesheets=[BADGE_CSS], margin=(2, 10), sizing_mode="stretch_width")
         self.alert = Alert("", alert_type="danger", visible=False, sizing_mode="stretch_width",
-                                   css_classes=["ftc-message"], margin=(2, 10))
+                           css_classes=["ftc-message"], margin=(2, 10))
         self._layout = pn.Column(self.alert, self.badge, sizing_mode="stretch_width")
         self._shown = 0
         self.refresh()
