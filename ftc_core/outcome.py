@@ -29,6 +29,7 @@ import numpy as np
 from scipy.linalg import expm
 from scipy.optimize import brentq
 
+from .arguments import require
 from .simulation import OK, Simulation
 
 TRACKED, SATURATED, FAILED = "tracked", "saturated", "failed"
@@ -145,10 +146,13 @@ def outcome(sim: Simulation) -> Outcome:
 
     Raises
     ------
+    TypeError
+        If ``sim`` is not a :class:`~ftc_core.Simulation`.
     ValueError
         If ``sim.params`` lacks a value, the record holds a non-finite value, or
         a run that did not diverge has no samples.
     """
+    require("sim", sim, Simulation)
     p = sim.params
     missing = [k for k in _PARAMS if k not in p]
     if missing:

@@ -6,15 +6,19 @@ proposes adaptations. This module puts them together; nothing below imports it.
 """
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import replace
 
+from .arguments import require
+from .budget import check_work
 from .classification import Classification, classify_offline, online_events, summarize
 from .model import PAPER_BODY, RigidBody
 from .scenario import Scenario
 from .simulation import Simulation, follow, scenario_reference
 
 
-def simulate(scenario: Scenario, body: RigidBody = PAPER_BODY) -> Simulation:
+def simulate(scenario: Scenario, body: RigidBody = PAPER_BODY, max_work: float | None = None) -> Simulation:
     """Simulate the closed loop of ``scenario``.
 
     The plant (2) is integrated by RK4 under zero-order hold (split at the
@@ -34,11 +38,18 @@ def simulate(scenario: Scenario, body: RigidBody = PAPER_BODY) -> Simulation:
     scenario : Scenario
     body : RigidBody
         The plant model; the paper's by default.
+    max_work : float, optional
+        Refuse a run whose estimated work exceeds this many multiply-adds
+        (:func:`~ftc_core.budget.estimated_work`); default
+        :data:`~ftc_core.budget.MAX_WORK`, about 30 s.
 
     Raises
     ------
+    TypeError
+        If ``scenario`` is not a :class:`Scenario` or ``body`` not a :class:`RigidBody`.
     ValueError
-        If the parameters are inconsistent (see :meth:`Scenario.validate`).
+        If the parameters are inconsistent (see :meth:`Scenario.validate`) or the
+        run's estimated work exceeds ``max_work``.
 
     Returns
     -------
@@ -46,7 +57,10 @@ def simulate(scenario: Scenario, body: RigidBody = PAPER_BODY) -> Simulation:
         With ``status="diverged"`` and arrays cut before ``diverged_at`` if ``F1``
         reached 0 or a state blew up; never NaN-filled.
     """
+    require("scenario", scenario, Scenario)
+    require("body", body, RigidBody)
     scenario.validate()
+    check_work(scenario, max_work)
     ref = scenario_reference(scenario)
     sim = follow(scenario, ref, body=body)
     if not scenario.replan:
@@ -55,6 +69,17 @@ def simulate(scenario: Scenario, body: RigidBody = PAPER_BODY) -> Simulation:
                                      rerun=lambda r: follow(scenario, r, body=body))
     return replace(final, ref_original=ref, unadapted=None if final is sim else sim,
                    classification=summarize(scenario, events, ref, body))
+
+
+def _check_metric(metric) -> None:
+    """Raise ``ValueError`` naming ``metric`` unless it is a pair of finite weights > 0."""
+    try:
+        ok = len(metric) == 2 and all(isinstance(w, numbers.Real) and not isinstance(w, bool)
+                                      and math.isfinite(w) and w > 0 for w in metric)
+    except TypeError:
+        ok = False
+    if not ok:
+        raise ValueError(f"metric must be a pair (w1, w2) of finite weights > 0, got {metric!r}")
 
 
 def classify(scenario: Scenario, sim: Simulation | None = None, mode: str = "online", metric=(1.0, 1.0),
@@ -71,7 +96,7 @@ def classify(scenario: Scenario, sim: Simulation | None = None, mode: str = "onl
         ``"online"``: faults are detected and estimated in the closed loop and
         classified at each replanning instant ``t_r`` from the reference state.
     metric : (w1, w2)
-        Weights of the distance used to propose a new target for a severe fault.
+        Weights (finite, > 0) of the distance used to propose a new target for a severe fault.
     body : RigidBody
         The plant model; the paper's by default.
 
@@ -82,9 +107,21 @@ def classify(scenario: Scenario, sim: Simulation | None = None, mode: str = "onl
         (``decisive`` is the event that set it), ``"no fault"`` without a
         detection; ``plan_feasible`` and ``T_min_fault_free`` say whether the
         fault-free plan fits the limits within ``Tf``.
+
+    Raises
+    ------
+    TypeError
+        Naming the argument, if ``scenario``, ``sim`` or ``body`` is of another type.
+    ValueError
+        If ``mode`` or ``metric`` is not one allowed, or the parameters are inconsistent.
     """
+    require("scenario", scenario, Scenario)
+    if sim is not None:
+        require("sim", sim, Simulation)
+    require("body", body, RigidBody)
     if mode not in ("online", "offline"):
         raise ValueError(f"mode must be 'online' or 'offline', got {mode!r}")
+    _check_metric(metric)
     scenario.validate()
     if mode == "offline":
         return classify_offline(scenario, metric=metric, body=body)

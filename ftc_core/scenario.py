@@ -21,6 +21,14 @@ def _short(x) -> str:
     return text[:-2] if text.endswith(".0") else text
 
 
+class ParameterError(ValueError):
+    """A rejected value or combination of values; :attr:`names` are the parameters it involves."""
+
+    def __init__(self, message: str, names: tuple[str, ...] = ()):
+        super().__init__(message)
+        self.names = tuple(names)
+
+
 class ParameterTypeError(TypeError, ValueError):
     """A value of the wrong type. Also a ``ValueError``, like every other rejected value
     (``param`` itself reports wrong types with ``ValueError``)."""
@@ -56,10 +64,11 @@ class Bounded(param.Number):
         except ValueError:
             raise self._range_error(val) from None
 
-    def _range_error(self, val) -> ValueError:
+    def _range_error(self, val) -> ParameterError:
         (lo, hi), (ilo, ihi) = self.bounds, self.inclusive_bounds
-        return ValueError(f"{self.described} must be in "
-                          f"{'[' if ilo else '('}{_short(lo)}, {_short(hi)}{']' if ihi else ')'}, got {_short(val)}")
+        return ParameterError(f"{self.described} must be in "
+                              f"{'[' if ilo else '('}{_short(lo)}, {_short(hi)}{']' if ihi else ')'}, "
+                              f"got {_short(val)}", (self.name,))
 
     @property
     def described(self) -> str:
@@ -181,6 +190,6 @@ class Scenario(param.Parameterized):
                          f"with T_end = {_short(self.T_end)} s, Ts = {_short(self.Ts)} s", "T_end", "Ts")
 
     def _reject(self, message: str, *names: str) -> None:
-        """Raise ``ValueError(message)`` followed by the labels of ``names``."""
+        """Raise :class:`ParameterError` ``(message)`` followed by the labels of ``names``."""
         legend = "; ".join(f"{n}: {self.param[n].label}" for n in names)
-        raise ValueError(f"{message} ({legend})")
+        raise ParameterError(f"{message} ({legend})", names)

@@ -14,17 +14,22 @@ Random draws, with replanning, on a Dask cluster::
 from __future__ import annotations
 
 import argparse
+import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 import param
 
+from ..budget import MAX_WORK
 from ..scenario import Scenario
 from .core import Campaign
+from .design import MAX_CASES
 
 TRUE, FALSE = ("true", "yes", "on", "1"), ("false", "no", "off", "0")
+CONNECT_SECONDS = 10
+"""How long ``--scheduler`` waits for the scheduler to answer."""
 
 
 def convert(name: str, text: str):
@@ -36,10 +41,14 @@ def convert(name: str, text: str):
         if text.lower() not in TRUE + FALSE:
             raise ValueError(f"{name} is true or false, got {text!r}")
         return text.lower() in TRUE
-    if isinstance(p, param.Integer):
-        return int(text)
-    if isinstance(p, param.Number):
-        return float(text)
+    try:
+        if isinstance(p, param.Integer):
+            return int(text)
+        if isinstance(p, param.Number):
+            return float(text)
+    except ValueError:
+        raise ValueError(f"{name} is {'an integer' if isinstance(p, param.Integer) else 'a number'}, "
+                         f"got {text!r}") from None
     return text
 
 
@@ -51,15 +60,22 @@ def split(assignment: str) -> tuple[str, str]:
     return name.strip(), text.strip()
 
 
-def grid(assignment: str) -> tuple[str, list]:
-    """``"name=start:stop:count"`` (evenly spaced, both ends included) or ``"name=v1,v2,..."``."""
+def grid(assignment: str, max_cases: int = MAX_CASES) -> tuple[str, list]:
+    """``"name=start:stop:count"`` (evenly spaced, both ends included) or ``"name=v1,v2,..."``;
+    ``ValueError`` for a count beyond ``max_cases``."""
     name, text = split(assignment)
     parts = text.split(":")
     if len(parts) == 3:
         start, stop, count = parts
-        if int(count) < 1:
+        try:
+            count = int(count)
+        except ValueError:
+            raise ValueError(f"{name}: the count is an integer, got {count!r}") from None
+        if count < 1:
             raise ValueError(f"{name}: the count must be >= 1, got {count}")
-        return name, np.linspace(float(start), float(stop), int(count)).tolist()
+        if count > max_cases:
+            raise ValueError(f"{name}: {count:,} values, more than max_cases = {max_cases:,} (--max-cases)")
+        return name, np.linspace(convert(name, start), convert(name, stop), count).tolist()
     if len(parts) != 1:
         raise ValueError(f"{name}: expected start:stop:count or v1,v2,..., got {text!r}")
     return name, [convert(name, v.strip()) for v in text.split(",")]
@@ -71,7 +87,29 @@ def span(assignment: str) -> tuple[str, tuple[float, float]]:
     low, sep, high = text.partition(":")
     if not sep:
         raise ValueError(f"{name}: expected low:high, got {text!r}")
-    return name, (float(low), float(high))
+    return name, (convert(name, low), convert(name, high))
+
+
+def positive(text: str) -> int:
+    """An integer >= 1 (argparse type)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {value}")
+    return value
+
+
+def work(text: str) -> float:
+    """A positive number of multiply-adds (argparse type), e.g. ``1e11``."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return value
 
 
 def parser() -> argparse.ArgumentParser:
@@ -82,53 +120,122 @@ def parser() -> argparse.ArgumentParser:
     cases = ap.add_mutually_exclusive_group()
     cases.add_argument("--vary", action="append", default=[], metavar="NAME=START:STOP:COUNT",
                        help="a Scenario parameter on an evenly spaced grid (or NAME=V1,V2,...); repeat for a "
-                            "full factorial")
+                            "full factorial (each name once)")
     cases.add_argument("--sample", action="append", default=[], metavar="NAME=LOW:HIGH",
                        help="a real Scenario parameter drawn uniformly in [LOW, HIGH] (with --n); repeatable")
-    ap.add_argument("--n", type=int, default=100, help="number of random draws with --sample (default 100)")
+    ap.add_argument("--n", type=positive, default=100, help="number of random draws with --sample (default 100)")
     ap.add_argument("--draw-seed", type=int, default=0, help="seed of the random draws (default 0)")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="a base value that is not varied (default: the Scenario defaults); repeatable")
-    ap.add_argument("--seeds", type=int, default=1, help="noise seeds 0 .. SEEDS-1 per point (default 1)")
-    ap.add_argument("--out", required=True, type=Path, help="output table: .parquet or .csv")
+    ap.add_argument("--seeds", type=positive, default=1, help="noise seeds 0 .. SEEDS-1 per point (default 1)")
+    ap.add_argument("--out", required=True, type=Path, help="output table: .parquet or .csv (checked before "
+                                                            "the first case runs)")
     ap.add_argument("--scheduler", help="address of a Dask scheduler, e.g. tcp://host:8786 (default: local "
                                         "processes)")
-    ap.add_argument("--workers", type=int, help="local processes (default: the cores available)")
-    ap.add_argument("--chunk-size", type=int, help="cases per task (default: from the number of cases)")
+    ap.add_argument("--workers", type=positive, help="local processes (default: the cores available)")
+    ap.add_argument("--chunk-size", type=positive, help="cases per task (default: from the number of cases)")
+    ap.add_argument("--max-cases", type=positive, default=MAX_CASES,
+                    help=f"refuse a campaign of more cases (default {MAX_CASES:,})")
+    ap.add_argument("--max-work", type=work, default=MAX_WORK,
+                    help=f"work limit of one case in multiply-adds, estimated before it runs (default {MAX_WORK:.0e}, "
+                         f"about 30 s); a case over it is invalid")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     return ap
 
 
+def check_out(out: Path) -> str | None:
+    """Why the table cannot be written to ``out``, or None: checked before the campaign runs."""
+    if out.suffix.lower() not in (".parquet", ".csv"):
+        return f"--out must end in .parquet or .csv, got {str(out)!r}"
+    folder = out.parent
+    if out.is_dir():
+        return f"--out {str(out)!r} is a directory: give a file name"
+    if not folder.exists():
+        return f"--out {str(out)!r}: the directory {str(folder)!r} does not exist"
+    if not folder.is_dir():
+        return f"--out {str(out)!r}: {str(folder)!r} is not a directory"
+    if not os.access(folder, os.W_OK | os.X_OK) or (out.exists() and not os.access(out, os.W_OK)):
+        return f"--out {str(out)!r}: not writable"
+    return None
+
+
+def parsed(option: str, parse: Callable, assignments: list[str]) -> list:
+    """Each ``assignment`` of ``option`` through ``parse``; errors name the option and the assignment,
+    and a name given twice is an error."""
+    out, names = [], set()
+    for assignment in assignments:
+        try:
+            name, value = parse(assignment)
+        except (ValueError, TypeError) as exc:
+            raise ValueError(f"{option} {assignment}: {exc}") from None
+        if name in names:
+            raise ValueError(f"{option} {name} is given twice: give each name once")
+        names.add(name)
+        out.append((name, value))
+    return out
+
+
+def setting(assignment: str) -> tuple[str, object]:
+    """``"name=text"`` -> ``(name, value)``, the value checked against the parameter's range."""
+    name, text = split(assignment)
+    value = convert(name, text)
+    Scenario(**{name: value})
+    return name, value
+
+
 def campaign_of(args: argparse.Namespace) -> Campaign:
     """The campaign the arguments describe."""
-    base = Scenario(**dict((name, convert(name, text)) for name, text in map(split, args.set)))
+    base = Scenario(**dict(parsed("--set", setting, args.set)))
     seeds = range(args.seeds)
     if args.sample:
-        return Campaign.sampled(base, dict(map(span, args.sample)), n=args.n, seeds=seeds, draw_seed=args.draw_seed)
-    return Campaign(base, dict(map(grid, args.vary)), seeds=seeds)
+        return Campaign.sampled(base, dict(parsed("--sample", span, args.sample)), n=args.n, seeds=seeds,
+                                draw_seed=args.draw_seed, max_cases=args.max_cases)
+    vary = dict(parsed("--vary", lambda a: grid(a, args.max_cases), args.vary))
+    return Campaign(base, vary, seeds=seeds, max_cases=args.max_cases)
+
+
+def client_of(address: str):
+    """A Dask client of the scheduler at ``address``; ``ValueError`` naming ``--scheduler`` if there is none."""
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ValueError("--scheduler needs dask.distributed: pip install 'flatness-ftc[cluster]'") from None
+    try:
+        return Client(address, timeout=CONNECT_SECONDS)
+    except (OSError, ValueError, TypeError) as exc:
+        raise ValueError(f"--scheduler {address!r}: {exc}") from None
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status (2 for bad arguments, 130 on Ctrl-C)."""
+    """Run the command line; returns the exit status (2 for bad arguments, 130 on Ctrl-C).
+
+    Every argument, the output path and the campaign as a whole (every case invalid,
+    too many cases) are checked before the first case runs.
+    """
     ap = parser()
     args = ap.parse_args(argv)
-    if args.out.suffix.lower() not in (".parquet", ".csv"):
-        ap.error(f"--out must end in .parquet or .csv, got {str(args.out)!r}")
+    problem = check_out(args.out)
+    if problem:
+        ap.error(problem)
     try:
         campaign = campaign_of(args)
+        campaign.check(args.max_work)
     except (ValueError, TypeError) as exc:
         ap.error(str(exc))
-    options = dict(progress=not args.no_progress, workers=args.workers, chunk_size=args.chunk_size)
+    options = dict(progress=not args.no_progress, workers=args.workers, chunk_size=args.chunk_size,
+                   max_work=args.max_work)
     try:
         if args.scheduler:
-            from distributed import Client
-
-            with Client(args.scheduler) as client:
+            try:
+                client = client_of(args.scheduler)
+            except ValueError as exc:
+                ap.error(str(exc))
+            with client:
                 result = campaign.run(client=client, **options)
         else:
             result = campaign.run(**options)
     except KeyboardInterrupt:
-        print("cancelled: nothing written", file=sys.stderr)
+        print("interrupted: the campaign was stopped, nothing written", file=sys.stderr)
         return 130
     result.write(args.out)
     counts = {k: v for column in ("status", "verdict") for k, v in result.table[column].value_counts().items() if v}

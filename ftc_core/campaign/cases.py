@@ -17,6 +17,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from ..classification import FAULT_CLASSES, NO_FAULT
+from ..budget import check_work
 from ..detection import detect_faults
 from ..outcome import VERDICTS, outcome
 from ..run import classify, simulate
@@ -58,11 +59,11 @@ def detections(scenario: Scenario, sim: Simulation) -> tuple[tuple[float, float]
     return (delays[0], delays[1]), false_alarms
 
 
-def evaluate(values: dict) -> dict:
+def evaluate(values: dict, max_work: float | None = None) -> dict:
     """The row of the case with parameter ``values`` (every :data:`COLUMNS` entry).
 
     Parameters that :class:`Scenario` rejects, alone or in combination
-    (:meth:`Scenario.validate`), give ``status="invalid"`` with the reason in
+    (:meth:`Scenario.validate`), or a run over ``max_work`` (see :func:`~ftc_core.simulate`) give ``status="invalid"`` with the reason in
     ``message``, the other entries None or NaN. Otherwise the run's ``status``, the
     offline class (the fault known from the start), the online ``fault_class``
     of the run, the :func:`~ftc_core.outcome` (``verdict``, ``saturated_share``,
@@ -72,10 +73,11 @@ def evaluate(values: dict) -> dict:
     try:
         scenario = Scenario(**values)
         scenario.validate()
+        check_work(scenario, max_work)
     except (ValueError, TypeError) as exc:
         return {"status": INVALID, "offline_class": None, "fault_class": None, "verdict": None,
                 **dict.fromkeys(MEASURES, math.nan), "false_alarms": None, "message": str(exc)}
-    sim = simulate(scenario)
+    sim = simulate(scenario, max_work=max_work)
     judged = outcome(sim)
     (delay1, delay2), false_alarms = detections(scenario, sim)
     return {"status": sim.status, "offline_class": classify(scenario, mode="offline").fault_class,
@@ -105,8 +107,9 @@ def single_threaded() -> Iterator[None]:
         numba.set_num_threads(threads)
 
 
-def run_chunk(base: dict, design: Design, cases: range) -> dict[str, np.ndarray]:
-    """Run the ``cases`` (indices) of ``design`` around the ``base`` parameter values.
+def run_chunk(base: dict, design: Design, cases: range, max_work: float | None = None) -> dict[str, np.ndarray]:
+    """Run the ``cases`` (indices) of ``design`` around the ``base`` parameter values, each
+    within ``max_work`` (:func:`evaluate`).
 
     The cases run :func:`single_threaded`: the campaign is the parallel loop.
 
@@ -127,7 +130,7 @@ def run_chunk(base: dict, design: Design, cases: range) -> dict[str, np.ndarray]
     with single_threaded():
         for i, case in zip(cases, varied):
             try:
-                rows.append(evaluate({**base, **case}))
+                rows.append(evaluate({**base, **case}, max_work))
             except Exception as exc:                      # a bug, not a rejected value: say which case
                 raise RuntimeError(f"case {i} {case} failed: {type(exc).__name__}: {exc}") from exc
     out = {name: np.array([case[name] for case in varied], dtype=dtype)

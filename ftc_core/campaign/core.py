@@ -19,16 +19,23 @@ import itertools
 import multiprocessing as mp
 import os
 import signal
+import sys
+import threading
 import time
-from collections.abc import Callable, Mapping, Sequence
+import types
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from multiprocessing.connection import Connection
 from typing import Protocol
 
 from tqdm import tqdm
 
-from ..scenario import Scenario
+from ..arguments import require
+from ..budget import check_work
+from ..scenario import ParameterError, Scenario
 from . import cases
 from .cases import run_chunk
-from .design import Design, Factorial, Sampled
+from .design import MAX_CASES, Design, Factorial, Sampled
 from .result import CampaignResult, TableBuilder
 
 IN_FLIGHT_PER_SLOT = 2
@@ -56,31 +63,102 @@ def default_workers() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
-def _ignore_interrupt() -> None:
-    """Leave Ctrl-C to the parent, which stops the campaign cleanly."""
+if "forkserver" in mp.get_all_start_methods():
+    from multiprocessing.context import ForkServerContext as _Context
+    from multiprocessing.context import ForkServerProcess as _Process
+else:                                                     # Windows
+    from multiprocessing.context import SpawnContext as _Context
+    from multiprocessing.context import SpawnProcess as _Process
+
+
+@contextmanager
+def _main_hidden() -> Iterator[None]:
+    """Meanwhile, ``__main__`` is an empty module: a process started now does not import the main script."""
+    main = sys.modules["__main__"]
+    sys.modules["__main__"] = types.ModuleType("__main__")
+    try:
+        yield
+    finally:
+        sys.modules["__main__"] = main
+
+
+class _WorkerProcess(_Process):
+    """A worker process that does not re-run the caller's main script or module.
+
+    multiprocessing imports the parent's ``__main__`` in every new process so that
+    functions defined there can be unpickled; a worker runs nothing but
+    :func:`~.cases.run_chunk`, and re-running a script without an
+    ``if __name__ == "__main__":`` guard would start the campaign again in the
+    worker (a script piped to ``python -`` cannot be re-run at all).
+    """
+
+    @staticmethod
+    def _Popen(process_obj):
+        with _main_hidden():
+            return _Process._Popen(process_obj)
+
+
+class _WorkerContext(_Context):
+    Process = _WorkerProcess
+
+
+def _start_worker(lifeline: Connection) -> None:
+    """Leave Ctrl-C to the parent, which stops the campaign, and exit when the parent is gone."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_exit_with_parent, args=(lifeline,), daemon=True, name="lifeline").start()
 
 
-def local_pool(workers: int | None = None) -> cf.ProcessPoolExecutor:
+def _exit_with_parent(lifeline: Connection) -> None:
+    """Wait for the end of the pipe whose other end the parent holds, then end this process.
+
+    Nothing is ever sent: ``recv`` returns when the parent closes its end, dies or is killed.
+    """
+    try:
+        lifeline.recv()
+    except (EOFError, OSError):
+        pass
+    os._exit(1)
+
+
+class LocalPool(cf.ProcessPoolExecutor):
+    """Worker processes for campaigns on this machine (see :func:`local_pool`).
+
+    Each worker holds one end of a pipe (the *lifeline*) whose other end this pool
+    holds, and exits as soon as that end closes: when the parent exits, is killed
+    (SIGTERM, SIGKILL) or calls :meth:`terminate`.
+    """
+
+    def __init__(self, workers: int | None = None):
+        context = _WorkerContext()
+        if context.get_start_method() == "forkserver":
+            context.set_forkserver_preload([cases.__name__])
+        lifeline, self._lifeline = context.Pipe(duplex=False)
+        super().__init__(max_workers=workers or default_workers(), mp_context=context,
+                         initializer=_start_worker, initargs=(lifeline,))
+
+    def terminate(self) -> None:
+        """Stop every worker now, the chunks they run included, and shut the pool down."""
+        self._lifeline.close()
+        self.shutdown(wait=True, cancel_futures=True)
+
+
+def local_pool(workers: int | None = None) -> LocalPool:
     """Worker processes for campaigns on this machine.
 
     They start from a fork server that has imported :mod:`ftc_core` once (a fresh
     interpreter where there is none), so a new worker neither re-imports the
-    package nor inherits the caller's threads; numba loads its compiled kernels
-    from the on-disk cache in each worker once, on its first case, and the
-    worker is reused for every later chunk. Workers ignore Ctrl-C.
+    package nor inherits the caller's threads, nor re-runs the caller's script
+    (a script needs no ``if __name__ == "__main__":`` guard, and one piped to
+    ``python -`` works); numba loads its compiled kernels from the on-disk cache in
+    each worker once, on its first case, and the worker is reused for every later
+    chunk. Workers ignore Ctrl-C and exit with their parent.
 
     Parameters
     ----------
     workers : int, optional
         Number of processes; default :func:`default_workers`.
     """
-    method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
-    context = mp.get_context(method)
-    if method == "forkserver":
-        context.set_forkserver_preload([cases.__name__])
-    return cf.ProcessPoolExecutor(max_workers=workers or default_workers(), mp_context=context,
-                                  initializer=_ignore_interrupt)
+    return LocalPool(workers)
 
 
 def default_chunk_size(n_cases: int, slots: int) -> int:
@@ -120,37 +198,50 @@ class Campaign:
         varies fastest). Any :class:`Scenario` parameter but ``seed``.
     seeds : sequence of int
         The noise seeds of every combination (fastest of all).
+    max_cases : int
+        The largest number of cases accepted (default :data:`~.design.MAX_CASES`).
 
     Raises
     ------
     ValueError
-        If a name is not a parameter, a grid is empty or ``seeds`` are not integers.
-        Values that :class:`Scenario` rejects are not raised: their cases get
-        ``status="invalid"``.
+        If a name is not a parameter, a grid is empty, a value is not of its
+        parameter's type, ``seeds`` are not integers or there are more than
+        ``max_cases`` cases. Values out of range or combinations that
+        :class:`Scenario` rejects are not raised: their cases get
+        ``status="invalid"`` (unless every case is, see :meth:`run`).
 
     Examples
     --------
-    >>> c = Campaign(vary={"fa1": np.linspace(-1, 1, 41), "ta1": [2, 4, 6]}, seeds=range(5))
-    >>> result = c.run()                                   # doctest: +SKIP
-    >>> result.table, result.confusion()                   # doctest: +SKIP
+    A script that runs a campaign on local processes needs no guard (the workers
+    do not re-run it), but one keeps it importable::
+
+        import numpy as np
+        from ftc_core import Campaign
+
+        if __name__ == "__main__":
+            c = Campaign(vary={"fa1": np.linspace(-1, 1, 41), "ta1": [2, 4, 6]}, seeds=range(5))
+            result = c.run()
+            print(result.confusion())
     """
 
     def __init__(self, base: Scenario | None = None, vary: Mapping[str, Sequence] | None = None,
-                 seeds: Sequence[int] = (0,)):
+                 seeds: Sequence[int] = (0,), max_cases: int = MAX_CASES):
         base = base if base is not None else Scenario()
+        require("base", base, Scenario)
         self._base = {k: v for k, v in base.param.values().items() if k != "name"}
-        self._design: Design = Factorial.of(vary or {}, seeds)
+        self._design: Design = Factorial.of(vary or {}, seeds, max_cases)
 
     @classmethod
     def sampled(cls, base: Scenario | None = None, ranges: Mapping[str, tuple[float, float]] | None = None,
-                n: int = 100, seeds: Sequence[int] = (0,), draw_seed: int = 0) -> "Campaign":
+                n: int = 100, seeds: Sequence[int] = (0,), draw_seed: int = 0,
+                max_cases: int = MAX_CASES) -> "Campaign":
         """``n`` points drawn uniformly within ``ranges`` (name -> ``(low, high)``), times ``seeds``.
 
         Point ``p`` is drawn from its own random stream ``(draw_seed, p)``: the same
         ``draw_seed`` gives the same points, and a larger ``n`` only adds points.
         """
-        campaign = cls(base, seeds=seeds)
-        campaign._design = Sampled.of(ranges or {}, n, seeds, draw_seed)
+        campaign = cls(base, seeds=(0,))
+        campaign._design = Sampled.of(ranges or {}, n, seeds, draw_seed, max_cases)
         return campaign
 
     @property
@@ -187,8 +278,24 @@ class Campaign:
         """The scenario of case ``i``; ``ValueError`` if its parameters are invalid."""
         return Scenario(**self.values(i))
 
+    def check(self, max_work: float | None = None) -> None:
+        """Raise ``ValueError`` if every case is invalid, with the reason, before any runs.
+
+        The first case is built and checked as a run would be (:class:`Scenario`,
+        :meth:`Scenario.validate`, :func:`~ftc_core.budget.check_work`). If it is
+        refused for parameters none of which is varied, every case is refused alike.
+        """
+        try:
+            scenario = self.scenario(0)
+            scenario.validate()
+            check_work(scenario, max_work)
+        except ParameterError as exc:
+            if exc.names and not set(exc.names) & set(self.varied):
+                raise ValueError(f"every case of the campaign is invalid: {exc}") from None
+
     def run(self, client=None, progress: bool | Callable[[int, int], None] = True, cancel: Flag | None = None,
-            workers: int | None = None, chunk_size: int | None = None) -> CampaignResult:
+            workers: int | None = None, chunk_size: int | None = None,
+            max_work: float | None = None) -> CampaignResult:
         """Run every case; the table is the same whichever machine runs it.
 
         Parameters
@@ -207,6 +314,9 @@ class Campaign:
             busy on ``client`` (default: a Dask client's threads, else the cores).
         chunk_size : int, optional
             Cases per chunk; default :func:`default_chunk_size`.
+        max_work : float, optional
+            The work limit of each case (:func:`~ftc_core.simulate`'s ``max_work``);
+            a case over it is ``"invalid"``.
 
         Returns
         -------
@@ -214,9 +324,17 @@ class Campaign:
 
         Raises
         ------
+        ValueError
+            If ``workers`` or ``chunk_size`` is not a positive integer, or every case is
+            invalid (:meth:`check`), before any case runs.
         KeyboardInterrupt
-            On Ctrl-C, after the queued chunks are cancelled and the local pool is shut down.
+            On Ctrl-C, after the queued chunks are cancelled and the local workers are
+            stopped, the running chunks with them.
         """
+        for name, value in (("workers", workers), ("chunk_size", chunk_size)):
+            if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
+                raise ValueError(f"{name} must be a positive integer, got {value!r}")
+        self.check(max_work)
         design, n = self._design, len(self._design)
         slots = workers or (default_workers() if client is None else _slots(client))
         size = chunk_size or default_chunk_size(n, slots)
@@ -226,10 +344,11 @@ class Campaign:
         chunks, pending, done, cancelled = (range(j, n, m) for j in range(m)), {}, 0, False
         bar = tqdm(total=n, unit="case", desc="campaign", disable=progress is not True)
         t0 = time.perf_counter()
+        stopped = True                                        # until the loop ends normally
         try:
             while True:
                 for chunk in itertools.islice(chunks, max(0, IN_FLIGHT_PER_SLOT * slots - len(pending))):
-                    pending[executor.submit(run_chunk, self._base, design, chunk)] = chunk
+                    pending[executor.submit(run_chunk, self._base, design, chunk, max_work)] = chunk
                 if not pending:
                     break
                 finished, _ = cf.wait(pending, timeout=POLL_SECONDS, return_when=cf.FIRST_COMPLETED)
@@ -243,10 +362,13 @@ class Campaign:
                 if cancel is not None and cancel.is_set():
                     cancelled = True
                     break
+            stopped = False
         finally:
             for future in pending:
                 future.cancel()
-            if client is None:
+            if client is None and stopped:                # Ctrl-C or an error: do not wait for the chunks
+                executor.terminate()
+            elif client is None:
                 executor.shutdown(wait=True, cancel_futures=True)
             bar.close()
         return CampaignResult(table.table(), design, dict(self._base), cancelled, time.perf_counter() - t0)

@@ -13,16 +13,54 @@ fastest: case ``i`` is point ``i // len(seeds)`` with seed ``seeds[i % len(seeds
 """
 from __future__ import annotations
 
+import math
+import numbers
 from abc import ABC, abstractmethod
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import param
 
-from ..scenario import Bounded, BoundedInteger, Scenario
+from ..scenario import Bounded, BoundedInteger, ParameterTypeError, Scenario
 
 NOT_VARIED = frozenset({"name", "seed"})
 """Parameters a design does not vary: the name, and the seed (given by ``seeds``)."""
+MAX_CASES = 1_000_000
+"""Default limit of a campaign's number of cases: the table takes about 100 bytes per case
+(1e6 cases: about 0.1 GB, and about 1.5 h on two cores); pass ``max_cases=`` to go beyond."""
+
+
+def check_count(n_cases: int, max_cases: int, what: str = "the campaign") -> None:
+    """Raise ``ValueError`` naming ``max_cases`` if ``n_cases`` exceeds it."""
+    if n_cases > max_cases:
+        raise ValueError(f"{what} has {n_cases:,} cases, more than max_cases = {max_cases:,} "
+                         f"(ftc_core.campaign.MAX_CASES; Campaign(..., max_cases=...), --max-cases)")
+
+
+def grid_values(name: str, values) -> tuple:
+    """The values of ``name`` as a tuple of Python scalars, each of the parameter's type.
+
+    A single value is a grid of one. ``ParameterTypeError`` (a ``ValueError``) names
+    ``name`` for a value of another type (a string for a number, a sequence for a
+    value); values out of range are kept: their cases are invalid.
+    """
+    if isinstance(values, (str, bytes)) or not isinstance(values, Iterable):
+        values = (values,)
+    out = tuple(v.item() if isinstance(v, np.generic) else v for v in values)
+    if not out:
+        raise ValueError(f"no values given for {name!r}")
+    p = Scenario.param[name]
+    for v in out:
+        if isinstance(p, Bounded):
+            p._validate_value(v, False)                        # the type only, not the range
+        elif isinstance(p, param.Boolean) and not isinstance(v, bool):
+            raise ParameterTypeError(f"{name} ({p.label}) values must be True or False, got "
+                                     f"{type(v).__name__} {v!r}")
+        elif not isinstance(v, (numbers.Number, str)):
+            raise ParameterTypeError(f"{name} ({p.label}) values must be single values, got "
+                                     f"{type(v).__name__} {v!r:.80}")
+    return out
 
 
 def check_names(names: Sequence[str]) -> None:
@@ -34,8 +72,10 @@ def check_names(names: Sequence[str]) -> None:
             raise ValueError(f"{name!r} is not a parameter of Scenario")
 
 
-def check_seeds(seeds: Sequence[int]) -> np.ndarray:
-    """The seeds as an int64 array; ``ValueError`` if empty or not integers."""
+def check_seeds(seeds: Sequence[int], max_cases: int = MAX_CASES) -> np.ndarray:
+    """The seeds as an int64 array; ``ValueError`` if empty, not integers or more than ``max_cases``."""
+    if hasattr(seeds, "__len__"):                      # before a range is materialised
+        check_count(len(seeds), max_cases, f"seeds={seeds!r:.40}")
     out = np.asarray(seeds)
     if out.ndim != 1 or out.size == 0 or not np.issubdtype(out.dtype, np.integer):
         raise ValueError(f"seeds must be a non-empty sequence of integers, got {seeds!r}")
@@ -93,21 +133,19 @@ class Factorial(Design):
     grids: tuple[tuple, ...]
 
     @classmethod
-    def of(cls, vary: Mapping[str, Sequence], seeds: Sequence[int]) -> "Factorial":
-        """The full factorial of ``vary`` (name -> values) times ``seeds``."""
+    def of(cls, vary: Mapping[str, Sequence], seeds: Sequence[int], max_cases: int = MAX_CASES) -> "Factorial":
+        """The full factorial of ``vary`` (name -> values, :func:`grid_values`) times ``seeds``;
+        ``ValueError`` beyond ``max_cases`` cases."""
         names = tuple(vary)
         check_names(names)
-        grids = []
-        for name, values in vary.items():
-            values = tuple(np.atleast_1d(values).tolist())      # a single value is a grid of one
-            if not values:
-                raise ValueError(f"no values given for {name!r}")
-            grids.append(values)
-        return cls(names, check_seeds(seeds), tuple(grids))
+        seeds = check_seeds(seeds, max_cases)
+        grids = tuple(grid_values(name, values) for name, values in vary.items())
+        check_count(math.prod(len(g) for g in grids) * len(seeds), max_cases)
+        return cls(names, seeds, grids)
 
     @property
     def n_points(self) -> int:
-        return int(np.prod([len(g) for g in self.grids], dtype=np.int64))
+        return math.prod(len(g) for g in self.grids)
 
     def point(self, p: int) -> tuple:
         index = np.unravel_index(p, [len(g) for g in self.grids]) if self.grids else ()
@@ -142,8 +180,9 @@ class Sampled(Design):
 
     @classmethod
     def of(cls, ranges: Mapping[str, tuple[float, float]], n: int, seeds: Sequence[int],
-           draw_seed: int = 0) -> "Sampled":
-        """``n`` uniform draws within ``ranges`` (name -> ``(low, high)``) times ``seeds``."""
+           draw_seed: int = 0, max_cases: int = MAX_CASES) -> "Sampled":
+        """``n`` uniform draws within ``ranges`` (name -> ``(low, high)``) times ``seeds``;
+        ``ValueError`` beyond ``max_cases`` cases."""
         names = tuple(ranges)
         check_names(names)
         for name in names:
@@ -153,9 +192,11 @@ class Sampled(Design):
         bounds = np.array([ranges[k] for k in names], dtype=float).reshape(len(names), 2)
         if not np.all(np.isfinite(bounds)) or np.any(bounds[:, 0] > bounds[:, 1]):
             raise ValueError(f"ranges must be finite (low, high) with low <= high, got {dict(ranges)!r}")
-        if int(n) != n or n < 1:
+        if isinstance(n, bool) or not isinstance(n, numbers.Real) or int(n) != n or n < 1:
             raise ValueError(f"n must be a positive integer, got {n!r}")
-        return cls(names, check_seeds(seeds), bounds[:, 0], bounds[:, 1], int(n), int(draw_seed))
+        seeds = check_seeds(seeds, max_cases)
+        check_count(int(n) * len(seeds), max_cases)
+        return cls(names, seeds, bounds[:, 0], bounds[:, 1], int(n), int(draw_seed))
 
     @property
     def n_points(self) -> int:
