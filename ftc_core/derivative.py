@@ -37,6 +37,7 @@ _HALF_POWER = 1 / np.sqrt(2)    # -3 dB
 _SCAN_STEP = 1 / 16             # cutoff scan step, in units of 1 / T_win
 _BLOCK = 16                     # frequencies evaluated at once by the cutoff search ...
 _BLOCK_TAPS = 2**19             # ... and at most this many frequencies x taps (4 MiB per array)
+WEIGHT_FLOOR = 1e-12            # a sample whose LS weight is below this fraction of the largest carries none
 
 
 @dataclass(frozen=True)
@@ -131,13 +132,25 @@ def _trapezoid(L: int) -> np.ndarray:
     return c
 
 
+def _jacobi_weight(L: int, alpha: float, beta: float, n: int) -> np.ndarray:
+    """Discrete LS weights ``trapezoid x tau^(alpha - n) (1 - tau)^(beta - n)``, scaled to a largest of 1.
+
+    Computed as logarithms, so that large exponents do not underflow to all zeros;
+    the fit does not depend on the scale."""
+    tau = np.arange(L + 1) / L
+    log_w = np.zeros(L + 1)
+    with np.errstate(divide="ignore"):
+        for exponent, base in ((alpha - n, tau), (beta - n, 1 - tau)):
+            if exponent:
+                log_w += exponent * np.log(base)
+    return _trapezoid(L) * np.exp(log_w - log_w.max())
+
+
 def _fit_matrices(L: int, alpha: float, beta: float, n: int, q: int):
     """Legendre Vandermonde in ``u = 2 tau - 1`` and the discrete LS weights."""
     tau = np.arange(L + 1) / L
-    with np.errstate(divide="ignore"):
-        omega = _trapezoid(L) * tau ** (alpha - n) * (1 - tau) ** (beta - n)
     V = leg.legvander(2 * tau - 1, q + 1)
-    return tau, omega, V
+    return tau, _jacobi_weight(L, alpha, beta, n), V
 
 
 def _eval_age(V: np.ndarray, omega: np.ndarray, n: int, q: int) -> float:
@@ -235,12 +248,13 @@ def _check(T_win, Ts, alpha, beta, N, n, tau) -> tuple:
             raise ValueError(f"tau must be in [0, 1], got {tau:g}")
     L = window_samples(T_win, Ts)
     q = n + N
-    support = L + 1 - (alpha > n) - (beta > n)       # the weight vanishes at an end where alpha (beta) > n
+    support = int(np.sum(_jacobi_weight(L, alpha, beta, n) >= WEIGHT_FLOOR))
     needed = q + 1 + (tau is None)                   # the fit, and its residual to find the reading age
     if support < needed:
-        raise ValueError(f"T_win must span at least {needed} samples of nonzero weight for a degree-{q} fit"
-                         f"{'' if tau is None else f' read at tau={tau:g}'}, got {support} "
-                         f"(T_win={T_win:g}, Ts={Ts:g}, alpha={alpha:g}, beta={beta:g})")
+        raise ValueError(f"T_win must span at least {needed} samples of weight for a degree-{q} fit"
+                         f"{'' if tau is None else f' read at tau={tau:g}'}, got {support} of {L + 1} "
+                         f"(T_win={T_win:g}, Ts={Ts:g}, alpha={alpha:g}, beta={beta:g}): lengthen T_win or "
+                         f"lower alpha and beta, which concentrate the weight")
     return L, float(Ts), alpha, beta, N, n, tau
 
 

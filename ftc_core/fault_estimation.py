@@ -218,8 +218,8 @@ def estimate_faults(y: np.ndarray, u: np.ndarray, T_win: float, Ts: float,
     Raises
     ------
     ValueError
-        Naming the argument: ``y`` or ``u`` of another shape (no broadcasting),
-        ``T_win`` or ``Ts`` not finite or too short a window, an unknown ``estimator``.
+        Naming the argument: ``y`` or ``u`` of another shape (no broadcasting) or with
+        NaN or infinite entries, ``T_win`` or ``Ts`` not finite or too short a window, an unknown ``estimator``.
     """
     est = fault_estimator(estimator, T_win, Ts)
     y = np.asarray(y, dtype=float)
@@ -230,6 +230,11 @@ def estimate_faults(y: np.ndarray, u: np.ndarray, T_win: float, Ts: float,
         raise ValueError(f"u must be an (n, 2) array of u1, u2, got shape {u.shape}")
     if len(u) != len(y):
         raise ValueError(f"y and u must have the same number of samples n, got {len(y)} (y) and {len(u)} (u)")
+    for name, a in (("y", y), ("u", u)):
+        bad = np.flatnonzero(~np.isfinite(a).all(axis=1))
+        if bad.size:
+            raise ValueError(f"{name} must be finite, got {a[bad[0]].tolist()} at sample {bad[0]} "
+                             f"({bad.size} of {len(a)} samples non-finite)")
     mc = body.coef
     u_prev = np.concatenate([u[:1], u[:-1]])              # input applied during the last sample
     if isinstance(est, KalmanFaultEstimator):             # its estimates do not depend on the noise level

@@ -12,7 +12,9 @@ loop take as one argument. Kinds:
 ``"drift"``
     ``f = F_a (t - T_a)`` from ``T_a`` on (a ramp of slope ``F_a``).
 ``"stuck"``
-    the actuator is stuck at ``F_a``: it delivers ``F_a`` whatever ``u``, ``f = F_a - u``.
+    the actuator is stuck from ``T_a`` on: it keeps delivering ``u(T_a)``, the (saturated)
+    input it applied at ``T_a``, whatever ``u``: ``f = u(T_a) - u``. Its amplitude is 0;
+    the loop latches the held value at ``T_a`` (:func:`latch_stuck`).
 
 A new kind is one entry of :data:`KINDS` and one branch of :func:`fault_affine`.
 A term is active from its time ``T_a`` on; the plant integrates across ``T_a``
@@ -20,6 +22,8 @@ by splitting the integration step there (:func:`ftc_core.plant.rk4_step`).
 """
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,8 +43,16 @@ class ActuatorFault:
     ----------
     actuator : 1 or 2
     kind : one of :data:`KINDS`
-    amplitude : ``F_a`` (step height, loss fraction, drift slope or stuck value)
-    time : ``T_a`` [s], from which the term acts
+    amplitude : ``F_a``: step height, loss fraction in ``[0, 1)`` (as ``Scenario.loss1``) or
+        drift slope, finite; 0 for ``"stuck"`` (it holds what the actuator delivered at ``T_a``)
+    time : ``T_a >= 0`` [s], from which the term acts
+
+    Raises
+    ------
+    TypeError
+        If ``amplitude`` or ``time`` is not a real number (bools excluded).
+    ValueError
+        Naming the field, if one is out of its range.
     """
 
     actuator: int
@@ -49,12 +61,25 @@ class ActuatorFault:
     time: float
 
     def __post_init__(self):
-        if self.actuator not in (1, 2):
+        if self.actuator not in (1, 2) or isinstance(self.actuator, bool):
             raise ValueError(f"actuator must be 1 or 2, got {self.actuator!r}")
         if self.kind not in KINDS:
             raise ValueError(f"kind must be one of {tuple(KINDS)}, got {self.kind!r}")
-        if not (np.isfinite(self.amplitude) and np.isfinite(self.time)):
-            raise ValueError(f"amplitude and time must be finite, got {self.amplitude!r}, {self.time!r}")
+        for name in ("amplitude", "time"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise TypeError(f"{name} of a {self.kind} fault must be a real number, "
+                                f"got {type(value).__name__} {value!r:.80}")
+            if not math.isfinite(value):
+                raise ValueError(f"{name} of a {self.kind} fault must be finite, got {value!r}")
+        a = self.amplitude
+        if self.kind == "loss" and not 0.0 <= a < 1.0:
+            raise ValueError(f"amplitude of a loss fault (the lost fraction) must be in [0, 1), got {a!r}")
+        if self.kind == "stuck" and a != 0.0:
+            raise ValueError(f"amplitude of a stuck fault must be 0: the actuator holds what it delivered at "
+                             f"T_a (u(T_a), within its saturation), got {a!r}")
+        if self.time < 0.0:
+            raise ValueError(f"time T_a of a fault must be >= 0 s, got {self.time!r}")
 
 
 @dataclass(frozen=True)
@@ -70,9 +95,16 @@ class FaultModel:
 
     terms: tuple = ()
 
+    def __post_init__(self):
+        if not isinstance(self.terms, (tuple, list)) or not all(isinstance(f, ActuatorFault) for f in self.terms):
+            raise TypeError(f"terms must be a tuple of ActuatorFault, got {self.terms!r:.80}")
+        object.__setattr__(self, "terms", tuple(self.terms))
+
     @property
     def packed(self) -> np.ndarray:
-        rows = [(f.actuator - 1, KINDS[f.kind], f.amplitude, f.time) for f in self.terms]
+        """The terms as rows; a stuck term's amplitude is NaN until the loop latches it (:func:`latch_stuck`)."""
+        rows = [(f.actuator - 1, KINDS[f.kind], math.nan if f.kind == "stuck" else f.amplitude, f.time)
+                for f in self.terms]
         out = np.array(rows, dtype=float).reshape(len(rows), 4)
         out.setflags(write=False)
         return out
@@ -104,9 +136,19 @@ def fault_affine(F: np.ndarray, i: int, t0: float, u: float) -> tuple:
         elif kind == DRIFT:                  # A (t - T_a)
             f0 += A * (t0 - F[r, TIME])
             df += A
-        else:                                # STUCK: delivers A
+        else:                                # STUCK: delivers A = u(T_a), latched by the loop
             f0 += A - u
     return f0, df
+
+
+@njit(cache=True, error_model="numpy")
+def latch_stuck(F: np.ndarray, t_next: float, u1: float, u2: float) -> None:
+    """Store in ``F`` the value each stuck term holds from its ``T_a`` on: the input ``u1`` or ``u2``
+    applied over the sample that ends at ``t_next``, for a term not yet latched with ``T_a < t_next``.
+    Called once per sample in time order, it latches each term in the sample where ``T_a`` falls."""
+    for r in range(F.shape[0]):
+        if F[r, KIND] == STUCK and np.isnan(F[r, AMPLITUDE]) and F[r, TIME] < t_next:
+            F[r, AMPLITUDE] = u1 if F[r, ACTUATOR] == 0 else u2
 
 
 @njit(cache=True, error_model="numpy")

@@ -212,9 +212,12 @@ def min_transfer_time(start, F1_target, F2_target, u_min, u_max, family: Referen
 
 def nominal_limits(scenario, Fa=(0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
     """Admissible interval of ``u*`` for ``scenario`` under step faults ``Fa``:
-    ``[-S + Fa + eps, S + Fa - eps]`` per actuator (Section 5). ``Fa`` must be finite."""
+    ``[-S + Fa + eps, S + Fa - eps]`` per actuator (Section 5). ``Fa`` must be a finite pair ``(F_a1, F_a2)``."""
     s = scenario
-    return admissible_interval(np.array([s.S1, s.S2]), np.array([s.eps1, s.eps2]), _finite("Fa", Fa))
+    Fa = _finite("Fa", Fa)
+    if Fa.shape != (2,):
+        raise ValueError(f"Fa must be a pair (F_a1, F_a2) of shape (2,), got shape {Fa.shape}")
+    return admissible_interval(np.array([s.S1, s.S2]), np.array([s.eps1, s.eps2]), Fa)
 
 
 def scenario_min_transfer_time(scenario, F1_target, F2_target, Fa=(0.0, 0.0)) -> np.ndarray:

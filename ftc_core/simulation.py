@@ -16,7 +16,7 @@ from .control import tracking_law
 from .derivative import window_samples
 from .ekf import KalmanFaultEstimator, ekf_step, filter_workspace, model_derivatives
 from .fault_estimation import Estimator, FaultEstimator, eq10, eq11, fault_estimator
-from .faults import FaultModel, fault_value
+from .faults import FaultModel, fault_value, latch_stuck
 from .flatness import u1_nominal, u2_nominal
 from .model import PAPER_BODY, RigidBody
 from .plant import rk4_step
@@ -275,6 +275,7 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
             status, k_end = 3, k
             break
         u1, u2 = sat(u1f, S[0]), sat(u2f, S[1])   # (5)
+        latch_stuck(F, t[k] + Ts, u1, u2)         # a stuck actuator holds what it delivers at T_a
         X[k, 0], X[k, 1], X[k, 2] = x1, x2, x3
         Y[k, 0], Y[k, 1], Y[k, 2] = y1, y2, y3
         U[k, 0], U[k, 1] = u1, u2
@@ -324,7 +325,7 @@ def follow(scenario: Scenario, ref: Reference, faults: FaultModel | None = None,
     X, Y, U, Uf, Un, Fh, D, Ft, Rf, status = _closed_loop(
         mc, t, ref.breaks, ref.coeffs, measurement_noise(s, len(t) + pre_roll), s.noise, x0, u_rest,
         s.Ts, *channels, isinstance(est, KalmanFaultEstimator), *filt, np.array([s.K1, s.K2, s.K3]),
-        np.array([s.S1, s.S2]), faults.packed, s.ftc)
+        np.array([s.S1, s.S2]), faults.packed.copy(), s.ftc)       # a copy: the loop latches stuck values
     m = len(X)
     return Simulation(t=t[:m], x=X, y=Y, u=U, u_free=Uf, u_nominal=Un, fault=Ft, fault_estimate=Fh,
                       derivative_estimate=D, reference=Rf, ref=ref,

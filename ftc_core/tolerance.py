@@ -51,6 +51,18 @@ class FaultToleranceMargins:
     reachable: np.ndarray
 
 
+def _grid(name: str, values) -> np.ndarray:
+    """``values`` as a 1-D float array; ``ValueError`` naming ``name`` otherwise."""
+    try:
+        a = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a 1-D sequence of numbers, got {values!r:.80}") from None
+    if a.ndim != 1 or a.size == 0 or not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be a non-empty 1-D sequence (m,) of finite amplitudes, got shape "
+                         f"{a.shape}{'' if np.all(np.isfinite(a)) else ' with non-finite entries'}")
+    return a
+
+
 def fault_tolerance_map(scenario, Fa1=None, Fa2=None) -> FaultToleranceMap:
     """Fault class of the scenario's transfer over a grid of fault amplitudes.
 
@@ -58,11 +70,16 @@ def fault_tolerance_map(scenario, Fa1=None, Fa2=None) -> FaultToleranceMap:
     ----------
     scenario : Scenario
     Fa1, Fa2 : array_like, optional
-        Amplitude grids; default 81 points over ``[-S_i, S_i]``.
+        Amplitude grids, 1-D; default 81 points over ``[-S_i, S_i]``.
+
+    Raises
+    ------
+    ValueError
+        Naming ``Fa1`` or ``Fa2``, if it is not a non-empty 1-D sequence of finite numbers.
     """
     s = scenario
-    Fa1 = np.linspace(-s.S1, s.S1, 81) if Fa1 is None else np.asarray(Fa1, dtype=float)
-    Fa2 = np.linspace(-s.S2, s.S2, 81) if Fa2 is None else np.asarray(Fa2, dtype=float)
+    Fa1 = np.linspace(-s.S1, s.S1, 81) if Fa1 is None else _grid("Fa1", Fa1)
+    Fa2 = np.linspace(-s.S2, s.S2, 81) if Fa2 is None else _grid("Fa2", Fa2)
     A1, A2 = np.meshgrid(Fa1, Fa2)
     u_min, u_max = nominal_limits(s)
     T = min_transfer_time((s.F1_start, s.F2_start), s.F1_target, s.F2_target,
@@ -78,6 +95,12 @@ def _nominal_range(scenario, n: int = 4001) -> tuple[np.ndarray, np.ndarray]:
     return u.min(axis=1), u.max(axis=1)
 
 
+def _rest_inputs(scenario) -> np.ndarray:
+    """(2, 2) ``u*`` at rest on the start (column 0) and on the target (column 1)."""
+    ref = scenario_reference(scenario)
+    return np.stack(nominal_inputs(ref(np.array([ref.breaks[0] - 1.0, ref.arrival + 1.0]))))
+
+
 def fault_tolerance_margins(scenario) -> FaultToleranceMargins:
     """Fault-tolerance margins of the scenario's transfer.
 
@@ -85,7 +108,9 @@ def fault_tolerance_margins(scenario) -> FaultToleranceMargins:
     along the planned reference, so ``F_a,i`` lies in
     ``[max u_i* - S_i + eps_i, min u_i* + S_i - eps_i]`` (exact for the sampled
     reference). Reachable within ``Tf_max``: bisection on ``T_min(F_a,i) <= Tf_max``
-    along each sign, from the healthy case.
+    along each sign, from the healthy case up to the largest fault that leaves the rest
+    inputs at start and target within the limits (``|F_a,i| <= S_i - eps_i + max |u_i,rest|``):
+    independent of ``Tf``, as ``T_min`` is.
     """
     s = scenario
     S, eps = np.array([s.S1, s.S2]), np.array([s.eps1, s.eps2])
@@ -101,11 +126,11 @@ def fault_tolerance_margins(scenario) -> FaultToleranceMargins:
         return min_transfer_time((s.F1_start, s.F2_start), s.F1_target, s.F2_target, u_min, u_max,
                                  family=FAMILIES[s.family]) <= s.Tf_max
 
-    reach = np.full((2, 2), np.nan)
+    reach, rest = np.full((2, 2), np.nan), _rest_inputs(s)
     if ok(0, 0.0):
         for i in (0, 1):
             for side, sign in enumerate((-1.0, 1.0)):
-                a, b = 0.0, sign * (2.0 * S[i] + np.max(np.abs(np.concatenate([lo, hi]))))
+                a, b = 0.0, sign * (S[i] - eps[i] + np.max(np.abs(rest[i])))
                 for _ in range(50):
                     mid = 0.5 * (a + b)
                     a, b = (mid, b) if ok(i, mid) else (a, mid)

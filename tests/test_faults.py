@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from ftc_core import ActuatorFault, FaultModel, Scenario, follow
-from ftc_core.faults import KINDS, fault_value, next_switch
+from ftc_core.faults import KINDS, fault_value, latch_stuck, next_switch
 from ftc_core.simulation import scenario_reference
 
 
@@ -20,9 +20,35 @@ def test_step_is_eq6():
 
 
 def test_kinds_hand_values():
-    # at t = 5 with u = 2: loss 0.25 -> -0.5; drift 0.1/s from 4 -> 0.1; stuck at 0.7 -> 0.7 - 2 = -1.3
-    for kind, amplitude, expected in (("loss", 0.25, -0.5), ("drift", 0.1, 0.1), ("stuck", 0.7, -1.3)):
+    # at t = 5 with u = 2: loss 0.25 -> -0.5; drift 0.1/s from 4 -> 0.1
+    for kind, amplitude, expected in (("loss", 0.25, -0.5), ("drift", 0.1, 0.1)):
         assert fault_value(packed((2, kind, amplitude, 4.0)), 1, 5.0, 2.0, 5.0) == pytest.approx(expected)
+    # stuck at 4 s while u2 = 0.7 was applied: at t = 5 with u = 2, 0.7 - 2 = -1.3
+    F = packed((2, "stuck", 0.0, 4.0)).copy()
+    assert np.isnan(F[0, 2])                                   # not latched yet
+    latch_stuck(F, 3.9, 0.1, 0.5)                              # the sample ending at 3.9 is before T_a
+    assert np.isnan(F[0, 2])
+    latch_stuck(F, 4.001, 0.1, 0.7)                            # the sample in which T_a falls
+    latch_stuck(F, 4.002, 0.1, 0.9)                            # later samples keep the latched value
+    assert fault_value(F, 1, 5.0, 2.0, 5.0) == pytest.approx(-1.3)
+
+
+@pytest.mark.parametrize("T_a", [4.0, 4.0004])
+def test_stuck_holds_what_the_actuator_delivered_at_T_a_within_saturation(T_a):
+    # u1' exceeds S1 = 0.3 at T_a: the stuck actuator holds the saturated u1(T_a), never more than S1
+    s = Scenario(fa1=0.0, fa2=0.0, noise=0.0, S1=0.3, eps1=0.0, T_end=8.0)
+    sim = follow(s, scenario_reference(s), FaultModel((ActuatorFault(1, "stuck", 0.0, T_a),)))
+    k = np.searchsorted(sim.t, T_a, side="right") - 1             # the sample whose hold contains T_a
+    delivered = sim.u[:, 0] + sim.fault[:, 0]
+    assert np.all(sim.fault[:k, 0] == 0.0)
+    assert sim.u_free[k, 0] > 0.3 and sim.u[k, 0] == 0.3                  # saturated at T_a
+    assert np.ptp(sim.u[k:, 0]) > 0.01                                     # the command moves on ...
+    assert delivered[k:] == pytest.approx(np.full(len(sim.t) - k, 0.3), abs=1e-12)   # ... the actuator does not
+
+
+def test_a_stuck_fault_has_no_amplitude_of_its_own():
+    with pytest.raises(ValueError, match="amplitude of a stuck fault must be 0.*delivered at T_a"):
+        ActuatorFault(1, "stuck", 1.5, 4.0)
 
 
 def test_terms_add_up():
@@ -46,10 +72,26 @@ def test_from_scenario_keeps_the_nonzero_terms():
 
 
 @pytest.mark.parametrize("bad, match", [((3, "step", 0.1, 1.0), "actuator"), ((1, "spike", 0.1, 1.0), "kind"),
-                                        ((1, "step", np.nan, 1.0), "finite")])
+                                        ((1, "step", np.nan, 1.0), "amplitude .* finite"),
+                                        ((1, "drift", 0.1, np.inf), "time .* finite"),
+                                        ((1, "loss", 1.0, 1.0), r"loss .* \[0, 1\)"),
+                                        ((2, "loss", -0.1, 1.0), r"loss .* \[0, 1\)"),
+                                        ((1, "step", 0.1, -1.0), "time .* >= 0")])
 def test_invalid_terms_are_rejected(bad, match):
     with pytest.raises(ValueError, match=match):
         ActuatorFault(*bad)
+
+
+@pytest.mark.parametrize("bad, name", [((1, "step", "abc", 4.0), "amplitude"), ((1, "step", True, 4.0), "amplitude"),
+                                       ((1, "step", 0.1, None), "time")])
+def test_terms_of_the_wrong_type_name_the_field(bad, name):
+    with pytest.raises(TypeError, match=f"{name} of a step fault must be a real number"):
+        ActuatorFault(*bad)
+
+
+def test_a_fault_model_holds_only_actuator_faults():
+    with pytest.raises(TypeError, match="terms must be a tuple of ActuatorFault"):
+        FaultModel(((1, "step", 0.1, 4.0),))
 
 
 @pytest.mark.parametrize("kind, amplitude", [("step", 0.2), ("drift", 0.05), ("loss", 0.3)])

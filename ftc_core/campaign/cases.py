@@ -63,9 +63,9 @@ def evaluate(values: dict, max_work: float | None = None) -> dict:
     """The row of the case with parameter ``values`` (every :data:`COLUMNS` entry).
 
     Parameters that :class:`Scenario` rejects, alone or in combination
-    (:meth:`Scenario.validate`), or a run over ``max_work`` (see :func:`~ftc_core.simulate`) give ``status="invalid"`` with the reason in
-    ``message``, the other entries None or NaN. Otherwise the run's ``status``, the
-    offline class (the fault known from the start), the online ``fault_class``
+    (:meth:`Scenario.validate`), or a run over ``max_work`` (see :func:`~ftc_core.simulate`)
+    give ``status="invalid"`` with the reason in ``message``, the other entries None or
+    NaN. Otherwise the run's ``status``, the offline class (the fault known from the start), the online ``fault_class``
     of the run, the :func:`~ftc_core.outcome` (``verdict``, ``saturated_share``,
     ``final_error``, NaN if not judged), the :func:`detections` and, for a
     diverged run, the reason in ``message``.
