@@ -3,9 +3,12 @@ from __future__ import annotations
 
 import math
 import multiprocessing as mp
+import os
+import signal
 import subprocess
 import sys
 import threading
+import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -68,10 +71,48 @@ def test_sampled_points_are_reproducible_in_range_and_grow_by_appending():
     (lambda: Campaign.sampled(ranges={"estimator": (0, 1)}), "not real-valued"),
     (lambda: Campaign.sampled(ranges={"fa1": (1, -1)}), "low <= high"),
     (lambda: Campaign.sampled(ranges={"fa1": (-1, 1)}, n=0), "positive"),
+    (lambda: Campaign(vary={"fa1": [0.3, "abc"]}), r"fa1 \(.*\) must be a real number, got str 'abc'"),
+    (lambda: Campaign(vary={"replan": [True, "yes"]}), r"replan \(.*\) values must be True or False"),
+    (lambda: Campaign(vary={"fa1": np.zeros((2, 2))}), r"fa1 \(.*\) must be a real number, got ndarray"),
+    (lambda: Campaign(vary={"fa1": [0.1, 0.2]}, seeds=range(10**9)), "1,000,000,000 cases, more than max_cases"),
+    (lambda: Campaign.sampled(ranges={"fa1": (-1, 1)}, n=10**11), "100,000,000,000 cases, more than max_cases"),
+    (lambda: Campaign(vary={f"fa{i}": range(10**4) for i in (1, 2)}, seeds=range(10**4), max_cases=10**12 - 1),
+     "1,000,000,000,000 cases, more than max_cases = 999,999,999,999"),
 ])
 def test_bad_campaigns_are_refused_by_name(make, match):
     with pytest.raises(ValueError, match=match):
         make()
+
+
+def test_values_keep_their_type_and_the_count_is_exact():
+    c = Campaign(vary={"fa1": np.array([0.3, 0.5]), "estimator": "kernel"}, seeds=[0, 1])
+    assert c.case(3) == {"fa1": 0.5, "estimator": "kernel", "seed": 1} and type(c.case(3)["fa1"]) is float
+    names = ("fa1", "fa2", "ta1", "ta2", "loss1", "loss2", "noise", "K1")        # 1000^8 = 1e24 > int64
+    with pytest.raises(ValueError, match=f"{10**24:,} cases"):
+        Campaign(vary=dict.fromkeys(names, np.linspace(0, 0.5, 1000)))
+    assert len(Campaign(vary={"fa1": range(1000), "fa2": range(1000)}, max_cases=10**6)) == 10**6
+
+
+def test_a_campaign_whose_every_case_is_invalid_is_refused_before_it_runs():
+    def never(*args, **kw):
+        raise AssertionError("a case was submitted")
+
+    pool = ThreadPoolExecutor(1)
+    pool.submit = never
+    with pytest.raises(ValueError, match=r"every case of the campaign is invalid: eps1 must be in \[0, S1\)"):
+        Campaign(Scenario(eps1=5.0), vary={"fa1": [0.0, 0.1]}).run(client=pool, progress=False)
+    with pytest.raises(ValueError, match=r"every case .*estimated work .* exceeds max_work"):
+        Campaign(Scenario(Ts=1e-4, T_win=0.5, estimator="savgol"), vary={"fa1": [0.0]}).run(client=pool,
+                                                                                        max_work=1e9)
+    Campaign(Scenario(eps1=5.0), vary={"S1": [1.0, 10.0]}).check()          # S1 = 10 makes one case valid
+    Campaign(Scenario(Ts=1e-4, T_win=0.5, estimator="savgol"), vary={"T_win": [0.5, 0.01]}).check(max_work=1e9)
+    pool.shutdown()
+
+
+@pytest.mark.parametrize("kw", [dict(chunk_size=-1), dict(chunk_size=0), dict(workers=0), dict(workers=1.5)])
+def test_run_refuses_bad_options(kw):
+    with pytest.raises(ValueError, match=f"{next(iter(kw))} must be a positive integer"):
+        Campaign().run(progress=False, **kw)
 
 
 def test_detections_time_each_fault_and_count_false_alarms():
@@ -148,7 +189,7 @@ def test_ctrl_c_stops_cleanly():
 
 
 def test_a_failing_case_names_itself(monkeypatch):
-    def broken(scenario):
+    def broken(scenario, max_work=None):
         raise ZeroDivisionError("boom")
 
     monkeypatch.setattr("ftc_core.campaign.cases.simulate", broken)
@@ -271,6 +312,146 @@ def test_cli_refuses_bad_arguments(argv):
     with pytest.raises(SystemExit) as exit_:
         main(argv)
     assert exit_.value.code == 2
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--out", "{tmp}/missing/r.csv"], "the directory '{tmp}/missing' does not exist"),
+    (["--out", "{tmp}/file/r.csv"], "'{tmp}/file' is not a directory"),
+    (["--out", "{tmp}/folder.csv"], "'{tmp}/folder.csv' is a directory"),
+    (["--chunk-size", "-1"], "argument --chunk-size: expected an integer >= 1, got -1"),
+    (["--seeds", "0"], "argument --seeds: expected an integer >= 1, got 0"),
+    (["--vary", "fa1=0:1:3", "--vary", "fa1=0:1:2"], "--vary fa1 is given twice"),
+    (["--set", "eps1=5"], "every case of the campaign is invalid: eps1 must be in [0, S1) = [0, 1), got eps1 = 5"),
+    (["--set", "fa1=a"], "--set fa1=a: fa1 is a number, got 'a'"),
+    (["--set", "fa1=20"], "--set fa1=20: fa1 (Fault amplitude F_a,1) must be in [-10, 10], got 20"),
+    (["--vary", "fa1=0:a:3"], "--vary fa1=0:a:3: fa1 is a number, got 'a'"),
+    (["--sample", "fa1=0:b"], "--sample fa1=0:b: fa1 is a number, got 'b'"),
+    (["--vary", "fa1=0:1:100000000"], "fa1: 100,000,000 values, more than max_cases = 1,000,000 (--max-cases)"),
+    (["--sample", "fa1=0:1", "--n", "100000000000"], "100,000,000,000 cases, more than max_cases = 1,000,000"),
+    (["--sample", "fa1=0:1", "--n", "10**11"], "argument --n: expected an integer >= 1, got '10**11'"),
+    (["--seeds", "1000000000"], "1,000,000,000 cases, more than max_cases = 1,000,000"),
+    (["--scheduler", "garbage"], "--scheduler 'garbage': "),
+    (["--set", "Ts=1e-4", "--set", "T_win=0.5", "--set", "estimator=savgol", "--max-work", "1e9"],
+     "every case of the campaign is invalid: the run's estimated work 4.02e+09 exceeds max_work = 1e+09"),
+])
+def test_cli_refuses_before_the_first_case(argv, message, tmp_path, capsys, monkeypatch):
+    def never(*args, **kw):
+        raise AssertionError("a campaign ran")
+
+    monkeypatch.setattr(Campaign, "run", never)
+    (tmp_path / "file").touch()
+    (tmp_path / "folder.csv").mkdir()
+    argv = [a.format(tmp=tmp_path) for a in argv]
+    with pytest.raises(SystemExit) as exit_:
+        main([*argv, *([] if "--out" in argv else ["--out", str(tmp_path / "r.csv")])])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert message.format(tmp=tmp_path) in err and "Traceback" not in err
+
+
+def _alive_descendants(pid: int) -> set[int]:
+    """Processes below ``pid`` that are not zombies (Linux /proc)."""
+    children: dict[int, list[int]] = {}
+    states = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            text = stat.read_text()
+        except OSError:
+            continue
+        fields = text[text.rindex(")") + 2:].split()
+        states[int(stat.parent.name)] = fields[0]
+        children.setdefault(int(fields[1]), []).append(int(stat.parent.name))
+    out, todo = set(), [pid]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            if child not in out:
+                out.add(child)
+                todo.append(child)
+    return {p for p in out if states.get(p) != "Z"}
+
+
+def _still_alive(pids: set[int]) -> set[int]:
+    alive = set()
+    for p in pids:
+        try:
+            state = Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if state != "Z":
+            alive.add(p)
+    return alive
+
+
+# one case of about 4e10 multiply-adds (minutes): the parent is stopped while a worker runs it
+HEAVY = ["--set", "Ts=1e-4", "--set", "T_win=0.5", "--set", "T_end=200", "--set", "estimator=savgol",
+         "--max-work", "1e12", "--workers", "1", "--no-progress"]
+
+
+def _start_heavy(tmp_path) -> tuple[subprocess.Popen, set[int]]:
+    """The CLI on :data:`HEAVY` in a session of its own, once a worker of it runs; and its processes."""
+    proc = subprocess.Popen([sys.executable, "-m", "ftc_core.campaign", *HEAVY, "--out", str(tmp_path / "r.csv")],
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    for _ in range(1200):                                  # up to 120 s for the worker to start
+        below = _alive_descendants(proc.pid)
+        if any(_alive_descendants(p) for p in below):      # the fork server has a child: a worker
+            return proc, below | {q for p in below for q in _alive_descendants(p)}
+        if proc.poll() is not None:
+            break
+        time.sleep(0.1)
+    proc.kill()
+    raise AssertionError(f"no worker started: {proc.communicate()}")
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
+def test_ctrl_c_stops_a_running_case_and_says_so(tmp_path):
+    proc, processes = _start_heavy(tmp_path)
+    try:
+        os.killpg(proc.pid, signal.SIGINT)                  # Ctrl-C reaches the whole process group
+        out, err = proc.communicate(timeout=60)
+    finally:
+        for p in _still_alive(processes | {proc.pid}):
+            os.kill(p, signal.SIGKILL)
+    assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err and "leaked" not in err
+    assert not (tmp_path / "r.csv").exists()
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_workers_exit_when_their_parent_dies(tmp_path, sig):
+    proc, processes = _start_heavy(tmp_path)
+    try:
+        os.kill(proc.pid, sig)
+        proc.wait(timeout=30)
+        for _ in range(300):                               # up to 30 s
+            if not _still_alive(processes):
+                break
+            time.sleep(0.1)
+        left = _still_alive(processes)
+    finally:
+        for p in _still_alive(processes | {proc.pid}):
+            os.kill(p, signal.SIGKILL)
+        proc.communicate()
+    assert not left, f"{len(left)} processes of the campaign outlived it"
+
+
+GUARDLESS = """
+from ftc_core import Campaign, Scenario
+result = Campaign(Scenario(), vary={"Tf": [16.0, 17.0]}).run(progress=False, workers=1)
+print("cases:", len(result.table))
+"""
+
+
+@pytest.mark.parametrize("how", ["script", "stdin"])
+def test_a_script_without_a_main_guard_runs_a_campaign(tmp_path, how):
+    # the workers used to re-run the script (BrokenProcessPool); a script on stdin could not be re-run at all
+    script = tmp_path / "campaign_script.py"
+    script.write_text(GUARDLESS)
+    argv, stdin = ([str(script)], None) if how == "script" else (["-"], GUARDLESS)
+    run = subprocess.run([sys.executable, *argv], input=stdin, cwd=tmp_path, capture_output=True, text=True,
+                         timeout=300, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.count("cases: 2") == 1 and "Traceback" not in run.stderr
 
 
 # -- figures ----------------------------------------------------------------------------

@@ -156,3 +156,16 @@ def test_a_plan_that_saturates_without_fault_is_infeasible():
 def test_offline_reports_the_plan_feasibility_too():
     c = classify(Scenario(Tf=3.0), mode="offline")
     assert not c.plan_feasible and c.T_min_fault_free == pytest.approx(4.51, abs=0.01)
+
+
+@pytest.mark.parametrize("metric", [None, (1.0,), (1.0, 0.0), (1.0, float("nan")), "ab"])
+def test_a_bad_metric_is_named(metric):
+    with pytest.raises(ValueError, match="metric must be a pair"):
+        classify(Scenario(), metric=metric, mode="offline")
+
+
+def test_wrong_arguments_are_named():
+    with pytest.raises(TypeError, match="scenario must be a Scenario"):
+        classify(None)
+    with pytest.raises(TypeError, match="sim must be a Simulation"):
+        classify(Scenario(), sim="run")

@@ -192,3 +192,13 @@ def test_any_valid_design_differentiates_t_n_and_has_its_3db_cutoff(n, N, extra,
     assert 0 < est.cutoff <= 0.5 / Ts
     if est.cutoff < 0.5 / Ts:
         assert _gain_ratio(est, est.cutoff)[0] == pytest.approx(1 / np.sqrt(2), rel=1e-6)
+
+
+def test_large_exponents_differentiate_a_line_or_are_refused_by_name():
+    # tau^(alpha - 1) (1 - tau)^(beta - 1) underflowed to all-zero weights (a line's slope came out 0)
+    j = np.arange(101)
+    line = 3.0 * (-j * 1e-3)                                  # y[k - j] on a line of slope 3
+    for alpha, beta in ((1e3, 1e3), (400.0, 2.0)):
+        assert derivative_weights(0.1, 1e-3, alpha=alpha, beta=beta) @ line == pytest.approx(3.0, rel=1e-9)
+    with pytest.raises(ValueError, match=r"got 1 of 101 .*alpha=1e\+06, beta=1e\+06.*lower alpha and beta"):
+        derivative_weights(0.1, 1e-3, alpha=1e6, beta=1e6)

@@ -243,3 +243,12 @@ def test_every_estimator_sees_the_same_noise():
     noise = [(lambda sim: sim.y - sim.x)(simulate(Scenario(estimator=name))) for name in ESTIMATORS]
     for other in noise[1:]:                       # y = x + n: equal up to the rounding of the sum
         np.testing.assert_allclose(other, noise[0], rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("name, bad", [("y", np.nan), ("y", np.inf), ("u", -np.inf)])
+def test_non_finite_records_are_refused_by_name(name, bad):
+    # one NaN in y gave 202 of 4 000 NaN estimates
+    y, u = np.ones((400, 3)), np.zeros((400, 2))
+    {"y": y, "u": u}[name][123, 1] = bad
+    with pytest.raises(ValueError, match=f"{name} must be finite, .* at sample 123"):
+        estimate_faults(y, u, 0.1, 1e-3)

@@ -243,3 +243,8 @@ def test_a_diverged_run_fails():
     assert sim.status == "diverged"
     assert o.verdict == FAILED and o.final_error is None
     assert o.reason.startswith(f"diverged at {sim.diverged_at:.3g} s: F1 reached 0")
+
+
+def test_no_run_is_named():
+    with pytest.raises(TypeError, match="sim must be a Simulation, got NoneType"):
+        outcome(None)

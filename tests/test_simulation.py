@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from ftc_core import Scenario, estimate_faults, simulate
+from ftc_core import PAPER_BODY, Scenario, estimate_faults, simulate
+from ftc_core.budget import SAMPLE_WORK, estimated_work
 
 
 @pytest.fixture(scope="module")
@@ -244,3 +245,26 @@ def test_quintic_family_is_c2_at_the_start():
     rest = -0.05 * 1.0 * 2.0
     assert quin.u_nominal[k, 1] == pytest.approx(rest, abs=1e-3)     # 2.2 * 0.5 * p''(1/6000) / 36 = 3e-4
     assert bez.u_nominal[k, 1] - rest == pytest.approx(2.2 * 12 * 0.5 / 36, rel=1e-2)
+
+
+@pytest.mark.parametrize("call, match", [(lambda: simulate(None), "scenario must be a Scenario, got NoneType"),
+                                         (lambda: simulate(Scenario(), body=None), "body must be a RigidBody"),
+                                         (lambda: simulate(Scenario(), PAPER_BODY, max_work=0), "max_work must be a positive")])
+def test_wrong_arguments_are_named(call, match):
+    with pytest.raises((TypeError, ValueError), match=match):
+        call()
+
+
+def test_a_run_over_the_work_limit_is_refused_before_it_starts():
+    # the direct FIR channels of 'savgol' at Ts = 1e-5, T_win = 5 s: 4e12 multiply-adds, hours
+    s = Scenario(Ts=1e-5, T_win=5.0, estimator="savgol")
+    assert estimated_work(s) > 1e12
+    with pytest.raises(ValueError, match=r"estimated work 4e\+12 exceeds max_work = 1e\+10 .*T_win/Ts = 500000"):
+        simulate(s)
+    small = Scenario(T_end=2.0, t_start=0.0, Tf=1.0, estimator="savgol")   # 402 direct taps x 2001 samples
+    assert estimated_work(small) == 2001 * (SAMPLE_WORK + 4 * 100 + 2)
+    with pytest.raises(ValueError, match="max_work = 1e\\+06"):
+        simulate(small, max_work=1e6)
+    assert simulate(small, max_work=2e6).status == "ok"
+    assert estimated_work(small.copy(estimator="kernel")) == 2001 * SAMPLE_WORK    # all on moment sums
+    assert estimated_work(small.copy(estimator="kernel", replan=True)) == 3 * 2001 * SAMPLE_WORK

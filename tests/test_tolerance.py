@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from ftc_core import Scenario, classify, fault_tolerance_map, fault_tolerance_margins, scenario_min_transfer_time
+from ftc_core.classification import classify_offline
 
 
 def test_map_cells_match_the_offline_classification():
@@ -41,3 +42,25 @@ def test_margins_are_the_class_boundaries():
 def test_no_margin_when_the_healthy_transfer_is_not_accommodable():
     g = fault_tolerance_margins(Scenario(F1_target=1.0, F2_target=3.0, Tf=6.0))     # T_min = 6.37
     assert np.all(np.isnan(g.accommodable))
+
+
+def test_reachable_margins_do_not_depend_on_Tf():
+    # T_min does not depend on Tf; the bisection's bracket did (from u* along a 1e-10 s transfer: all 0)
+    expected = fault_tolerance_margins(Scenario()).reachable
+    assert np.all(np.abs(expected) > 0.1)
+    for Tf in (1e-10, 1e-6):
+        assert fault_tolerance_margins(Scenario(Tf=Tf)).reachable == pytest.approx(expected, abs=1e-9)
+
+
+@pytest.mark.parametrize("kw, match", [(dict(Fa1=np.zeros((2, 3))), r"Fa1 must be a non-empty 1-D .*shape \(2, 3\)"),
+                                       (dict(Fa2=[[0.1], [0.2]]), r"Fa2 must be a non-empty 1-D .*shape \(2, 1\)")])
+def test_a_map_refuses_grids_that_are_not_1d(kw, match):
+    with pytest.raises(ValueError, match=match):
+        fault_tolerance_map(Scenario(), **kw)
+
+
+def test_a_fault_pair_of_another_shape_is_refused():
+    with pytest.raises(ValueError, match=r"Fa must be a pair .* shape \(2,\), got shape \(2, 2\)"):
+        scenario_min_transfer_time(Scenario(), 2.0, 2.5, Fa=np.zeros((2, 2)))
+    with pytest.raises(ValueError, match=r"Fa must be a pair"):
+        classify_offline(Scenario(), Fa=[[0.1, 0.2], [0.1, 0.2]])

@@ -12,9 +12,9 @@ runs one from the command line; :mod:`ftc_core.campaign.figures` draws the
 closed-loop fault-tolerance map and robustness plots (matplotlib).
 """
 from .cases import CATEGORIES, COLUMNS, STATUSES
-from .core import Campaign, default_chunk_size, local_pool
-from .design import Design, Factorial, Sampled
+from .core import Campaign, LocalPool, default_chunk_size, local_pool
+from .design import MAX_CASES, Design, Factorial, Sampled
 from .result import CampaignMap, CampaignResult
 
 __all__ = ["Campaign", "CampaignResult", "CampaignMap", "Design", "Factorial", "Sampled", "CATEGORIES",
-           "COLUMNS", "STATUSES", "local_pool", "default_chunk_size"]
+           "COLUMNS", "STATUSES", "LocalPool", "local_pool", "default_chunk_size", "MAX_CASES"]

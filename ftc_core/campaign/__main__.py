@@ -10,6 +10,11 @@ Random draws, with replanning, on a Dask cluster::
 
     python -m ftc_core.campaign --sample fa1=-1:1 --sample noise=0:0.05 --n 10000 --set replan=true \\
         --out results.csv --scheduler tcp://host:8786
+
+Every option, the output path and the campaign as a whole are checked before the first case runs:
+a campaign of more than --max-cases cases, or whose every case is invalid (a --set that no varied
+value can repair, or a case whose estimated work exceeds --max-work), is refused with the reason.
+Ctrl-C stops the workers at once and writes nothing (exit status 130).
 """
 from __future__ import annotations
 

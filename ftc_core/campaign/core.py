@@ -25,6 +25,7 @@ import time
 import types
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
+from multiprocessing import util as mp_util
 from multiprocessing.connection import Connection
 from typing import Protocol
 
@@ -112,12 +113,17 @@ def _exit_with_parent(lifeline: Connection) -> None:
     """Wait for the end of the pipe whose other end the parent holds, then end this process.
 
     Nothing is ever sent: ``recv`` returns when the parent closes its end, dies or is killed.
+    The process's multiprocessing finalizers run first: they release the named semaphores it
+    holds (numba's lock of its thread pool), which the resource tracker would report as leaked.
     """
     try:
         lifeline.recv()
     except (EOFError, OSError):
         pass
-    os._exit(1)
+    try:
+        mp_util._run_finalizers(0)
+    finally:
+        os._exit(1)
 
 
 class LocalPool(cf.ProcessPoolExecutor):
@@ -151,7 +157,8 @@ def local_pool(workers: int | None = None) -> LocalPool:
     (a script needs no ``if __name__ == "__main__":`` guard, and one piped to
     ``python -`` works); numba loads its compiled kernels from the on-disk cache in
     each worker once, on its first case, and the worker is reused for every later
-    chunk. Workers ignore Ctrl-C and exit with their parent.
+    chunk. Workers ignore Ctrl-C and exit with their parent. As ``__main__`` is not
+    imported, they run functions of importable modules only (not of the script).
 
     Parameters
     ----------
