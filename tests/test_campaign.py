@@ -105,6 +105,7 @@ def test_a_campaign_whose_every_case_is_invalid_is_refused_before_it_runs():
         Campaign(Scenario(Ts=1e-4, T_win=0.5, estimator="savgol"), vary={"fa1": [0.0]}).run(client=pool,
                                                                                         max_work=1e9)
     Campaign(Scenario(eps1=5.0), vary={"S1": [1.0, 10.0]}).check()          # S1 = 10 makes one case valid
+    Campaign(vary={"estimator": ["unknown", "kernel"]}).check()                # the second case is valid
     Campaign(Scenario(Ts=1e-4, T_win=0.5, estimator="savgol"), vary={"T_win": [0.5, 0.01]}).check(max_work=1e9)
     pool.shutdown()
 

@@ -247,9 +247,11 @@ def test_quintic_family_is_c2_at_the_start():
     assert bez.u_nominal[k, 1] - rest == pytest.approx(2.2 * 12 * 0.5 / 36, rel=1e-2)
 
 
-@pytest.mark.parametrize("call, match", [(lambda: simulate(None), "scenario must be a Scenario, got NoneType"),
-                                         (lambda: simulate(Scenario(), body=None), "body must be a RigidBody"),
-                                         (lambda: simulate(Scenario(), PAPER_BODY, max_work=0), "max_work must be a positive")])
+@pytest.mark.parametrize("call, match", [
+    (lambda: simulate(None), "scenario must be a Scenario, got NoneType"),
+    (lambda: simulate(Scenario(), body=None), "body must be a RigidBody"),
+    (lambda: simulate(Scenario(), PAPER_BODY, max_work=0), "max_work must be a positive"),
+])
 def test_wrong_arguments_are_named(call, match):
     with pytest.raises((TypeError, ValueError), match=match):
         call()

@@ -296,8 +296,9 @@ class Campaign:
             scenario = self.scenario(0)
             scenario.validate()
             check_work(scenario, max_work)
-        except ParameterError as exc:
-            if exc.names and not set(exc.names) & set(self.varied):
+        except ValueError as exc:                          # a varied value may repair it: the cases say
+            names = exc.names if isinstance(exc, ParameterError) else ()
+            if names and not set(names) & set(self.varied):
                 raise ValueError(f"every case of the campaign is invalid: {exc}") from None
 
     def run(self, client=None, progress: bool | Callable[[int, int], None] = True, cancel: Flag | None = None,
