@@ -350,6 +350,25 @@ def test_cli_refuses_before_the_first_case(argv, message, tmp_path, capsys, monk
     assert message.format(tmp=tmp_path) in err and "Traceback" not in err
 
 
+def test_cli_saves_the_table_elsewhere_if_out_fails_after_the_run(tmp_path, capsys, monkeypatch):
+    written = []
+
+    def write(self, path):
+        if Path(path) == tmp_path / "r.csv":
+            raise OSError(28, "No space left on device")
+        written.append(Path(path))
+        return CampaignResult.to_csv(self, path)
+
+    monkeypatch.setattr(CampaignResult, "write", write)
+    run = Campaign.run
+    with ThreadPoolExecutor(1) as pool:                     # invalid cases (Tf > Tf_max), in this process
+        monkeypatch.setattr(Campaign, "run", lambda self, **kw: run(self, client=pool, **kw))
+        code = main(["--vary", "Tf=16,17", "--out", str(tmp_path / "r.csv"), "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == 1 and "No space left on device" in err and f"saved in {written[0]}" in err
+    assert len(pd.read_csv(written[0])) == 2
+
+
 def _alive_descendants(pid: int) -> set[int]:
     """Processes below ``pid`` that are not zombies (Linux /proc)."""
     children: dict[int, list[int]] = {}

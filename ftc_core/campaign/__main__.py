@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -212,7 +213,8 @@ def client_of(address: str):
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status (2 for bad arguments, 130 on Ctrl-C).
+    """Run the command line; returns the exit status (2 for bad arguments, 130 on Ctrl-C, 1 if the
+    table could not be written to ``--out``: it is then saved in a temporary folder, named on stderr).
 
     Every argument, the output path and the campaign as a whole (every case invalid,
     too many cases) are checked before the first case runs.
@@ -242,7 +244,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted: the campaign was stopped, nothing written", file=sys.stderr)
         return 130
-    result.write(args.out)
+    try:
+        result.write(args.out)
+    except OSError as exc:                          # the path was checked, but the disk may be full or gone
+        rescue = Path(tempfile.mkdtemp(prefix="ftc-campaign-")) / args.out.name
+        result.write(rescue)
+        print(f"could not write --out {str(args.out)!r} ({exc}): the table is saved in {rescue}", file=sys.stderr)
+        return 1
     counts = {k: v for column in ("status", "verdict") for k, v in result.table[column].value_counts().items() if v}
     print(f"{len(result.table)} cases in {result.elapsed:.1f} s ({result.cases_per_second:.1f} cases/s) -> "
           f"{args.out}: {', '.join(f'{v} {k}' for k, v in counts.items())}")
