@@ -45,6 +45,11 @@ class SessionPost:
         self._served = doc.session_context is not None
         self._loop = loop if loop is not None or not self._served else IOLoop.current()
 
+    @property
+    def closed(self) -> bool:
+        """The session was served and has been closed since."""
+        return self._served and self.doc.session_context is None
+
     def __call__(self, callback: Callable[[], None]) -> None:
         """Have ``callback`` run on the event loop, as a callback of the session's document."""
         if self._loop is None:
@@ -53,6 +58,6 @@ class SessionPost:
             self._loop.add_callback(self._add, callback)
 
     def _add(self, callback: Callable[[], None]) -> None:
-        if self._served and self.doc.session_context is None:
+        if self.closed:
             return                                     # the session was closed meanwhile
         self.doc.add_next_tick_callback(callback)

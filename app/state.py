@@ -3,9 +3,9 @@
 :class:`DashboardState` is the dashboard's data store. It watches every
 parameter of its scenario and, once per change (a preset or a click sets
 several parameters in one batch), runs :mod:`app.compute`. On a server
-(``background=True``) the work runs in a thread pool shared by all sessions,
-off the event loop, so one session never blocks another; changes that arrive
-meanwhile are coalesced (the latest wins, stale results are dropped), and the
+(``background=True``) the work runs in the worker pool that :mod:`app.jobs` shares
+fairly between sessions, off the event loop, so one session never blocks another;
+changes that arrive meanwhile are coalesced (the latest wins, stale results are dropped), and the
 result is published in two steps when the regions take long: first the run
 (time series, badge), then the regions; regions ready within
 :data:`FIRST_WAIT_MS` of the run go out with it, as one patch. A change that
@@ -14,8 +14,6 @@ is refused is rolled back, and the page says why.
 from __future__ import annotations
 
 import logging
-import os
-from concurrent.futures import ThreadPoolExecutor
 from functools import partial
 
 import numpy as np
@@ -25,14 +23,12 @@ import param
 from app.compute import (Result, RunDiverged, check_budget, complete, compute_run, label_of, scenario_defaults,
                          scenario_values)
 from app.hold import held
-from app.post import SessionPost
+from app.jobs import WORKERS, LatestJob, run_cost
 from app.ranges import slider_range
 from ftc_core import Scenario
 
 log = logging.getLogger(__name__)
 
-WORKERS = ThreadPoolExecutor(max_workers=os.cpu_count() or 2, thread_name_prefix="ftc-compute")
-"""Runs the sessions' computations off the server's event loop (the compiled kernels release the GIL)."""
 BUSY_DELAY_MS = 150          # a view shows that it is updating once its data is this late
 INLINE_MAX_SAMPLES = 50_000  # a page's first run up to this size is computed as the page is built (~15 ms)
 FIRST_WAIT_MS = 40           # the run waits this long for its regions, to be drawn with them in one go
@@ -73,17 +69,16 @@ class DashboardState(param.Parameterized):
         self._adjusting = False
         # the session's document publishes the results on its event loop (without one: compute at once)
         self._doc = (doc if doc is not None else pn.state.curdoc) if self.background else None
-        self._post = SessionPost(self._doc) if self._doc is not None else None   # from the worker threads
+        # computed in the pool, latest request first; a served page publishes once it has been rendered
+        self._jobs = (LatestJob(self._doc, WORKERS, ready=False, started=self._launched)
+                      if self._doc is not None else None)
         self._generation = 0          # of the latest request; a result of an older one is stale
         self._rejected_at = -1        # the generation current when a change was last refused
         self._finished_at = -1        # the latest generation shown whole, or failed: its run alone is not shown
-        self._running = False         # a computation of this session is in the pool
-        self._wanted: Scenario | None = None
-        self._loaded = self._doc is None   # a served page publishes only once it has been rendered
         names = [p for p in self.scenario.param if p != "name"]
         self.scenario.param.watch(self._on_scenario, names)
         self.recompute()
-        if not self._loaded:
+        if self._jobs is not None:
             pn.state.onload(self._on_load)      # at once where nothing is served (a notebook, tests)
 
     # -- user actions -------------------------------------------------------------
@@ -190,11 +185,9 @@ class DashboardState(param.Parameterized):
         """
         self._generation += 1
         self._accepted = scenario_values(self.scenario)
-        if self._doc is None:
+        if self._jobs is None:
             return self._compute_here()
-        self._wanted = self.scenario.copy()
-        if self._loaded and not self._running:
-            self._launch()
+        self._jobs.request(partial(self._work, self._generation, self.scenario.copy()), run_cost(self.scenario))
         return True
 
     def settle_first(self) -> None:
@@ -207,10 +200,9 @@ class DashboardState(param.Parameterized):
         A larger first run waits, as any other, for the page to be rendered and
         runs in the worker pool.
         """
-        s = self._wanted
-        if s is None or self._loaded or self._running or s.T_end / s.Ts > INLINE_MAX_SAMPLES:
+        s = self.scenario
+        if self._jobs is None or self._jobs.ready or s.T_end / s.Ts > INLINE_MAX_SAMPLES or not self._jobs.take():
             return
-        self._wanted = None
         self._compute_here()
 
     def _on_load(self) -> None:
@@ -220,9 +212,7 @@ class DashboardState(param.Parameterized):
         yet (Bokeh replays such callbacks in no particular order) or patched into
         a page that is still loading; so the first computation starts here.
         """
-        self._loaded = True
-        if self._wanted is not None and not self._running:
-            self._launch()
+        self._jobs.open()
 
     def _compute_here(self) -> bool:
         try:
@@ -233,33 +223,27 @@ class DashboardState(param.Parameterized):
         self._publish(result, self._generation)
         return True
 
-    def _launch(self) -> None:
-        """Start the latest wanted computation in the pool (called on the event loop)."""
-        gen, scenario, post = self._generation, self._wanted, self._post
-        self._running = True
-        self._doc.add_timeout_callback(partial(self._mark_busy, gen), BUSY_DELAY_MS)
+    def _launched(self) -> None:
+        """The latest request went to the pool (on the event loop): its views say so if it is late."""
+        self._doc.add_timeout_callback(partial(self._mark_busy, self._generation), BUSY_DELAY_MS)
 
-        def work():
-            try:
-                first = compute_run(scenario)
-            except Exception as exc:
-                post(partial(self._done, gen, None, exc))
-                return
-            post(partial(self._first_ready, gen, first))
-            if gen != self._generation:               # superseded: skip the regions of a stale run
-                post(partial(self._done, gen, None, None))
-                return
-            try:
-                full = complete(first, scenario)
-            except Exception as exc:
-                post(partial(self._done, gen, None, exc))
-                return
-            post(partial(self._done, gen, full, None))
-
-        WORKERS.submit(work)
+    def _work(self, gen: int, scenario: Scenario):
+        """In the pool: request ``gen``'s run, then its regions; returns what publishes them."""
+        try:
+            first = compute_run(scenario)
+        except Exception as exc:
+            return partial(self._done, gen, None, exc)
+        self._jobs.send(partial(self._first_ready, gen, first))
+        if gen != self._generation:                   # superseded: skip the regions of a stale run
+            return None
+        try:
+            full = complete(first, scenario)
+        except Exception as exc:
+            return partial(self._done, gen, None, exc)
+        return partial(self._done, gen, full, None)
 
     def _mark_busy(self, gen: int) -> None:
-        if gen == self._generation and self._running:
+        if gen == self._generation and self._jobs.busy:
             with held(self._doc), param.edit_constant(self):
                 self.param.update(updating_run=self.result is None or self.result.values != scenario_values(
                     self.scenario), updating_regions=True)
@@ -275,15 +259,14 @@ class DashboardState(param.Parameterized):
             self._publish(result, gen)
 
     def _done(self, gen: int, result: Result | None, exc: Exception | None) -> None:
-        """Request ``gen`` finished: publish or report it if it is still the latest, else run the latest."""
-        self._running = False
+        """Request ``gen`` finished: publish or report it if it is still the latest."""
         if gen != self._generation:
-            self._launch()
-        elif exc is not None:
+            return
+        if exc is not None:
             self._finished_at = gen                   # its run, still waiting, is not shown either
             with held(self._doc):
                 self._failed(exc)
-        elif result is not None:
+        else:
             self._publish(result, gen)
 
     def _publish(self, result: Result, gen: int) -> None:

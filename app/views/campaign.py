@@ -27,7 +27,7 @@ import param
 from bokeh.models import CustomJSHover
 
 from app.compute import scenario_values
-from app.post import SessionPost
+from app.jobs import LatestJob, OwnThread
 from app.ranges import slider_range
 from app.state import DashboardState
 from app.style import CLASS_COLORS, TEXT_STYLE, VERDICT_COLORS, explained
@@ -135,6 +135,8 @@ class CampaignView(pn.viewable.Viewer):
         self._reset_span(self.x, self.x_span)
         self._reset_span(self.y, self.y_span)
         self._stop = threading.Event()
+        # its driving thread mostly waits on the processes: a thread of its own, not a compute thread
+        self._jobs = LatestJob(pn.state.curdoc if self.state.background else None, OwnThread("ftc-campaign"))
         if self.state.background:                # a closed page stops its campaign
             pn.state.on_session_destroyed(lambda _context: self._stop.set())
         self._tap = hv.streams.Tap()             # a stream of the map itself, so the page's copy of the map keeps it
@@ -178,16 +180,9 @@ class CampaignView(pn.viewable.Viewer):
         self.progress.param.update(value=0, max=len(campaign), visible=True)
         self.info.object = f"Running {len(campaign)} cases ({campaign.varied[0]} × {campaign.varied[1]} × " \
                            f"{len(campaign.design.seeds)} seeds)…"
-        if not self.state.background:
-            self._finished(*self._run(campaign, self._progress))
-            return
-        post = SessionPost(pn.state.curdoc)
-
-        def work():
-            outcome = self._run(campaign, lambda done, _total: post(partial(self._progress, done, _total)))
-            post(partial(self._finished, *outcome))
-
-        threading.Thread(target=work, name="ftc-campaign", daemon=True).start()
+        send = self._jobs.send
+        self._jobs.request(lambda: partial(self._finished, *self._run(
+            campaign, lambda done, total: send(partial(self._progress, done, total)))))
 
     def _run(self, campaign: Campaign, progress) -> tuple[CampaignResult | None, Exception | None]:
         try:

@@ -19,8 +19,8 @@ from bokeh.models import ColumnDataSource, Range1d
 from app.compute import scenario_values
 from app.downsample import minmax_decimate
 from app.hold import held
-from app.post import SessionPost
-from app.state import WORKERS, DashboardState
+from app.jobs import LatestJob, run_cost
+from app.state import DashboardState
 from app.style import VERDICT_COLORS, add_hover, explained, make_figure, style_legend
 from app.widgets import HTML, Markdown
 from ftc_core import ESTIMATORS, Scenario
@@ -135,6 +135,7 @@ class EstimatorsView(pn.viewable.Viewer):
                   [("t", "@t{0.00} s")] + [(n, f"@{n}{{0.0000}}") for n in names])
         style_legend(self.error_fig, place="below", ncols=len(names))
         self.table = HTML("", stylesheets=[TABLE_CSS], css_classes=["ftc-estimators-table-pane"])
+        self._jobs = LatestJob(pn.state.curdoc if self.state.background else None)
         self._generation = 0
         self._values: dict | None = None          # the scenario the shown comparison is for
         plots = pn.Column(pn.Row(*(pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.fault_figs),
@@ -169,18 +170,9 @@ class EstimatorsView(pn.viewable.Viewer):
             return
         self._generation += 1
         gen, scenario = self._generation, self.state.scenario.copy()
-        doc = pn.state.curdoc if self.state.background else None
         self._layout.loading = True
-        if doc is None:
-            self._show(gen, scenario, None, *self._work(scenario, names))
-            return
-
-        post = SessionPost(doc)
-
-        def work():
-            post(partial(self._show, gen, scenario, doc, *self._work(scenario, names)))
-
-        WORKERS.submit(work)
+        self._jobs.request(lambda: partial(self._show, gen, scenario, *self._work(scenario, names)),
+                           len(names) * run_cost(scenario))
 
     @staticmethod
     def _work(scenario: Scenario, names: list[str]) -> tuple:
@@ -192,11 +184,11 @@ class EstimatorsView(pn.viewable.Viewer):
             log.error("estimator comparison failed", exc_info=exc)
             return None, None, f"{type(exc).__name__}: {exc}"
 
-    def _show(self, gen: int, scenario: Scenario, doc, runs, table, error) -> None:
+    def _show(self, gen: int, scenario: Scenario, runs, table, error) -> None:
         """Publish the comparison of request ``gen`` (a later request supersedes it)."""
         if gen != self._generation:
             return
-        with held(doc):
+        with held(self._jobs.doc):
             self._draw(scenario, runs, table, error)
 
     def _draw(self, scenario: Scenario, runs, table, error) -> None:
