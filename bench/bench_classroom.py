@@ -100,12 +100,13 @@ DOCUMENT_READY = {"kind": "MessageSent", "msg_type": "bokeh_event",
 
 # -- the server -------------------------------------------------------------------------------
 
-def start_server(port: int, extra: Sequence[str] = ()) -> subprocess.Popen:
-    """``panel serve`` with the classroom options (and ``extra`` ones) on 127.0.0.1:``port``; returns
-    once it answers."""
-    cmd = [sys.executable, "-m", "panel", "serve", *classroom_args("127.0.0.1", port, address="127.0.0.1"), *extra]
-    env = {**classroom_env(os.environ), "PYTHONPATH": str(ROOT)}
-    proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+def start_server(port: int, extra: Sequence[str] = (), root: Path = ROOT) -> subprocess.Popen:
+    """``panel serve`` of the tree ``root`` with the classroom options (and ``extra`` ones) on
+    127.0.0.1:``port``; returns once it answers."""
+    app, *args = classroom_args("127.0.0.1", port, address="127.0.0.1")
+    cmd = [sys.executable, "-m", "panel", "serve", str(root / Path(app).relative_to(ROOT)), *args, *extra]
+    env = {**classroom_env(os.environ), "PYTHONPATH": str(root)}
+    proc = subprocess.Popen(cmd, cwd=root, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
     deadline = time.monotonic() + STARTUP_TIMEOUT
     try:
         while True:
@@ -281,6 +282,7 @@ class Student(Client):
     """A protocol-level student: a Bokeh session spoken to over one websocket."""
 
     heavy: bool = False              # asks for the heaviest run the page allows, then moves as the others
+    page: str = "/main"              # the page's URL (a link's values in its query)
     html_bytes: int = 0
     doc_bytes: int = 0               # the pulled document and the patches that bring the plots
     n_models: int = 0
@@ -331,7 +333,7 @@ class Student(Client):
         t0 = time.perf_counter()
         http = AsyncHTTPClient(force_instance=True)     # the shared one queues beyond 10 requests
         try:
-            page = await http.fetch(f"{base}/main", connect_timeout=OPEN_TIMEOUT, request_timeout=OPEN_TIMEOUT)
+            page = await http.fetch(f"{base}{self.page}", connect_timeout=OPEN_TIMEOUT, request_timeout=OPEN_TIMEOUT)
         finally:
             http.close()
         self.html_bytes = len(page.body)
