@@ -5,7 +5,8 @@ from contextlib import contextmanager
 from typing import Iterator
 
 from bokeh.document import Document
-from bokeh.document.events import DocumentPatchedEvent
+
+from app.compat import collected_patches, locked_session, queue_as_one
 
 
 @contextmanager
@@ -30,23 +31,10 @@ def held(doc: Document | None) -> Iterator[None]:
     try:
         yield
     finally:
-        session = getattr(doc.session_context, "_session", None)
-        if session is None or getattr(session, "_pending_writes", None) is None:
+        session = locked_session(doc)
+        if session is None:
             doc.unhold()                             # not in a served session's callback: Bokeh sends
         else:
-            _unhold_as_one(doc, session)
-
-
-def _unhold_as_one(doc: Document, session) -> None:
-    """Release ``doc``'s held changes; queue what the session would send as one PATCH-DOC per client."""
-    patched: list[DocumentPatchedEvent] = []
-    session._document_patched = patched.append       # the receiver Bokeh dispatches each change to
-    try:
-        doc.unhold()
-    finally:
-        del session._document_patched
-    for conn in session._subscribed_connections:
-        events = [e for e in patched                  # a client is not sent back its own change
-                  if not (e.setter is session and conn is session._current_patch_connection)]
-        if events:
-            session._pending_writes.append(conn._socket.send_message(conn.protocol.create("PATCH-DOC", events)))
+            with collected_patches(session) as patched:
+                doc.unhold()
+            queue_as_one(session, patched)

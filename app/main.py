@@ -5,18 +5,15 @@ Each browser session gets its own :class:`app.state.DashboardState`.
 import contextlib
 
 import panel as pn
-import panel.io.resources
 
+from app.compat import skip_mathjax
 from app.dashboard import Dashboard
 from app.state import DashboardState
 from app.warmup import warm_up
 
 warm_up()
 pn.extension()
-# Panel sends Bokeh's MathJax bundle (1.8 of the page's 5.2 MB of scripts) to any page with an HTML
-# pane, in case it holds TeX; this page writes its notation in Unicode, so every student's browser
-# is spared it
-panel.io.resources._panel_use_mathjax = lambda roots: False
+skip_mathjax()                                        # the notation is Unicode: no TeX to typeset
 
 doc = pn.state.curdoc
 # the document's model graph is walked once, when the page is complete, not on each of its roots

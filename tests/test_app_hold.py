@@ -1,59 +1,51 @@
-"""app/hold.py: a held block's model changes leave as one PATCH-DOC message per client."""
+"""app/hold.py: a held block's model changes leave as one PATCH-DOC message per client, on Bokeh's own
+ServerSession and ServerConnection (only the websocket is a stand-in)."""
 from __future__ import annotations
 
+import asyncio
 import weakref
 
 from bokeh.document import Document
 from bokeh.models import ColumnDataSource, Range1d
 from bokeh.protocol import Protocol
+from bokeh.server.connection import ServerConnection
+from bokeh.server.contexts import BokehSessionContext
+from bokeh.server.session import ServerSession
 
 from app.hold import held
 
 
-class FakeSocket:
+class RecordingSocket:
+    """The websocket a ServerConnection writes to: records each message when the session sends it."""
+
     def __init__(self):
         self.sent = []
 
-    def send_message(self, msg):
+    async def send_message(self, msg):
         self.sent.append(msg)
-        return f"write {len(self.sent)}"
 
 
-class FakeConnection:
-    def __init__(self):
-        self.protocol = Protocol()
-        self._socket = FakeSocket()
-
-
-class FakeSession:
-    """What ``held`` uses of Bokeh's ``ServerSession``: it receives the document's changes and
-    queues one write per message and client, in a callback holding the document lock."""
-
-    def __init__(self, doc: Document, clients: int = 2):
-        self._subscribed_connections = [FakeConnection() for _ in range(clients)]
-        self._current_patch_connection = None
-        self._pending_writes = []
-        self.per_event = []
-        doc.callbacks.on_change_dispatch_to(self)
-
-    def _document_patched(self, event):          # Bokeh's own path: one message per change
-        self.per_event.append(event)
-
-
-class FakeContext:
-    def __init__(self, session):
-        self._session = session
-
-
-def served_document(clients: int = 2):
+def served_session(clients: int = 2):
+    """``(doc, session, sockets, source, x_range)``: a document served by a Bokeh ServerSession with
+    ``clients`` connections, as Bokeh's server sets them up."""
     doc = Document()
     source, x_range = ColumnDataSource(data={"y": [0.0]}), Range1d(0, 1)
     doc.add_root(source)
     doc.add_root(x_range)
-    session = FakeSession(doc, clients)
-    context = FakeContext(session)
+    session = ServerSession("a-session", doc)
+    context = BokehSessionContext("a-session", None, doc)
+    context._set_session(session)
     doc._session_context = weakref.ref(context)
-    return doc, session, context, source, x_range
+    doc.context_alive = context                       # the document holds it only weakly
+    sockets = [RecordingSocket() for _ in range(clients)]
+    for socket in sockets:
+        ServerConnection(Protocol(), socket, None, session)
+    return doc, session, sockets, source, x_range
+
+
+def locked(session: ServerSession, fn) -> None:
+    """Run ``fn`` as a session callback runs: holding the document lock; then its writes go out."""
+    asyncio.run(session.with_document_locked(fn))
 
 
 def events_of(msg) -> list[dict]:
@@ -61,37 +53,61 @@ def events_of(msg) -> list[dict]:
 
 
 def test_a_held_block_goes_out_as_one_message_per_client():
-    doc, session, _context, source, x_range = served_document(clients=2)
-    with held(doc):
-        source.data = {"y": [1.0, 2.0]}
-        x_range.start, x_range.end = -1.0, 3.0
-    assert session.per_event == []                            # not sent change by change
-    for conn in session._subscribed_connections:
-        (msg,) = conn._socket.sent
+    doc, session, sockets, source, x_range = served_session(clients=2)
+
+    def change():
+        with held(doc):
+            source.data = {"y": [1.0, 2.0]}
+            x_range.start, x_range.end = -1.0, 3.0
+    locked(session, change)
+    for socket in sockets:
+        (msg,) = socket.sent                                  # Bokeh alone: three messages
         assert msg.msgtype == "PATCH-DOC"
         kinds = sorted(e["kind"] for e in events_of(msg))
         assert kinds == ["ColumnDataChanged", "ModelChanged", "ModelChanged"]
-    assert session._pending_writes == ["write 1", "write 1"]  # queued on the session's ordered writes
     assert "_document_patched" not in vars(session)           # the session's own receiver is back
 
 
+def test_without_a_hold_bokeh_sends_a_message_per_change():
+    doc, session, sockets, source, x_range = served_session(clients=1)
+
+    def change():
+        source.data = {"y": [1.0, 2.0]}
+        x_range.end = 3.0
+    locked(session, change)
+    assert len(sockets[0].sent) == 2
+
+
 def test_nested_holds_send_once_at_the_outer_end():
-    doc, session, _context, source, x_range = served_document(clients=1)
-    with held(doc):
+    doc, session, sockets, source, x_range = served_session(clients=1)
+    inner = []
+
+    def change():
         with held(doc):
-            source.data = {"y": [5.0]}
-        assert session._subscribed_connections[0]._socket.sent == []
-        x_range.end = 9.0
-    assert len(session._subscribed_connections[0]._socket.sent) == 1
+            with held(doc):
+                source.data = {"y": [5.0]}
+            inner.append(len(session._pending_writes))
+            x_range.end = 9.0
+    locked(session, change)
+    assert inner == [0] and len(sockets[0].sent) == 1
 
 
-def test_outside_a_session_callback_bokeh_sends_as_usual():
-    doc, session, _context, source, _x = served_document(clients=1)
-    session._pending_writes = None                            # not inside a locked session callback
-    with held(doc):
-        source.data = {"y": [7.0]}
-    assert len(session.per_event) == 1                        # Bokeh's own path, unchanged
-    assert session._subscribed_connections[0]._socket.sent == []
+def test_a_client_is_not_sent_back_its_own_change():
+    doc, session, sockets, source, x_range = served_session(clients=2)
+    sender = next(c for c in session._subscribed_connections if c._socket is sockets[0])
+
+    def change():                                             # as Bokeh applies a client's PATCH-DOC
+        session._current_patch_connection = sender
+        try:
+            with held(doc):
+                x_range.set_from_json("start", -2.0, setter=session)     # the client's own change
+                source.data = {"y": [4.0]}
+        finally:
+            session._current_patch_connection = None
+    locked(session, change)
+    (own,), (other,) = sockets[0].sent, sockets[1].sent
+    assert {e["kind"] for e in events_of(own)} == {"ColumnDataChanged"}
+    assert len(events_of(other)) > len(events_of(own))
 
 
 def test_no_document_no_session():
