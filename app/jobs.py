@@ -1,9 +1,9 @@
 """Sharing the workers between sessions, and "latest request wins, off the event loop".
 
 :class:`FairPool` serves the sessions round-robin (least recently served first), one job of a
-session at a time, and keeps one thread for cheap jobs while heavy ones run: the compiled kernels
-cannot be cut into slices, and round-robin alone still leaves a light change behind a heavy run of
-seconds, so a spare thread is what keeps an ordinary student's update within a fraction of a second.
+session at a time, cheap and heavy jobs on threads of their own, the heavy ones at a lower OS
+priority: the compiled kernels cannot be cut into slices that yield, and round-robin alone leaves a
+light change behind heavy runs of seconds; so heavy runs take what CPU the light ones leave.
 :class:`LatestJob` is one kind of job of one session (its run, its comparison, its campaign): at most
 one in the pool, the latest request waiting runs next, results go to the session on its event loop.
 """
@@ -26,6 +26,9 @@ log = logging.getLogger(__name__)
 LIGHT_COST = 2e7
 """A job up to this cost (samples x window samples) is cheap: ten times the default scenario's run,
 a twentieth of the heaviest the page allows."""
+HEAVY_NICE = 10
+"""The heavy jobs' threads run this much nicer (Linux: a thread's own priority), a tenth of a core's
+share against a cheap job's thread."""
 
 
 def run_cost(scenario: Scenario) -> float:
@@ -52,14 +55,14 @@ class FairPool:
     """Worker threads shared by every session, served fairly.
 
     A free thread takes the waiting job of the least recently served session that is not running
-    one (a session's jobs never run concurrently, each waits its turn); at most ``workers`` jobs run
-    at once, except that a cheap job (cost up to ``light_cost``) also starts on one spare thread while
-    a heavy one runs.
+    one (a session's jobs never run concurrently, each waits its turn). Cheap jobs (cost up to
+    ``light_cost``) and heavy ones have ``workers`` threads each, so that a cheap job never waits
+    for a heavy one; the heavy ones' threads run at :data:`HEAVY_NICE`, on what CPU is left.
 
     Parameters
     ----------
     workers : int
-        Jobs run at once (the machine's cores).
+        Jobs of each kind run at once (the machine's cores).
     light_cost : float
         The cost up to which a job is cheap.
     """
@@ -73,7 +76,7 @@ class FairPool:
         self._turn: dict[Hashable, int] = {}            # when each waiting or running session was last served
         self._ticks = 0
         self._busy: set[Hashable] = set()               # sessions with a job running
-        self._heavy = 0                                 # heavy jobs running
+        self._running = {False: 0, True: 0}             # cheap and heavy jobs running
         self._threads: list[threading.Thread] = []
 
     def submit(self, job: Job) -> None:
@@ -82,16 +85,25 @@ class FairPool:
             self._waiting.setdefault(job.session, []).append(job)
             self._turn.setdefault(job.session, 0)
             if not self._threads:                       # started on first use
-                self._threads = [threading.Thread(target=self._serve, name=f"{self._name}-{k}", daemon=True)
-                                 for k in range(self.workers + 1)]
+                self._threads = [threading.Thread(target=self._serve, args=(heavy,), daemon=True,
+                                                  name=f"{self._name}-{'heavy' if heavy else 'light'}-{k}")
+                                 for heavy in (False, True) for k in range(self.workers)]
                 for t in self._threads:
                     t.start()
             self._cond.notify_all()
 
-    def _serve(self) -> None:
+    def _heavy(self, job: Job) -> bool:
+        return job.cost > self.light_cost
+
+    def _serve(self, heavy: bool) -> None:
+        if heavy and hasattr(os, "setpriority"):
+            try:
+                os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), HEAVY_NICE)   # this thread only
+            except OSError:                             # not Linux: the same priority as the cheap jobs
+                pass
         while True:
             with self._cond:
-                while (job := self._pick()) is None:
+                while (job := self._pick(heavy)) is None:
                     self._cond.wait()
             try:
                 job()
@@ -100,21 +112,21 @@ class FairPool:
             finally:
                 with self._cond:
                     self._busy.discard(job.session)
-                    self._heavy -= job.cost > self.light_cost
+                    self._running[heavy] -= 1
                     if job.session not in self._waiting:
                         self._turn.pop(job.session, None)
                     self._cond.notify_all()
 
-    def _pick(self) -> Job | None:
-        """The next job to start (marked running), or None; drops the jobs of closed sessions."""
+    def _pick(self, heavy: bool) -> Job | None:
+        """The next cheap or ``heavy`` job to start (marked running), or None; drops the jobs of
+        closed sessions."""
         for session in [s for s, q in self._waiting.items() if q[0].post is not None and q[0].post.closed]:
             del self._waiting[session]
             if session not in self._busy:
                 del self._turn[session]
-        running = len(self._busy)
-        ready = [s for s, q in self._waiting.items() if s not in self._busy and (
-            running < self.workers
-            or (q[0].cost <= self.light_cost and self._heavy and running <= self.workers))]
+        if self._running[heavy] >= self.workers:
+            return None
+        ready = [s for s, q in self._waiting.items() if s not in self._busy and self._heavy(q[0]) == heavy]
         if not ready:
             return None
         session = min(ready, key=self._turn.__getitem__)   # the first of the least recently served
@@ -125,7 +137,7 @@ class FairPool:
         self._ticks += 1
         self._turn[session] = self._ticks
         self._busy.add(session)
-        self._heavy += job.cost > self.light_cost
+        self._running[heavy] += 1
         return job
 
 
