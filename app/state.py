@@ -3,13 +3,13 @@
 :class:`DashboardState` is the dashboard's data store. It watches every
 parameter of its scenario and, once per change (a preset or a click sets
 several parameters in one batch), runs :mod:`app.compute`. On a server
-(``background=True``) the work runs in the worker pool that :mod:`app.jobs` shares
-fairly between sessions, off the event loop, so one session never blocks another;
-changes that arrive meanwhile are coalesced (the latest wins, stale results are dropped), and the
-result is published in two steps when the regions take long: first the run
-(time series, badge), then the regions; regions ready within
-:data:`FIRST_WAIT_MS` of the run go out with it, as one patch. A change that
-is refused is rolled back, and the page says why.
+(``background=True``) the work runs in the worker pool that :mod:`app.jobs`
+shares fairly between sessions, off the event loop, so one session never blocks
+another; changes that arrive meanwhile are coalesced (the latest wins, stale
+results are dropped), and the result is published in two steps when the
+regions take long: first the run (time series, badge), then the regions;
+regions ready within :data:`FIRST_WAIT_MS` of the run go out with it, as one
+patch. A change that is refused is rolled back, and the page says why.
 """
 from __future__ import annotations
 

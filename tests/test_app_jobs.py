@@ -172,3 +172,33 @@ def test_a_failing_job_does_not_leave_its_session_stuck():
     assert not jobs.busy
     jobs.request(lambda: done.set())
     assert done.wait(WAIT)
+
+
+def test_the_shoot_out_computes_the_first_and_the_latest_of_quick_requests(monkeypatch):
+    # three presses while the first comparison computes: the second is never computed, the first not shown
+    from panel.io.state import set_curdoc
+    from test_app_state import LoopDocument, ManualPool, run_loop
+
+    import app.jobs as jobs_module
+    import app.state as state_module
+    from app.state import DashboardState
+    from app.views.estimators import EstimatorsView
+
+    pool, doc = ManualPool(), LoopDocument()
+    monkeypatch.setattr(state_module, "WORKERS", pool)
+    monkeypatch.setattr(jobs_module, "WORKERS", pool)
+    state = DashboardState(background=True, doc=doc)
+    pool.run_next()
+    run_loop(doc)
+    with set_curdoc(doc):
+        view = EstimatorsView(state=state)
+    for names in (["kernel"], ["jacobi1"], ["savgol"]):
+        view.choice.value = names
+        view.compare()
+    assert len(pool.jobs) == 1
+    pool.run_next()
+    run_loop(doc)                                             # the first is stale: dropped; the latest starts
+    assert "Compared" not in view.note.object and len(pool.jobs) == 1
+    pool.run_next()
+    run_loop(doc)
+    assert "Compared savgol" in view.note.object and pool.jobs == []
