@@ -76,7 +76,6 @@ class FairPool:
         self._turn: dict[Hashable, int] = {}            # when each waiting or running session was last served
         self._ticks = 0
         self._busy: set[Hashable] = set()               # sessions with a job running
-        self._running = {False: 0, True: 0}             # cheap and heavy jobs running
         self._threads: list[threading.Thread] = []
 
     def submit(self, job: Job) -> None:
@@ -91,9 +90,6 @@ class FairPool:
                 for t in self._threads:
                     t.start()
             self._cond.notify_all()
-
-    def _heavy(self, job: Job) -> bool:
-        return job.cost > self.light_cost
 
     def _serve(self, heavy: bool) -> None:
         if heavy and hasattr(os, "setpriority"):
@@ -112,21 +108,19 @@ class FairPool:
             finally:
                 with self._cond:
                     self._busy.discard(job.session)
-                    self._running[heavy] -= 1
                     if job.session not in self._waiting:
                         self._turn.pop(job.session, None)
                     self._cond.notify_all()
 
     def _pick(self, heavy: bool) -> Job | None:
-        """The next cheap or ``heavy`` job to start (marked running), or None; drops the jobs of
-        closed sessions."""
+        """The next cheap or ``heavy`` job for a free thread of that kind (marked running), or None;
+        drops the jobs of closed sessions."""
         for session in [s for s, q in self._waiting.items() if q[0].post is not None and q[0].post.closed]:
             del self._waiting[session]
             if session not in self._busy:
                 del self._turn[session]
-        if self._running[heavy] >= self.workers:
-            return None
-        ready = [s for s, q in self._waiting.items() if s not in self._busy and self._heavy(q[0]) == heavy]
+        ready = [s for s, q in self._waiting.items()
+                 if s not in self._busy and (q[0].cost > self.light_cost) == heavy]
         if not ready:
             return None
         session = min(ready, key=self._turn.__getitem__)   # the first of the least recently served
@@ -137,7 +131,6 @@ class FairPool:
         self._ticks += 1
         self._turn[session] = self._ticks
         self._busy.add(session)
-        self._running[heavy] += 1
         return job
 
 
