@@ -16,12 +16,12 @@ from decimal import Decimal
 import panel as pn
 import param
 
-from app.export import run_csv
-from app.presets import PRESETS
-from app.compute import scenario_defaults, scenario_values
-from app.ranges import slider_range
-from app.state import DashboardState
-from app.widgets import Markdown, ReleaseSlider
+from .export import run_csv
+from .presets import PRESETS
+from .compute import scenario_defaults, scenario_values
+from .ranges import slider_range
+from .state import DashboardState
+from .widgets import Markdown, ReleaseSlider
 from ftc_core import Scenario
 
 SECTIONS = {

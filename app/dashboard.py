@@ -8,14 +8,14 @@ import panel as pn
 import param
 from bokeh.models import Range1d
 
-from app.controls import Controls
-from app.state import DashboardState
-from app.views.campaign import CampaignView
-from app.views.estimators import EstimatorsView
-from app.views.regions import RegionsView
-from app.views.status import StatusView
-from app.views.timeseries import ComparisonView, FaultsView, InputsView, OutputsView
-from app.views.tolerance import ToleranceView
+from .controls import Controls
+from .state import DashboardState
+from .views.campaign import CampaignView
+from .views.estimators import EstimatorsView
+from .views.regions import RegionsView
+from .views.status import StatusView
+from .views.timeseries import ComparisonView, FaultsView, InputsView, OutputsView
+from .views.tolerance import ToleranceView
 
 TITLE = "Flatness-based fault-tolerant control"
 INTRO = ("A rigid body (2) is steered from a start to a target along the Bézier reference (9) while "

@@ -5,8 +5,8 @@ import io
 
 import numpy as np
 
-from app.compute import Result
-from app.words import badge_text, disagreement, timeline_rows, verdict_words
+from .compute import Result
+from .words import badge_text, disagreement, timeline_rows, verdict_words
 
 
 def run_table(result: Result) -> tuple[list[str], np.ndarray]:

@@ -1,15 +1,26 @@
 """Entry point of the classroom dashboard: ``panel serve app/main.py``.
 
 Each browser session gets its own :class:`app.state.DashboardState`.
+
+``panel serve`` runs this file as a script, not as a module of its package: it takes its
+package's name from its folder (``app`` in the source tree, ``ftc_dashboard`` when installed)
+so that the imports below are relative, as in the rest of the package.
 """
 import contextlib
+import sys
+from pathlib import Path
 
 import panel as pn
 import panel.io.resources
 
-from app.dashboard import Dashboard
-from app.state import DashboardState
-from app.warmup import warm_up
+_FOLDER = Path(__file__).resolve().parent
+if str(_FOLDER.parent) not in sys.path:
+    sys.path.insert(0, str(_FOLDER.parent))
+__package__ = _FOLDER.name
+
+from .dashboard import Dashboard
+from .state import DashboardState
+from .warmup import warm_up
 
 warm_up()
 pn.extension()

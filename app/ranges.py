@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 
-from app.compute import PAGE_MAX_SAMPLES, PAGE_MAX_WINDOW
+from .compute import PAGE_MAX_SAMPLES, PAGE_MAX_WINDOW
 from ftc_core import Scenario
 
 

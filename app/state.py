@@ -22,11 +22,11 @@ import numpy as np
 import panel as pn
 import param
 
-from app.compute import (Result, RunDiverged, check_budget, complete, compute_run, label_of, scenario_defaults,
+from .compute import (Result, RunDiverged, check_budget, complete, compute_run, label_of, scenario_defaults,
                          scenario_values)
-from app.hold import held
-from app.post import SessionPost
-from app.ranges import slider_range
+from .hold import held
+from .post import SessionPost
+from .ranges import slider_range
 from ftc_core import Scenario
 
 log = logging.getLogger(__name__)

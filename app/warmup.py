@@ -37,7 +37,7 @@ def warm_up() -> float:
     global _warm
     if _warm:
         return 0.0
-    from app.compute import RunDiverged, compute
+    from .compute import RunDiverged, compute
 
     t0 = time.perf_counter()
     for fa1, ta1 in WARM_FAULTS:

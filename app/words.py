@@ -12,8 +12,8 @@ import math
 import numpy as np
 
 import ftc_core
-from app.compute import Result
-from app.style import CLASS_SYMBOLS, INFEASIBLE
+from .compute import Result
+from .style import CLASS_SYMBOLS, INFEASIBLE
 
 FTC_OFF = "ftc off"
 

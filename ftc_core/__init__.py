@@ -14,6 +14,7 @@ from .classification import ACCOMMODABLE, DYNAMICALLY_SEVERE, FAULT_CLASSES, NO_
 from .compare import compare_estimators
 from .derivative import DerivativeEstimator, derivative_weights, jacobi_estimator
 from .detection import Detection, detect_faults
+from .display import plot
 from .ekf import KalmanFaultEstimator
 from .fault_estimation import ESTIMATORS, FaultEstimator, estimate_faults, fault_estimator
 from .faults import KINDS, ActuatorFault, FaultModel
@@ -37,5 +38,5 @@ __all__ = [
     "min_transfer_time", "nominal_limits", "scenario_min_transfer_time",
     "Scenario", "Simulation", "follow", "simulate",
     "FaultToleranceMap", "FaultToleranceMargins", "fault_tolerance_map", "fault_tolerance_margins",
-    "Campaign", "CampaignMap", "CampaignResult",
+    "Campaign", "CampaignMap", "CampaignResult", "plot",
 ]

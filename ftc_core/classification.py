@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import display
 from .detection import detect_faults
 from .flatness import nominal_inputs
 from .model import PAPER_BODY, RigidBody
@@ -108,6 +109,13 @@ class Classification:
     def code(self) -> int:
         """0 accommodable, 1 dynamically severe, 2 severe; -1 no fault."""
         return FAULT_CLASSES.index(self.fault_class) if self.fault_class in FAULT_CLASSES else -1
+
+    def __repr__(self) -> str:
+        return display.text("Classification", display.classification_rows(self))
+
+    def _repr_html_(self) -> str:
+        """A summary table for Jupyter (:mod:`ftc_core.display`)."""
+        return display.html("Classification", display.classification_rows(self))
 
 
 def class_of(T_min, Tf: float, Tf_max: float) -> np.ndarray:

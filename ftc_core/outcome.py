@@ -29,6 +29,7 @@ import numpy as np
 from scipy.linalg import expm
 from scipy.optimize import brentq
 
+from . import display
 from .simulation import OK, Simulation
 
 TRACKED, SATURATED, FAILED = "tracked", "saturated", "failed"
@@ -97,6 +98,13 @@ class Outcome:
     arrival: float
     settled_from: float
     target: tuple[float, float]
+
+    def __repr__(self) -> str:
+        return display.text("Outcome", display.outcome_rows(self))
+
+    def _repr_html_(self) -> str:
+        """A summary table for Jupyter (:mod:`ftc_core.display`)."""
+        return display.html("Outcome", display.outcome_rows(self))
 
 
 @lru_cache(maxsize=256)

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numba import njit
 
+from . import display
 from .control import tracking_law
 from .derivative import window_samples
 from .ekf import KalmanFaultEstimator, ekf_step, filter_workspace, model_derivatives
@@ -107,6 +108,13 @@ class Simulation:
     def tracking_error(self) -> np.ndarray:
         """``e = F - F*`` on the true outputs (n, 2)."""
         return self.outputs - self.reference
+
+    def __repr__(self) -> str:
+        return display.text("Simulation", display.simulation_rows(self))
+
+    def _repr_html_(self) -> str:
+        """A summary table for Jupyter (:mod:`ftc_core.display`)."""
+        return display.html("Simulation", display.simulation_rows(self))
 
 
 def scenario_reference(scenario: Scenario) -> Reference:

@@ -26,12 +26,12 @@ import panel as pn
 import param
 from bokeh.models import CustomJSHover
 
-from app.compute import scenario_values
-from app.post import SessionPost
-from app.ranges import slider_range
-from app.state import DashboardState
-from app.style import CLASS_COLORS, TEXT_STYLE, VERDICT_COLORS, explained
-from app.widgets import HTML, Markdown
+from ..compute import scenario_values
+from ..post import SessionPost
+from ..ranges import slider_range
+from ..state import DashboardState
+from ..style import CLASS_COLORS, TEXT_STYLE, VERDICT_COLORS, explained
+from ..widgets import HTML, Markdown
 from ftc_core import FAULT_CLASSES, VERDICTS, Scenario
 from ftc_core.campaign import CATEGORIES, Campaign, CampaignResult, local_pool
 

@@ -16,13 +16,13 @@ import panel as pn
 import param
 from bokeh.models import ColumnDataSource, Range1d
 
-from app.compute import scenario_values
-from app.downsample import minmax_decimate
-from app.hold import held
-from app.post import SessionPost
-from app.state import WORKERS, DashboardState
-from app.style import VERDICT_COLORS, add_hover, explained, make_figure, style_legend
-from app.widgets import HTML, Markdown
+from ..compute import scenario_values
+from ..downsample import minmax_decimate
+from ..hold import held
+from ..post import SessionPost
+from ..state import WORKERS, DashboardState
+from ..style import VERDICT_COLORS, add_hover, explained, make_figure, style_legend
+from ..widgets import HTML, Markdown
 from ftc_core import ESTIMATORS, Scenario
 from ftc_core.compare import ESTIMATOR_COLORS, comparison_table, estimator_runs
 

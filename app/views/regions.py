@@ -10,9 +10,9 @@ from bokeh.models import (Arrow, ColumnDataSource, Label, LabelSet, LegendItem, 
                           Title, VeeHead)
 from bokeh.palettes import Blues256
 
-from app.compute import RegionMap, Result
-from app.state import DashboardState
-from app.style import (CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, INFEASIBLE, NEUTRAL, add_hover, explained,
+from ..compute import RegionMap, Result
+from ..state import DashboardState
+from ..style import (CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, INFEASIBLE, NEUTRAL, add_hover, explained,
                        make_figure, style_legend)
 
 # T_f ... T_f,max: hues apart from the class colours, visible on light and dark backgrounds

@@ -6,11 +6,11 @@ import html
 import panel as pn
 import param
 
-from app.compute import Result
-from app.state import DashboardState
-from app.style import CLASS_COLORS, OFF_COLOR, VERDICT_COLORS
-from app.widgets import HTML, Alert
-from app.words import FTC_OFF, badge_text, disagreement, headline, timeline_rows, transfer_words, verdict_words
+from ..compute import Result
+from ..state import DashboardState
+from ..style import CLASS_COLORS, OFF_COLOR, VERDICT_COLORS
+from ..widgets import HTML, Alert
+from ..words import FTC_OFF, badge_text, disagreement, headline, timeline_rows, transfer_words, verdict_words
 
 BADGE_CSS = """
 .ftc-badge {font-size: 1.35em; font-weight: 700; padding: 4px 12px; border-radius: 6px;

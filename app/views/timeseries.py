@@ -11,10 +11,10 @@ import panel as pn
 import param
 from bokeh.models import ColumnDataSource, Label, Range1d, Span
 
-from app.downsample import minmax_decimate
-from app.compute import Result
-from app.state import DashboardState
-from app.style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, add_hover, explained, make_figure,
+from ..downsample import minmax_decimate
+from ..compute import Result
+from ..state import DashboardState
+from ..style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, add_hover, explained, make_figure,
                        style_legend, update_range)
 
 

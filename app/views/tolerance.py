@@ -6,10 +6,10 @@ import panel as pn
 import param
 from bokeh.models import ColumnDataSource, Legend, LegendItem, LinearColorMapper, Range1d
 
-from app.compute import Result
-from app.state import DashboardState
-from app.style import CLASS_COLORS, CLASS_NAMES, add_hover, explained, make_figure, style_legend
-from app.widgets import Markdown
+from ..compute import Result
+from ..state import DashboardState
+from ..style import CLASS_COLORS, CLASS_NAMES, add_hover, explained, make_figure, style_legend
+from ..widgets import Markdown
 
 
 def tolerance_image(tmap) -> dict[str, list]:

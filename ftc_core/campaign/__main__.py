@@ -1,4 +1,4 @@
-"""``python -m ftc_core.campaign``: run a campaign and write its table (``.parquet`` or ``.csv``).
+"""``ftc-campaign`` (or ``python -m ftc_core.campaign``): run a campaign and write its table (``.parquet`` or ``.csv``).
 
 Examples
 --------
@@ -76,7 +76,7 @@ def span(assignment: str) -> tuple[str, tuple[float, float]]:
 
 def parser() -> argparse.ArgumentParser:
     """The command line's arguments."""
-    ap = argparse.ArgumentParser(prog="python -m ftc_core.campaign", description=__doc__.split("\n\n")[0],
+    ap = argparse.ArgumentParser(prog="ftc-campaign", description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog="\n\n".join(__doc__.split("\n\n")[1:]))
     cases = ap.add_mutually_exclusive_group()
