@@ -1,0 +1,59 @@
+"""The notebooks of ``notebooks/`` run as committed (nbclient, a bounded time per cell)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
+CELL_TIMEOUT = 600        # seconds; a cell needs a few (numba compiles on a fresh clone's first run)
+
+
+def run(name: str) -> nbformat.NotebookNode:
+    """The notebook ``name`` executed in a fresh kernel, in its folder."""
+    nb = nbformat.read(NOTEBOOKS / name, as_version=4)
+    NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3",
+                   resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
+    return nb
+
+
+def outputs(nb: nbformat.NotebookNode, mime: str) -> list[str]:
+    """Every output of ``mime`` type (or stream text for ``"text"``), in order."""
+    found = []
+    for cell in nb.cells:
+        for out in cell.get("outputs", []):
+            if mime == "text" and out.get("output_type") == "stream":
+                found.append(out["text"])
+            elif mime in out.get("data", {}):
+                data = out["data"][mime]
+                found.append(data if isinstance(data, str) else str(data))
+    return found
+
+
+def test_notebooks_have_no_stored_outputs():
+    for path in NOTEBOOKS.glob("*.ipynb"):
+        nb = nbformat.read(path, as_version=4)
+        assert not any(c.get("outputs") or c.get("execution_count") for c in nb.cells if c.cell_type == "code"), path
+
+
+def test_paper_walkthrough_runs_and_shows_the_results():
+    nb = run("paper_walkthrough.ipynb")
+    html = "\n".join(outputs(nb, "text/html"))
+    text = "\n".join(outputs(nb, "text"))
+    # the summaries of a Simulation, an Outcome and a Classification, and the classes of Figs. 5-7
+    assert "<b>Simulation</b>" in html and "<b>Outcome</b>" in html and "<b>Classification</b>" in html
+    assert "dynamically severe" in html
+    assert "target (1.0, 3.5)" in text and "with adaptation: tracked" in text
+    # HoloViews plots and the dashboard were rendered as Bokeh/Panel views
+    assert len(outputs(nb, "application/vnd.holoviews_exec.v0+json")) >= 5
+
+
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")
+def test_campaign_notebook_runs_on_a_local_dask_cluster():
+    nb = run("campaign_dask.ipynb")
+    text = "\n".join(outputs(nb, "text"))
+    assert "24 cases in" in text
+    html = "\n".join(outputs(nb, "text/html"))
+    assert "tracked" in html
