@@ -1,13 +1,14 @@
 # Set-up and everyday commands. Everything installs into ./.venv on first use.
 #   make dashboard   start the dashboard on http://localhost:5006/main (this machine only)
 #   make classroom   serve it to a class on the local network; prints the URL to open
-#   make test        run the whole test suite (core + real-browser tests)
+#   make test        run the whole test suite (core, docs build, notebooks, real-browser tests)
+#   make docs        build the docs site into site/ (MkDocs, every warning an error)
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: dashboard classroom test test-core test-browser figures screenshots bench clean-cache browser
+.PHONY: dashboard classroom docs test test-core test-browser figures screenshots bench clean-cache browser
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -19,10 +20,13 @@ browser: $(STAMP)
 	PYTHON=$(BIN)/python sh tools/install-browser.sh
 
 dashboard: $(STAMP)
-	$(BIN)/panel serve app/main.py --warm --port $${PORT:-5006} --address $${ADDRESS:-localhost} --allow-websocket-origin=$${ORIGIN:-localhost:$${PORT:-5006}}
+	$(BIN)/ftc-dashboard --port $${PORT:-5006} --address $${ADDRESS:-localhost} --allow-websocket-origin=$${ORIGIN:-localhost:$${PORT:-5006}}
 
-classroom: $(STAMP)   # every interface, signed session ids, no cookies/headers in tokens (app/serve.py)
-	$(BIN)/python -m app.serve --port $${PORT:-5006}
+classroom: $(STAMP)   # every interface, signed session ids, no cookies/headers in tokens (ftc-classroom: app/serve.py)
+	$(BIN)/ftc-classroom --port $${PORT:-5006}
+
+docs: $(STAMP)
+	$(BIN)/mkdocs build --strict
 
 test: $(STAMP) browser
 	$(BIN)/python -m pytest

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import ast
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -51,8 +52,11 @@ def test_no_import_cycle():
 
 
 def test_library_imports_no_gui():
+    # the one exception: ftc_core.plot imports HoloViews inside the function, for Jupyter
     for path in PACKAGE.rglob("*.py"):
         tree = ast.parse(path.read_text())
+        if path.name == "display.py":
+            tree.body = [n for n in tree.body if not (isinstance(n, ast.FunctionDef) and n.name == "plot")]
         names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
         names |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
         assert not {m for m in names if m.split(".")[0] in ("panel", "bokeh", "holoviews")}, path
@@ -63,7 +67,96 @@ def test_import_leaves_the_heavy_optional_modules_for_later():
     # where they are used: a script, a notebook or a campaign worker that needs neither skips their
     # import (0.7 of 1.2 s)
     code = ("import sys, ftc_core; "
-            "print(','.join(m for m in ('pandas', 'scipy.signal', 'matplotlib', 'dask') if m in sys.modules))")
+            "print(','.join(m for m in ('pandas', 'scipy.signal', 'matplotlib', 'dask', 'holoviews', 'bokeh', 'panel') "
+            "if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          cwd=PACKAGE.parent)
     assert out.stdout.strip() == ""
+
+
+# --- the installed package (issue 21): a clean wheel, its commands, the Jupyter summaries ---------------------
+
+ROOT = PACKAGE.parent
+COMMANDS = ("ftc-dashboard", "ftc-classroom", "ftc-campaign")
+
+
+def _site_packages(python: Path) -> Path:
+    out = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                         capture_output=True, text=True, check=True)
+    return Path(out.stdout.strip())
+
+
+def test_packages_listed_are_the_folders():
+    # pyproject lists the packages by hand (app/ is mapped to ftc_dashboard): a new subpackage must be added
+    import tomllib
+
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    folders = {".".join(p.parent.relative_to(ROOT).parts).replace("app", "ftc_dashboard", 1)
+               for top in ("ftc_core", "app") for p in (ROOT / top).rglob("__init__.py")}
+    assert set(config["packages"]) == folders
+    assert config["package-dir"]["ftc_dashboard"] == "app"
+
+
+def test_app_imports_itself_relatively():
+    # installed as ftc_dashboard, an "from app.x import y" would fail (tools/relative_imports.py fixes them)
+    out = subprocess.run([sys.executable, str(ROOT / "tools" / "relative_imports.py"), "--check"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout
+
+
+def test_wheel_has_no_app_package_and_its_commands_run(tmp_path):
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT)],
+                   check=True, capture_output=True)
+    (wheel,) = tmp_path.glob("flatness_ftc-*.whl")
+    import zipfile
+
+    names = zipfile.ZipFile(wheel).namelist()
+    tops = {n.split("/")[0] for n in names if not n.split("/")[0].endswith((".dist-info", ".data"))}
+    assert tops == {"ftc_core", "ftc_dashboard"}
+    assert "ftc_dashboard/main.py" in names and "ftc_dashboard/views/status.py" in names
+    entry_points = zipfile.ZipFile(wheel).read(next(n for n in names if n.endswith("entry_points.txt"))).decode()
+    assert all(f"{c} = " in entry_points for c in COMMANDS)
+
+    # a fresh venv holding only the wheel; its dependencies come from this env's site-packages (a .pth line,
+    # which does not run this env's editable-install hooks), so nothing is downloaded
+    env = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(env)], check=True)
+    python = env / "bin" / "python"
+    clean = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}     # the tree must not be on the path
+    subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps", "-q", str(wheel)],
+                   check=True, capture_output=True, env=clean)
+    (_site_packages(python) / "deps.pth").write_text(str(_site_packages(Path(sys.executable))) + "\n")
+    work = tmp_path / "elsewhere"               # not the source tree: nothing of it on sys.path
+    work.mkdir()
+    for command in COMMANDS:
+        out = subprocess.run([str(env / "bin" / command), "--help"], cwd=work, capture_output=True, text=True,
+                             env=clean)
+        assert out.returncode == 0 and f"usage: {command}" in out.stdout, out.stderr
+    code = ("import ftc_dashboard.dashboard, ftc_dashboard.serve, ftc_core; "
+            "from pathlib import Path; import importlib.util as u; "
+            "print(Path(ftc_core.__file__).parent.parent == Path(ftc_dashboard.serve.APP).parent.parent, "
+            "u.find_spec('app') is None)")
+    out = subprocess.run([str(python), "-c", code], cwd=work, capture_output=True, text=True, env=clean)
+    assert out.stdout.split() == ["True", "True"], out.stderr
+
+
+def test_results_show_a_summary_not_their_arrays():
+    s = ftc_core.Scenario(fa1=-0.7, ta1=1.0, F1_target=3.5, fa2=0.0, replan=True)
+    sim = ftc_core.simulate(s)
+    c, o = sim.classification, ftc_core.outcome(sim)
+    for result, name in ((sim, "Simulation"), (c, "Classification"), (o, "Outcome")):
+        text, html = repr(result), result._repr_html_()
+        assert text.startswith(f"{name}(") and len(text) < 400 and "array(" not in text
+        assert f"<b>{name}</b>" in html and "array(" not in html
+    # the words agree with the data on a replanned, dynamically severe run
+    assert c.fault_class == "dynamically severe" and "dynamically severe" in c._repr_html_()
+    assert f"arrival {sim.ref.arrival:.3g} s" in sim._repr_html_() and sim.replanned
+    assert o.verdict in o._repr_html_()
+
+
+def test_plot_is_one_call_and_imports_holoviews_only_then():
+    code = ("import sys, ftc_core as fc; assert 'holoviews' not in sys.modules; "
+            "layout = fc.plot(fc.simulate(fc.Scenario(T_end=8.0))); "
+            "print(type(layout).__name__, len(layout), 'holoviews' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert out.stdout.split() == ["Layout", "3", "True"], out.stderr
