@@ -7,6 +7,7 @@ theme:
   name: readthedocs
   navigation_depth: 3
 strict: true
+extra_css: [extra.css]
 validation:
   links:
     not_found: warn

@@ -46,8 +46,10 @@ def test_paper_walkthrough_runs_and_shows_the_results():
     assert "<b>Simulation</b>" in html and "<b>Outcome</b>" in html and "<b>Classification</b>" in html
     assert "dynamically severe" in html
     assert "target (1.0, 3.5)" in text and "with adaptation: tracked" in text
-    # HoloViews plots and the dashboard were rendered as Bokeh/Panel views
-    assert len(outputs(nb, "application/vnd.holoviews_exec.v0+json")) >= 5
+    # the HoloViews plots and the dashboard were rendered as Bokeh/Panel views
+    views = [c for c in nb.cells if c.cell_type == "code"
+             and any("application/vnd.holoviews_exec.v0+json" in o.get("data", {}) for o in c.outputs)]
+    assert len(views) >= 5 and "Dashboard()" in views[-1].source
 
 
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")
