@@ -33,7 +33,10 @@ def outputs(nb: nbformat.NotebookNode, mime: str) -> list[str]:
 
 
 def test_notebooks_have_no_stored_outputs():
-    for path in NOTEBOOKS.glob("*.ipynb"):
+    # committed as tools/make_notebooks.py writes them: the suite's run is what shows they work
+    paths = sorted(NOTEBOOKS.glob("*.ipynb"))
+    assert [p.name for p in paths] == ["campaign_dask.ipynb", "paper_walkthrough.ipynb"]
+    for path in paths:
         nb = nbformat.read(path, as_version=4)
         assert not any(c.get("outputs") or c.get("execution_count") for c in nb.cells if c.cell_type == "code"), path
 

@@ -1,11 +1,15 @@
-"""The package's structure: no import cycle inside ftc_core, no GUI import in the library, a light import."""
+"""The package's structure: no import cycle inside ftc_core, no GUI import in the library, a light import;
+the wheel (no top-level ``app``) and its commands; the summaries results show in Jupyter."""
 from __future__ import annotations
 
 import ast
 import os
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
+
+import pytest
 
 import ftc_core
 
@@ -88,8 +92,7 @@ def _site_packages(python: Path) -> Path:
 
 def test_packages_listed_are_the_folders():
     # pyproject lists the packages by hand (app/ is mapped to ftc_dashboard): a new subpackage must be added
-    import tomllib
-
+    tomllib = pytest.importorskip("tomllib")     # Python >= 3.11
     config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
     folders = {".".join(p.parent.relative_to(ROOT).parts).replace("app", "ftc_dashboard", 1)
                for top in ("ftc_core", "app") for p in (ROOT / top).rglob("__init__.py")}
@@ -108,8 +111,6 @@ def test_wheel_has_no_app_package_and_its_commands_run(tmp_path):
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT)],
                    check=True, capture_output=True)
     (wheel,) = tmp_path.glob("flatness_ftc-*.whl")
-    import zipfile
-
     names = zipfile.ZipFile(wheel).namelist()
     tops = {n.split("/")[0] for n in names if not n.split("/")[0].endswith((".dist-info", ".data"))}
     assert tops == {"ftc_core", "ftc_dashboard"}
