@@ -103,16 +103,22 @@ def plot(sim, width: int = 420, height: int = 220):
 
     t, p = sim.t, sim.params or {}
     opts = dict(width=width, height=height, xlabel="t [s]", tools=["hover"], show_grid=True)
+    colors = ("#1f77b4", "#d62728")                  # channel 1, channel 2
 
-    def curves(values, names, dashed=False):
-        return [hv.Curve((t, values[:, i]), "t", "value", label=name).opts(
-            line_dash="dashed" if dashed else "solid") for i, name in enumerate(names)]
+    def curves(values, label, names, dashed=False):
+        return [hv.Curve((t, values[:, i]), "t", label, label=name).opts(
+            color=colors[i], line_dash="dashed" if dashed else "solid", line_width=3 if dashed else 1.5)
+            for i, name in enumerate(names)]
 
-    outputs = hv.Overlay(curves(sim.outputs, ["F1", "F2"]) + curves(sim.reference, ["F1*", "F2*"], dashed=True))
-    inputs = hv.Overlay(curves(sim.u, ["u1", "u2"]) + [hv.HLine(sign * p[f"S{i}"]).opts(color="grey", line_dash="dotted")
-                                                       for i in (1, 2) if f"S{i}" in p for sign in (-1, 1)])
-    faults = hv.Overlay(curves(sim.fault, ["f_a1", "f_a2"]) + curves(sim.fault_estimate, ["f̂_a1", "f̂_a2"],
-                                                                     dashed=True))
-    return hv.Layout([outputs.opts(title="outputs and reference", **opts),
-                      inputs.opts(title="applied inputs and limits ±S", **opts),
-                      faults.opts(title="faults and their estimates", **opts)]).cols(3)
+    outputs = hv.Overlay(curves(sim.reference, "F", ["F1*", "F2*"], dashed=True)
+                         + curves(sim.outputs, "F", ["F1", "F2"]))
+    inputs = hv.Overlay(curves(sim.u, "u", ["u1", "u2"])
+                        + [hv.HLine(sign * p[f"S{i}"]).opts(color=colors[i - 1], line_dash="dotted")
+                           for i in (1, 2) if f"S{i}" in p for sign in (-1, 1)])
+    faults = hv.Overlay(curves(sim.fault, "f_a", ["f_a1", "f_a2"], dashed=True)
+                        + curves(sim.fault_estimate, "f_a", ["f_a1 estimated", "f_a2 estimated"]))
+    bound = max([p.get("S1", 0.0), p.get("S2", 0.0), *np.abs(sim.u).max(axis=0, initial=0.0)])
+    return hv.Layout([outputs.opts(title="outputs F and reference F* (dashed)", **opts),
+                      inputs.opts(title="applied inputs u and limits ±S (dotted)", ylim=(-1.1 * bound, 1.1 * bound),
+                                  **opts),
+                      faults.opts(title="faults f_a (dashed) and their estimates", **opts)]).cols(3)

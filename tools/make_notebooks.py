@@ -24,7 +24,7 @@ from `ftc_core`; the plots are HoloViews (zoom, pan, hover)."""),
 import holoviews as hv
 import ftc_core as fc
 from ftc_core.examples import FIG6_SCENARIO
-from ftc_core.figures.regions import FIG5_TARGETS, PAPER_REGION   # the set-up of Figs. 4-5
+from ftc_core.figures.regions import CLASS_COLORS, FIG5_TARGETS, PAPER_REGION   # the set-up of Figs. 4-5
 
 hv.extension("bokeh")"""),
     ("md", """## Figs. 1–3: faults, inputs and outputs of the default run
@@ -58,12 +58,13 @@ T_shown = np.where(np.isfinite(T), np.minimum(T, 20.0), np.nan)
 image = hv.Image((f1, f2, T_shown), ["F1(Tf)", "F2(Tf)"], "T_min").opts(
     cmap="Blues_r", colorbar=True, width=520, height=420, tools=["hover"], clim=(0, 20))
 regions = hv.operation.contours(hv.Image((f1, f2, np.nan_to_num(T, posinf=99.0)), ["F1(Tf)", "F2(Tf)"]),
-                                levels=[3.0, 6.0, 9.0, 12.0, 15.0]).opts(cmap=["#08306b"], line_width=2)
+                                levels=[3.0, 6.0, 9.0, 12.0, 15.0]).opts(cmap=["#08306b"], line_width=2,
+                                                                         show_legend=False)
 Tt = fc.scenario_min_transfer_time(paper, *np.transpose(FIG5_TARGETS), (paper.fa1, paper.fa2))
 classes = [fc.FAULT_CLASSES[code] for code in np.where(Tt <= paper.Tf, 0, np.where(Tt <= paper.Tf_max, 1, 2))]
 targets = hv.Points([(x, y, c, t) for (x, y), c, t in zip(FIG5_TARGETS, classes, Tt)],
-                    vdims=["class", "T_min"]).opts(color="class", cmap="Category10", size=14, marker="square",
-                                                  tools=["hover"], line_color="black")
+                    vdims=["class", "T_min"]).opts(color=hv.dim("class").categorize(CLASS_COLORS), size=16,
+                                                  marker="square", tools=["hover"], line_color="black")
 (image * regions * targets).opts(title="Fig. 4–5: T_min and the regions for Tf = 3, 6, 9, 12, 15 s")"""),
     ("code", """for (x, y), c, t in zip(FIG5_TARGETS, classes, Tt):
     print(f"target ({x}, {y}): T_min = {t:.2f} s -> {c}")"""),
@@ -77,14 +78,15 @@ adapted.classification"""),
     ("code", """plain = adapted.unadapted
 opts = dict(width=700, height=260, xlabel="t [s]", tools=["hover"])
 fig6 = hv.Overlay([hv.Curve((adapted.t, adapted.reference_original[:, 0]), "t", "F1", label="original F1*"),
-                   hv.Curve((adapted.t, adapted.reference[:, 0]), "t", "F1", label="adapted F1*"),
+                   hv.Curve((adapted.t, adapted.reference[:, 0]), "t", "F1", label="adapted F1*").opts(
+                       line_dash="dashed", line_width=3),
                    hv.Curve((adapted.t, adapted.outputs[:, 0]), "t", "F1", label="F1")]).opts(
     title=f"Fig. 6: arrival postponed from {adapted.ref_original.arrival:.1f} s to {adapted.ref.arrival:.1f} s", **opts)
 S1 = adapted.params["S1"]
 fig7 = hv.Overlay([hv.Curve((plain.t, plain.u_free[:, 0]), "t", "u1'", label="u1' without adaptation"),
                    hv.Curve((adapted.t, adapted.u_free[:, 0]), "t", "u1'", label="u1' with adaptation"),
-                   hv.HLine(-S1).opts(color="grey", line_dash="dotted")]).opts(
-    title="Fig. 7: the free input u1' stays off the saturation once replanned", **opts)
+                   *(hv.HLine(sign * S1).opts(color="grey", line_dash="dotted") for sign in (-1, 1))]).opts(
+    title="Fig. 7: the free input u1' stays inside ±S1 once replanned", **opts)
 (fig6 + fig7).cols(1)"""),
     ("code", """print("without adaptation:", fc.outcome(plain).verdict, "| with adaptation:", fc.outcome(adapted).verdict)"""),
     ("md", """## The dashboard inside the notebook
