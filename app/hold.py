@@ -6,7 +6,7 @@ from typing import Iterator
 
 from bokeh.document import Document
 
-from app.compat import collected_patches, locked_session, queue_as_one
+from .compat import collected_patches, locked_session, queue_as_one
 
 
 @contextmanager

@@ -18,7 +18,7 @@ from typing import Any
 
 from bokeh.document import Document
 
-from app.post import SessionPost
+from .post import SessionPost
 from ftc_core import Scenario
 
 log = logging.getLogger(__name__)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import panel as pn
 
-from app.compat import KeptStyleSheets, NoDebounce
+from .compat import KeptStyleSheets, NoDebounce
 
 
 class ReleaseSlider(NoDebounce, pn.widgets.FloatSlider):

@@ -16,13 +16,13 @@ import panel as pn
 import param
 from bokeh.models import ColumnDataSource, Range1d
 
-from app.compute import scenario_values
-from app.downsample import minmax_decimate
-from app.hold import held
-from app.jobs import LatestJob, run_cost
-from app.state import DashboardState
-from app.style import VERDICT_COLORS, add_hover, explained, make_figure, style_legend
-from app.widgets import HTML, Markdown
+from ..compute import scenario_values
+from ..downsample import minmax_decimate
+from ..hold import held
+from ..jobs import LatestJob, run_cost
+from ..state import DashboardState
+from ..style import VERDICT_COLORS, add_hover, explained, make_figure, style_legend
+from ..widgets import HTML, Markdown
 from ftc_core import ESTIMATORS, Scenario
 from ftc_core.compare import ESTIMATOR_COLORS, comparison_table, estimator_runs
 
