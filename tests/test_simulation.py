@@ -1,4 +1,6 @@
 """Closed loop: plant (2), eq. (1), fault estimation (10)-(11), tracking law (15) under saturation (5)."""
+import hashlib
+
 import numpy as np
 import pytest
 
@@ -244,3 +246,37 @@ def test_quintic_family_is_c2_at_the_start():
     rest = -0.05 * 1.0 * 2.0
     assert quin.u_nominal[k, 1] == pytest.approx(rest, abs=1e-3)     # 2.2 * 0.5 * p''(1/6000) / 36 = 3e-4
     assert bez.u_nominal[k, 1] - rest == pytest.approx(2.2 * 12 * 0.5 / 36, rel=1e-2)
+
+
+_FIELDS = ("t", "x", "y", "u", "u_free", "u_nominal", "fault", "fault_estimate", "derivative_estimate", "reference")
+
+
+def _digest(sim) -> str:
+    h = hashlib.sha256()
+    for f in _FIELDS:
+        h.update(np.ascontiguousarray(getattr(sim, f), dtype=np.float64).tobytes())
+    return h.hexdigest()
+
+
+def test_default_run_is_pinned_to_the_bit(default):
+    # values of the default run (seed 0) before the loop was sped up: any change of the
+    # arithmetic, the noise or the order of operations shows here
+    s, sim = default
+    pinned = {("x", -1, 0): 1.9990293271617623, ("x", -1, 2): 2.5001165096569227,
+              ("y", 0, 1): -0.007806241512298584, ("u", 4100, 0): -0.08930777637086784,
+              ("u_free", 10050, 1): -0.12932723082066447, ("fault_estimate", 4100, 0): 0.2978105301205243,
+              ("fault_estimate", 19999, 1): -0.19826402380139438,
+              ("derivative_estimate", 7000, 1): -0.01259475440458313, ("u_nominal", 1000, 1): 0.2666666666666667}
+    assert {key: float(getattr(sim, key[0])[key[1], key[2]]) for key in pinned} == pinned
+    assert _digest(sim) == "c7341c1fc6a50b6636963b08b1620056b6c756a93b248def83c45030c49f1abc"
+
+
+@pytest.mark.parametrize("changes, digest, n", [
+    ({"estimator": "jacobi1"}, "262927b0f02171a8a996ebd636c73f60693d8bd23af204fbe38495c185e646b3", 20001),
+    ({"estimator": "ekf"}, "63deafdf224fd266fee8f8e0d3102b99f61b9b5aae7a5cd2dac846384df8e2d2", 20001),
+    ({"F1_target": 0.3, "fa1": -0.95, "S1": 0.1}, "f990acf7626d07226d828bf8777bfd0f6ffbdd0f68b81adb5b17256c8531ccaa", 3278),
+])
+def test_other_paths_of_the_loop_are_pinned_to_the_bit(changes, digest, n):
+    # the plain-FIR channels, the EKF and a diverged run (arrays cut at F1 -> 0)
+    sim = simulate(Scenario(**changes))
+    assert len(sim.t) == n and _digest(sim) == digest
