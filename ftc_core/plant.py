@@ -26,6 +26,12 @@ def _rk4(mc, F, x1, x2, x3, t, h, u1, u2):
     """One classical RK4 step of (2) on ``[t, t + h]``, inside which no fault switches."""
     f10, df1 = fault_affine(F, 0, t, u1)
     f20, df2 = fault_affine(F, 1, t, u2)
+    return _rk4_affine(mc, x1, x2, x3, h, u1, u2, f10, df1, f20, df2)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _rk4_affine(mc, x1, x2, x3, h, u1, u2, f10, df1, f20, df2):
+    """:func:`_rk4` with the faults ``f_i(t + s) = f_i0 + df_i s`` over the step already known."""
     a1, a2, a3 = rhs(mc, x1, x2, x3, u1, u2, f10, f20)
     f1, f2 = f10 + 0.5 * h * df1, f20 + 0.5 * h * df2
     b1, b2, b3 = rhs(mc, x1 + 0.5 * h * a1, x2 + 0.5 * h * a2, x3 + 0.5 * h * a3, u1, u2, f1, f2)
@@ -51,3 +57,22 @@ def rk4_step(mc, F, x1: float, x2: float, x3: float, t: float, h: float, u1: flo
         if ts >= t_end:
             return x1, x2, x3
         t = ts
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def rk4_sample(mc, F, x1: float, x2: float, x3: float, t: float, h: float, u1: float, u2: float,
+               split: bool) -> tuple:
+    """:func:`rk4_step`, also returning the faults ``f_a,1, f_a,2`` at ``t`` (as
+    :func:`~ftc_core.faults.fault_value`), from one pass over the terms per actuator.
+
+    ``split`` tells whether a fault time falls inside ``(t, t + h)``; the closed loop knows
+    it from the sorted fault times, so a step without a switch skips the search.
+    """
+    f10, df1 = fault_affine(F, 0, t, u1)
+    f20, df2 = fault_affine(F, 1, t, u2)
+    fa1, fa2 = f10 + df1 * (t - t), f20 + df2 * (t - t)
+    if split:
+        x1, x2, x3 = rk4_step(mc, F, x1, x2, x3, t, h, u1, u2)
+    else:
+        x1, x2, x3 = _rk4_affine(mc, x1, x2, x3, (t + h) - t, u1, u2, f10, df1, f20, df2)
+    return x1, x2, x3, fa1, fa2

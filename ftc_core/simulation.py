@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from types import SimpleNamespace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -16,10 +17,10 @@ from .control import tracking_law
 from .derivative import window_samples
 from .ekf import KalmanFaultEstimator, ekf_step, filter_workspace, model_derivatives
 from .fault_estimation import Estimator, FaultEstimator, eq10, eq11, fault_estimator
-from .faults import FaultModel, fault_value
+from .faults import TIME, FaultModel
 from .flatness import u1_nominal, u2_nominal
 from .model import PAPER_BODY, RigidBody
-from .plant import rk4_step
+from .plant import rk4_sample
 from .reference import FAMILIES, Reference, evaluate_at
 from .saturation import sat
 from .scenario import Scenario
@@ -187,13 +188,22 @@ def _window_dot(W, Z, c, k, mask, L):
     return acc
 
 
+@njit(cache=True, error_model="numpy")
+def _records(n):
+    """The loop's records ``X, Y`` (n, 3) and ``U, Uf, Fh, D, Ftrue, Un, Rf`` (n, 2), C-contiguous
+    pieces of one block: freed and allocated again run after run, one block is reused by malloc,
+    where nine smaller ones would be returned to the system and faulted in again page by page."""
+    block = np.empty(20 * n)
+    X, Y = block[: 3 * n].reshape((n, 3)), block[3 * n: 6 * n].reshape((n, 3))
+    U, Uf, Fh, D, Ftrue, Un, Rf = [block[(6 + 2 * i) * n: (8 + 2 * i) * n].reshape((n, 2)) for i in range(7)]
+    return X, Y, U, Uf, Fh, D, Ftrue, Un, Rf
+
+
 @njit(cache=True, nogil=True, error_model="numpy")      # nogil: sessions' runs proceed in parallel
 def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, W, kern, poly,
                  recursive, xh, Pk, Q, Rk, work, gains, S, F, ftc):
     n = len(t)
-    X = np.empty((n, 3)); Y = np.empty((n, 3)); U = np.empty((n, 2)); Uf = np.empty((n, 2))
-    Fh = np.empty((n, 2)); D = np.empty((n, 2)); Ftrue = np.empty((n, 2)); Un = np.empty((n, 2))
-    Rf = np.empty((n, 2))
+    X, Y, U, Uf, Fh, D, Ftrue, Un, Rf = _records(n)
     R = 1                                     # ring buffer of the channel histories
     while R < taps.max() + 1:
         R *= 2
@@ -220,6 +230,7 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
     u_prev = u_rest.copy()
     status, k_end, seg = 0, n, 0
     t_rest = breaks[-1]
+    switches, j = np.sort(F[:, TIME]), 0     # fault times: a step splits only where one falls inside
     _, F1_end, _, _, F2_end, _, _ = evaluate_at(breaks, coeffs, t_rest, coeffs.shape[0] - 1)
     for k in range(n):
         y1 = x1 + noise_amp * (2.0 * np.float64(noise[P + k, 0]) - 1.0)
@@ -283,9 +294,10 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
         D[k, 0], D[k, 1] = dF1, dF2
         Rf[k, 0], Rf[k, 1] = F1r, F2r
         Un[k, 0], Un[k, 1] = un1, un2
-        Ftrue[k, 0] = fault_value(F, 0, t[k], u1, t[k])
-        Ftrue[k, 1] = fault_value(F, 1, t[k], u2, t[k])
-        x1, x2, x3 = rk4_step(mc, F, x1, x2, x3, t[k], Ts, u1, u2)
+        while j < len(switches) and switches[j] <= t[k]:
+            j += 1
+        x1, x2, x3, Ftrue[k, 0], Ftrue[k, 1] = rk4_sample(mc, F, x1, x2, x3, t[k], Ts, u1, u2,
+                                                          j < len(switches) and switches[j] < t[k] + Ts)
         u_prev[0], u_prev[1] = u1, u2
     return (X[:k_end], Y[:k_end], U[:k_end], Uf[:k_end], Un[:k_end], Fh[:k_end], D[:k_end],
             Ftrue[:k_end], Rf[:k_end], status)
@@ -312,7 +324,8 @@ def follow(scenario: Scenario, ref: Reference, faults: FaultModel | None = None,
     body : RigidBody
         The plant model (the same one is used by the plant and the controller).
     """
-    s = scenario
+    params = scenario_values(scenario)
+    s = SimpleNamespace(**params)                 # plain attributes: reading a Parameter costs microseconds
     faults = FaultModel.from_scenario(s) if faults is None else faults
     mc = body.coef
     t = sample_times(s)
@@ -330,15 +343,33 @@ def follow(scenario: Scenario, ref: Reference, faults: FaultModel | None = None,
                       derivative_estimate=D, reference=Rf, ref=ref,
                       status=OK if status == 0 else DIVERGED,
                       diverged_at=None if status == 0 else float(t[m]),
-                      reason=_REASONS.get(status, ""), params=s.param.values())
+                      reason=_REASONS.get(status, ""), params=params)
+
+
+def scenario_values(scenario: Scenario) -> dict:
+    """The scenario's parameter values by name, as ``scenario.param.values()`` (a third of its cost)."""
+    return {name: getattr(scenario, name) for name in _parameter_names(type(scenario))}
+
+
+@lru_cache(maxsize=8)
+def _parameter_names(cls: type) -> tuple[str, ...]:
+    return tuple(sorted(cls.param))
 
 
 def measurement_noise(scenario: Scenario, n: int) -> np.ndarray:
     """Uniform draws in ``[0, 1)`` for the noise on the three measured states, ``(n, 3)``,
     deterministic for ``seed`` (float32: half the cost). The loop maps a draw ``r`` to
     ``noise (2 r - 1)``. The first rows belong to the pre-roll: one window of samples
-    before ``t = 0``, where the loop rests at the start point."""
-    return np.random.default_rng(scenario.seed).random((n, 3), dtype=np.float32)
+    before ``t = 0``, where the loop rests at the start point. Read-only, shared between
+    runs with the same seed and length (drawing them is a tenth of a default run)."""
+    return _uniform_draws(int(scenario.seed), int(n))
+
+
+@lru_cache(maxsize=4)
+def _uniform_draws(seed: int, n: int) -> np.ndarray:
+    r = np.random.default_rng(seed).random((n, 3), dtype=np.float32)
+    r.setflags(write=False)
+    return r
 
 
 def sample_times(scenario: Scenario) -> np.ndarray:

@@ -275,8 +275,9 @@ def test_default_run_is_pinned_to_the_bit(default):
     ({"estimator": "jacobi1"}, "262927b0f02171a8a996ebd636c73f60693d8bd23af204fbe38495c185e646b3", 20001),
     ({"estimator": "ekf"}, "63deafdf224fd266fee8f8e0d3102b99f61b9b5aae7a5cd2dac846384df8e2d2", 20001),
     ({"F1_target": 0.3, "fa1": -0.95, "S1": 0.1}, "f990acf7626d07226d828bf8777bfd0f6ffbdd0f68b81adb5b17256c8531ccaa", 3278),
+    ({"ta1": 4.00037, "ta2": 10.0004, "loss2": 0.2}, "25b26223caa75347ab19494d8b2b710cc8693b7f1127ff342cbe3f98015f049b", 20001),
 ])
 def test_other_paths_of_the_loop_are_pinned_to_the_bit(changes, digest, n):
-    # the plain-FIR channels, the EKF and a diverged run (arrays cut at F1 -> 0)
+    # the plain-FIR channels, the EKF, a diverged run (arrays cut at F1 -> 0), faults inside a step
     sim = simulate(Scenario(**changes))
     assert len(sim.t) == n and _digest(sim) == digest
