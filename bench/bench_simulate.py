@@ -7,14 +7,16 @@ The default scenario (20 s at Ts = 1 ms, 20 001 samples), after JIT warm-up:
   same noise draws), with none of ``simulate``'s options, recording what it returns in one
   ``(n, 20)`` array. It is checked to give ``simulate``'s trajectories to round-off (the
   formulas are the same, written differently) before any timing;
-* ``simulate()``: the whole call (parameters, reference, faults, noise, loop, result);
+* ``simulate()``: the whole call (parameters, reference, faults, noise, loop, result), repeated
+  on the same scenario as a page's slider does (the noise of a seed is drawn once);
+* new seed: ``simulate()`` of the same scenario with another seed each time (the noise drawn);
 * the compiled loop alone, ``ftc_core.simulation._closed_loop``, with the arguments that
   ``follow`` builds (captured from a real call);
 * plain Python: the same loop, ``_closed_loop.py_func``, while every numba dispatcher it
   reaches is temporarily replaced by its ``.py_func`` in its module namespace (checked
   equal to the compiled loop).
 
-The first three are timed side by side, interleaved in rounds (the order rotating from round
+The compiled ones are timed side by side, interleaved in rounds (the order rotating from round
 to round), and compared by their medians.
 
 Usage: ``python bench/bench_simulate.py [--runs N] [--py-runs M]``
@@ -220,8 +222,8 @@ def interleaved(fns: dict[str, Callable[[], object]], rounds: int) -> tuple[dict
 def main(argv: list[str] | None = None) -> None:
     """Check the floor and the plain-Python loop against ``simulate``, then time them and print the ratios."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=int, default=60, help="interleaved rounds of floor, simulate(), loop")
-    parser.add_argument("--py-runs", type=int, default=3, help="timed runs of the plain-Python loop")
+    parser.add_argument("--runs", type=int, default=60, help="interleaved rounds of the compiled runs")
+    parser.add_argument("--py-runs", type=int, default=3, help="timed runs of the plain-Python loop (0: none)")
     opts = parser.parse_args(argv)
 
     scenario = ftc_core.Scenario()
@@ -245,11 +247,14 @@ def main(argv: list[str] | None = None) -> None:
     diff = max(float(np.max(np.abs(a - b))) for a, b in zip(jit_out[:-1], py_out[:-1]))
     print(f"numba and plain-Python loops agree on all {len(jit_out) - 1} arrays: max |difference| = {diff:.1e}")
 
+    fresh = iter([scenario.copy(seed=seed) for seed in range(1, opts.runs + 1)])   # made before the timing
     times, cpu = interleaved({"floor": lambda: floor_loop(np.random.default_rng(scenario.seed), *fargs),
                               "simulate()": lambda: ftc_core.simulate(scenario),
+                              "new seed": lambda: ftc_core.simulate(next(fresh)),
                               "loop": lambda: loop_jit(*args)}, opts.runs)
-    with plain_python():
-        times["plain Python"] = timed(lambda: loop_py(*args), opts.py_runs)
+    if opts.py_runs:
+        with plain_python():
+            times["plain Python"] = timed(lambda: loop_py(*args), opts.py_runs)
     med = {name: statistics.median(ts) for name, ts in times.items()}
     cpu_med = {name: statistics.median(ts) for name, ts in cpu.items()}
 
@@ -262,11 +267,12 @@ def main(argv: list[str] | None = None) -> None:
     for name, ts in times.items():
         print(f"  {name:<13s}", " ".join(f"{x * 1e3:.{0 if name == 'plain Python' else 2}f}" for x in ts))
     print("against the floor, wall-clock medians:  "
-          + "   ".join(f"{name} {med[name] / med['floor']:.2f}x" for name in ("simulate()", "loop", "plain Python")))
+          + "   ".join(f"{name} {med[name] / med['floor']:.2f}x" for name in times if name != "floor"))
     print("against the floor, CPU medians:         "
-          + "   ".join(f"{name} {cpu_med[name] / cpu_med['floor']:.2f}x" for name in ("simulate()", "loop")))
-    print(f"plain Python / simulate(): {med['plain Python'] / med['simulate()']:.0f}x (medians), "
-          f"{min(times['plain Python']) / min(times['simulate()']):.0f}x (minima)")
+          + "   ".join(f"{name} {cpu_med[name] / cpu_med['floor']:.2f}x" for name in cpu if name != "floor"))
+    if opts.py_runs:
+        print(f"plain Python / simulate(): {med['plain Python'] / med['simulate()']:.0f}x (medians), "
+              f"{min(times['plain Python']) / min(times['simulate()']):.0f}x (minima)")
 
 if __name__ == "__main__":
     main()
