@@ -281,3 +281,38 @@ def test_other_paths_of_the_loop_are_pinned_to_the_bit(changes, digest, n):
     # the plain-FIR channels, the EKF, a diverged run (arrays cut at F1 -> 0), faults inside a step
     sim = simulate(Scenario(**changes))
     assert len(sim.t) == n and _digest(sim) == digest
+
+
+def test_noise_draws_are_drawn_once_per_seed_and_length_and_read_only():
+    from ftc_core.simulation import measurement_noise
+
+    s = Scenario(seed=7)
+    a, b = measurement_noise(s, 500), measurement_noise(Scenario(seed=7, fa1=0.1), 500)
+    assert a is b and not a.flags.writeable
+    assert np.array_equal(a, np.random.default_rng(7).random((500, 3), dtype=np.float32))
+    assert not np.array_equal(measurement_noise(Scenario(seed=8), 500), a)
+
+
+def test_parameter_values_are_those_of_param():
+    from ftc_core.simulation import scenario_values
+
+    s = Scenario(fa1=0.4, estimator="ekf", replan=True)
+    assert list(scenario_values(s).items()) == list(s.param.values().items())
+
+
+@pytest.mark.parametrize("times", [(4.0, 10.0), (4.0003, 4.0007), (0.0, 4.0005)])
+def test_one_pass_sample_step_is_rk4_step_and_fault_value(times):
+    # the loop's step: the state of rk4_step and the faults fault_value records, to the bit, with
+    # and without a fault switching inside the step
+    from ftc_core.faults import ActuatorFault, FaultModel, fault_value
+    from ftc_core.model import PAPER_BODY
+    from ftc_core.plant import rk4_sample, rk4_step
+
+    F = FaultModel((ActuatorFault(1, "step", 0.3, times[0]), ActuatorFault(2, "loss", 0.2, times[1]),
+                    ActuatorFault(2, "drift", 0.05, times[0]))).packed
+    mc, x, u, h = PAPER_BODY.coef, (1.2, 0.1, 2.1), (0.4, -0.3), 1e-3
+    for t in (3.999, 4.0, 4.0002, 4.0006, 5.0):
+        split = any(t < T < t + h for T in F[:, 3])
+        got = rk4_sample(mc, F, *x, t, h, *u, split)
+        assert got[:3] == rk4_step(mc, F, *x, t, h, *u)
+        assert got[3:] == (fault_value(F, 0, t, u[0], t), fault_value(F, 1, t, u[1], t))
