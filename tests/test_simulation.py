@@ -1,4 +1,6 @@
 """Closed loop: plant (2), eq. (1), fault estimation (10)-(11), tracking law (15) under saturation (5)."""
+import hashlib
+
 import numpy as np
 import pytest
 
@@ -270,3 +272,73 @@ def test_a_run_over_the_work_limit_is_refused_before_it_starts():
     assert simulate(small, max_work=2e6).status == "ok"
     assert estimated_work(small.copy(estimator="kernel")) == 2001 * SAMPLE_WORK    # all on moment sums
     assert estimated_work(small.copy(estimator="kernel", replan=True)) == 3 * 2001 * SAMPLE_WORK
+
+
+_FIELDS = ("t", "x", "y", "u", "u_free", "u_nominal", "fault", "fault_estimate", "derivative_estimate", "reference")
+
+
+def _digest(sim) -> str:
+    h = hashlib.sha256()
+    for f in _FIELDS:
+        h.update(np.ascontiguousarray(getattr(sim, f), dtype=np.float64).tobytes())
+    return h.hexdigest()
+
+
+def test_default_run_is_pinned_to_the_bit(default):
+    # values of the default run (seed 0) before the loop was sped up: any change of the
+    # arithmetic, the noise or the order of operations shows here
+    s, sim = default
+    pinned = {("x", -1, 0): 1.9990293271617623, ("x", -1, 2): 2.5001165096569227,
+              ("y", 0, 1): -0.007806241512298584, ("u", 4100, 0): -0.08930777637086784,
+              ("u_free", 10050, 1): -0.12932723082066447, ("fault_estimate", 4100, 0): 0.2978105301205243,
+              ("fault_estimate", 19999, 1): -0.19826402380139438,
+              ("derivative_estimate", 7000, 1): -0.01259475440458313, ("u_nominal", 1000, 1): 0.2666666666666667}
+    assert {key: float(getattr(sim, key[0])[key[1], key[2]]) for key in pinned} == pinned
+    assert _digest(sim) == "c7341c1fc6a50b6636963b08b1620056b6c756a93b248def83c45030c49f1abc"
+
+
+@pytest.mark.parametrize("changes, digest, n", [
+    ({"estimator": "jacobi1"}, "262927b0f02171a8a996ebd636c73f60693d8bd23af204fbe38495c185e646b3", 20001),
+    ({"estimator": "ekf"}, "63deafdf224fd266fee8f8e0d3102b99f61b9b5aae7a5cd2dac846384df8e2d2", 20001),
+    ({"F1_target": 0.3, "fa1": -0.95, "S1": 0.1}, "f990acf7626d07226d828bf8777bfd0f6ffbdd0f68b81adb5b17256c8531ccaa", 3278),
+    ({"ta1": 4.00037, "ta2": 10.0004, "loss2": 0.2}, "25b26223caa75347ab19494d8b2b710cc8693b7f1127ff342cbe3f98015f049b", 20001),
+])
+def test_other_paths_of_the_loop_are_pinned_to_the_bit(changes, digest, n):
+    # the plain-FIR channels, the EKF, a diverged run (arrays cut at F1 -> 0), faults inside a step
+    sim = simulate(Scenario(**changes))
+    assert len(sim.t) == n and _digest(sim) == digest
+
+
+def test_noise_draws_are_drawn_once_per_seed_and_length_and_read_only():
+    from ftc_core.simulation import measurement_noise
+
+    s = Scenario(seed=7)
+    a, b = measurement_noise(s, 500), measurement_noise(Scenario(seed=7, fa1=0.1), 500)
+    assert a is b and not a.flags.writeable
+    assert np.array_equal(a, np.random.default_rng(7).random((500, 3), dtype=np.float32))
+    assert not np.array_equal(measurement_noise(Scenario(seed=8), 500), a)
+
+
+def test_parameter_values_are_those_of_param():
+    from ftc_core.simulation import scenario_values
+
+    s = Scenario(fa1=0.4, estimator="ekf", replan=True)
+    assert list(scenario_values(s).items()) == list(s.param.values().items())
+
+
+@pytest.mark.parametrize("times", [(4.0, 10.0), (4.0003, 4.0007), (0.0, 4.0005)])
+def test_one_pass_sample_step_is_rk4_step_and_fault_value(times):
+    # the loop's step: the state of rk4_step and the faults fault_value records, to the bit, with
+    # and without a fault switching inside the step
+    from ftc_core.faults import ActuatorFault, FaultModel, fault_value
+    from ftc_core.model import PAPER_BODY
+    from ftc_core.plant import rk4_sample, rk4_step
+
+    F = FaultModel((ActuatorFault(1, "step", 0.3, times[0]), ActuatorFault(2, "loss", 0.2, times[1]),
+                    ActuatorFault(2, "drift", 0.05, times[0]))).packed
+    mc, x, u, h = PAPER_BODY.coef, (1.2, 0.1, 2.1), (0.4, -0.3), 1e-3
+    for t in (3.999, 4.0, 4.0002, 4.0006, 5.0):
+        split = any(t < T < t + h for T in F[:, 3])
+        got = rk4_sample(mc, F, *x, t, h, *u, split)
+        assert got[:3] == rk4_step(mc, F, *x, t, h, *u)
+        assert got[3:] == (fault_value(F, 0, t, u[0], t), fault_value(F, 1, t, u[1], t))
