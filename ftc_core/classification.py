@@ -36,7 +36,7 @@ This module only classifies; :mod:`ftc_core.run` simulates and replans.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -52,9 +52,11 @@ FAULT_CLASSES = (ACCOMMODABLE, DYNAMICALLY_SEVERE, SEVERE)
 NO_FAULT = "no fault"
 
 
-@dataclass
+@dataclass(frozen=True, kw_only=True, eq=False)
 class Classification:
     """Outcome of :func:`ftc_core.classify`: of one event, or of a whole run.
+
+    Frozen and built by keyword; its arrays are read-only copies, ``events`` a tuple; compared by identity.
 
     Attributes
     ----------
@@ -75,7 +77,7 @@ class Classification:
     detected : whether a fault was detected (online) / is present (offline)
     reference : the reference to follow: kept, postponed or re-targeted (for a run, the
         adaptation of its last event that proposed one, else the original)
-    events : for a run, per detection event its own Classification (online)
+    events : for a run, per detection event its own Classification (online), a tuple
     note : why no adaptation was found, if so
     t_d : detection time of the event (online) or ``None``
     decisive : for a run, the event that set ``fault_class`` (the earliest of the worst)
@@ -96,7 +98,7 @@ class Classification:
     arrival: float
     detected: bool
     reference: Reference
-    events: list = field(default_factory=list)
+    events: tuple = ()
     note: str = ""
     t_d: float | None = None
     decisive: "Classification | None" = None
@@ -104,10 +106,24 @@ class Classification:
     T_min_fault_free: float = 0.0
     adapted: bool = False
 
+    def __post_init__(self):
+        for name in ("Fa_hat", "target", "new_target"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, _read_only(value))
+        object.__setattr__(self, "events", tuple(self.events))
+
     @property
     def code(self) -> int:
         """0 accommodable, 1 dynamically severe, 2 severe; -1 no fault."""
         return FAULT_CLASSES.index(self.fault_class) if self.fault_class in FAULT_CLASSES else -1
+
+
+def _read_only(values) -> np.ndarray:
+    """A read-only float copy of ``values``."""
+    a = np.array(values, dtype=float)
+    a.setflags(write=False)
+    return a
 
 
 def class_of(T_min, Tf: float, Tf_max: float) -> np.ndarray:
@@ -150,9 +166,10 @@ def classify_offline(scenario, Fa=None, metric=(1.0, 1.0), body: RigidBody = PAP
         T_new = float(T_min_to(*goal))
         Tf_new = min(max(s.Tf, T_new * (1 + REPLAN_MARGIN)), s.Tf_max) if np.isfinite(T_new) else s.Tf
     T_free = fault_free_T_min(s, body)
-    return Classification(FAULT_CLASSES[code], T_min, s.Tf, s.Tf_max, "offline", None, Fa, target,
-                          new_target, s.t_start + Tf_new, bool(np.any(Fa != 0)),
-                          family(s.t_start, Tf_new, start, goal),
+    return Classification(fault_class=FAULT_CLASSES[code], T_min=T_min, Tf_des=s.Tf, Tf_max=s.Tf_max,
+                          mode="offline", t_r=None, Fa_hat=Fa, target=target, new_target=new_target,
+                          arrival=s.t_start + Tf_new, detected=bool(np.any(Fa != 0)),
+                          reference=family(s.t_start, Tf_new, start, goal),
                           plan_feasible=T_free <= s.Tf, T_min_fault_free=T_free)
 
 
@@ -198,8 +215,9 @@ def classify_event(scenario, ref: Reference, t_r: float, Fa_hat, metric=(1.0, 1.
                                                       new_target))
         else:
             note = _no_target_note(st, u_min, u_max, body)
-    return Classification(FAULT_CLASSES[code], T_min, s.Tf, s.Tf_max, "online", t_r, Fa_hat, target,
-                          new_target, new_ref.arrival, True, new_ref, note=note, t_d=t_d,
+    return Classification(fault_class=FAULT_CLASSES[code], T_min=T_min, Tf_des=s.Tf, Tf_max=s.Tf_max,
+                          mode="online", t_r=t_r, Fa_hat=Fa_hat, target=target, new_target=new_target,
+                          arrival=new_ref.arrival, detected=True, reference=new_ref, note=note, t_d=t_d,
                           adapted=new_ref is not ref)
 
 
@@ -257,14 +275,17 @@ def summarize(scenario, events: list, ref: Reference, body: RigidBody = PAPER_BO
     T_free = fault_free_T_min(s, body)
     target = np.array([s.F1_target, s.F2_target])
     if not events:
-        return Classification(NO_FAULT, T_free, s.Tf, s.Tf_max, "online", None, np.zeros(2), target, None,
-                              ref.arrival, False, ref, plan_feasible=T_free <= s.Tf, T_min_fault_free=T_free)
+        return Classification(fault_class=NO_FAULT, T_min=T_free, Tf_des=s.Tf, Tf_max=s.Tf_max, mode="online",
+                              t_r=None, Fa_hat=np.zeros(2), target=target, new_target=None,
+                              arrival=ref.arrival, detected=False, reference=ref,
+                              plan_feasible=T_free <= s.Tf, T_min_fault_free=T_free)
     worst = max(ev.code for ev in events)
     decisive = next(ev for ev in events if ev.code == worst)
     follow = next((ev.reference for ev in reversed(events) if ev.adapted), ref)
     goal = follow.target
     new_target = None if np.allclose(goal, target, rtol=0, atol=1e-9) else goal
-    return Classification(decisive.fault_class, decisive.T_min, s.Tf, s.Tf_max, "online", decisive.t_r,
-                          events[-1].Fa_hat, target, new_target, follow.arrival, True, follow,
-                          events=list(events), note=decisive.note, t_d=decisive.t_d, decisive=decisive,
+    return Classification(fault_class=decisive.fault_class, T_min=decisive.T_min, Tf_des=s.Tf, Tf_max=s.Tf_max,
+                          mode="online", t_r=decisive.t_r, Fa_hat=events[-1].Fa_hat, target=target,
+                          new_target=new_target, arrival=follow.arrival, detected=True, reference=follow,
+                          events=events, note=decisive.note, t_d=decisive.t_d, decisive=decisive,
                           plan_feasible=T_free <= s.Tf, T_min_fault_free=T_free, adapted=follow is not ref)

@@ -6,6 +6,7 @@ it does not classify or replan (that is :mod:`ftc_core.run`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 from functools import lru_cache
 from types import SimpleNamespace
 from typing import TYPE_CHECKING
@@ -33,6 +34,17 @@ X_LIMIT = 1e6
 RESYNC = 1023             # every 1024 samples the running sums are recomputed exactly
 MIN_POLY_TAPS = 6         # shorter kernels are filtered directly (too few samples to fit)
 
+
+
+class LoopStatus(IntEnum):
+    """How the compiled closed loop ended: it ran to ``T_end``, or why it stopped early."""
+
+    COMPLETED = 0
+    SINGULAR = 1          # F1 (true or measured) reached 0: the parametrization (3) is singular
+    UNBOUNDED = 2         # a state left |x| <= X_LIMIT (or became NaN)
+    NON_FINITE = 3        # the reference or the control law (15) became non-finite
+
+
 # FIR channels of the loop: derivatives of y1, y2, y3; products y2 y3, y1 y3; inputs u1, u2
 _Y1, _Y2, _Y3, _P1, _P2, _U1, _U2 = range(7)
 N_CHANNELS = 7
@@ -58,6 +70,7 @@ class Simulation:
     status : ``"ok"`` or ``"diverged"``
     diverged_at : time of divergence [s] or ``None``; arrays stop before it
     reason : why the run diverged (empty if ok)
+    loop_status : the :class:`LoopStatus` the compiled loop ended with
     params : the scenario's parameter values
     ref_original : the scenario's reference before any replanning (``ref`` if none)
     unadapted : with ``scenario.replan`` and an adaptation, the same run without it
@@ -79,6 +92,7 @@ class Simulation:
     status: str = OK
     diverged_at: float | None = None
     reason: str = ""
+    loop_status: LoopStatus = LoopStatus.COMPLETED
     params: dict | None = None
     ref_original: Reference | None = None
     unadapted: "Simulation | None" = None
@@ -228,7 +242,7 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
     K1, K2, K3 = gains[0], gains[1], gains[2]
     x1, x2, x3 = x0[0], x0[1], x0[2]
     u_prev = u_rest.copy()
-    status, k_end, seg = 0, n, 0
+    status, k_end, seg = LoopStatus.COMPLETED, n, 0
     t_rest = breaks[-1]
     switches, j = np.sort(F[:, TIME]), 0     # fault times: a step splits only where one falls inside
     _, F1_end, _, _, F2_end, _, _ = evaluate_at(breaks, coeffs, t_rest, coeffs.shape[0] - 1)
@@ -237,10 +251,10 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
         y2 = x2 + noise_amp * (2.0 * np.float64(noise[P + k, 1]) - 1.0)
         y3 = x3 + noise_amp * (2.0 * np.float64(noise[P + k, 2]) - 1.0)
         if not (abs(x1) <= X_LIMIT and abs(x2) <= X_LIMIT and abs(x3) <= X_LIMIT):   # NaN too
-            status, k_end = 2, k
+            status, k_end = LoopStatus.UNBOUNDED, k
             break
         if x1 <= 0.0 or y1 <= 0.0:
-            status, k_end = 1, k
+            status, k_end = LoopStatus.SINGULAR, k
             break
         if recursive:                             # the EKF: faults and F1', F2' from the filtered state
             ekf_step(mc, xh, Pk, Q, Rk, work, y1, y2, y3, u_prev[0], u_prev[1], Ts)
@@ -283,7 +297,7 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
         un2 = u2_nominal(mc, F1r, dF1r, F2r, dF2r, ddF2r)           # (8)
         if not (np.isfinite(u1f) and np.isfinite(u2f) and np.isfinite(un1) and np.isfinite(un2)
                 and np.isfinite(F1r) and np.isfinite(F2r)):
-            status, k_end = 3, k
+            status, k_end = LoopStatus.NON_FINITE, k
             break
         u1, u2 = sat(u1f, S[0]), sat(u2f, S[1])   # (5)
         latch_stuck(F, t[k] + Ts, u1, u2)         # a stuck actuator holds what it delivers at T_a
@@ -304,9 +318,10 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
             Ftrue[:k_end], Rf[:k_end], status)
 
 
-_REASONS = {1: "F1 reached 0: the parametrization (3) is singular",
-            2: f"a state left |x| <= {X_LIMIT:g}",
-            3: "the reference or the control law (15) became non-finite"}
+REASONS = {LoopStatus.COMPLETED: "",
+           LoopStatus.SINGULAR: "F1 reached 0: the parametrization (3) is singular",
+           LoopStatus.UNBOUNDED: f"a state left |x| <= {X_LIMIT:g}",
+           LoopStatus.NON_FINITE: "the reference or the control law (15) became non-finite"}
 
 
 def follow(scenario: Scenario, ref: Reference, faults: FaultModel | None = None,
@@ -339,12 +354,12 @@ def follow(scenario: Scenario, ref: Reference, faults: FaultModel | None = None,
         mc, t, ref.breaks, ref.coeffs, measurement_noise(s, len(t) + pre_roll), s.noise, x0, u_rest,
         s.Ts, *channels, isinstance(est, KalmanFaultEstimator), *filt, np.array([s.K1, s.K2, s.K3]),
         np.array([s.S1, s.S2]), faults.packed.copy(), s.ftc)       # a copy: the loop latches stuck values
-    m = len(X)
+    m, status = len(X), LoopStatus(status)
     return Simulation(t=t[:m], x=X, y=Y, u=U, u_free=Uf, u_nominal=Un, fault=Ft, fault_estimate=Fh,
                       derivative_estimate=D, reference=Rf, ref=ref,
-                      status=OK if status == 0 else DIVERGED,
-                      diverged_at=None if status == 0 else float(t[m]),
-                      reason=_REASONS.get(status, ""), params=params)
+                      status=OK if status == LoopStatus.COMPLETED else DIVERGED,
+                      diverged_at=None if status == LoopStatus.COMPLETED else float(t[m]),
+                      reason=REASONS[status], loop_status=status, params=params)
 
 
 def scenario_values(scenario: Scenario) -> dict:

@@ -10,7 +10,7 @@ for which it stays reachable within ``Tf_max``.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -21,9 +21,9 @@ from .regions import min_transfer_time, nominal_limits
 from .simulation import scenario_reference
 
 
-@dataclass
+@dataclass(frozen=True, kw_only=True, eq=False)
 class FaultToleranceMap:
-    """Class per fault amplitude pair.
+    """Class per fault amplitude pair (frozen, built by keyword; its arrays read-only).
 
     Attributes
     ----------
@@ -37,10 +37,14 @@ class FaultToleranceMap:
     T_min: np.ndarray
     classes: np.ndarray
 
+    def __post_init__(self):
+        _freeze_arrays(self)
 
-@dataclass
+
+@dataclass(frozen=True, kw_only=True, eq=False)
 class FaultToleranceMargins:
-    """Largest tolerated step faults, per actuator (rows) and sign (columns: negative, positive).
+    """Largest tolerated step faults, per actuator (rows) and sign (columns: negative, positive);
+    frozen, built by keyword, its arrays read-only.
 
     ``accommodable[i]`` is the interval of ``F_a,i`` for which ``T_min <= Tf``;
     ``reachable[i]`` the one for which ``T_min <= Tf_max`` (the other actuator
@@ -49,6 +53,17 @@ class FaultToleranceMargins:
 
     accommodable: np.ndarray
     reachable: np.ndarray
+
+    def __post_init__(self):
+        _freeze_arrays(self)
+
+
+def _freeze_arrays(result) -> None:
+    """Replace each array field of the frozen ``result`` by a read-only copy."""
+    for f in fields(result):
+        a = np.array(getattr(result, f.name))
+        a.setflags(write=False)
+        object.__setattr__(result, f.name, a)
 
 
 def _grid(name: str, values) -> np.ndarray:
@@ -84,7 +99,7 @@ def fault_tolerance_map(scenario, Fa1=None, Fa2=None) -> FaultToleranceMap:
     u_min, u_max = nominal_limits(s)
     T = min_transfer_time((s.F1_start, s.F2_start), s.F1_target, s.F2_target,
                           (u_min[0] + A1, u_min[1] + A2), (u_max[0] + A1, u_max[1] + A2), family=FAMILIES[s.family])
-    return FaultToleranceMap(Fa1, Fa2, T, class_of(T, s.Tf, s.Tf_max))
+    return FaultToleranceMap(Fa1=Fa1, Fa2=Fa2, T_min=T, classes=class_of(T, s.Tf, s.Tf_max))
 
 
 def _nominal_range(scenario, n: int = 4001) -> tuple[np.ndarray, np.ndarray]:
@@ -135,4 +150,4 @@ def fault_tolerance_margins(scenario) -> FaultToleranceMargins:
                     mid = 0.5 * (a + b)
                     a, b = (mid, b) if ok(i, mid) else (a, mid)
                 reach[i, side] = a
-    return FaultToleranceMargins(acc, reach)
+    return FaultToleranceMargins(accommodable=acc, reachable=reach)

@@ -63,7 +63,7 @@ def test_online_default_two_faults_accommodable():
 
 def test_online_without_fault_is_not_detected():
     c = classify(Scenario(fa1=0.0, fa2=0.0))
-    assert c.fault_class == NO_FAULT and not c.detected and c.events == [] and c.plan_feasible
+    assert c.fault_class == NO_FAULT and not c.detected and c.events == () and c.plan_feasible
 
 
 def test_online_uses_the_given_simulation():
@@ -169,3 +169,21 @@ def test_wrong_arguments_are_named():
         classify(None)
     with pytest.raises(TypeError, match="sim must be a Simulation"):
         classify(Scenario(), sim="run")
+
+
+def test_a_classification_is_frozen_and_built_by_keyword():
+    from dataclasses import FrozenInstanceError, fields
+
+    from ftc_core import Classification
+
+    c = classify(Scenario(**HAND, Tf=6.0), mode="offline")
+    with pytest.raises(FrozenInstanceError):
+        c.fault_class = SEVERE
+    for name in ("Fa_hat", "target"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(c, name)[0] = 9.0
+    assert isinstance(c.events, tuple)
+    values = {f.name: getattr(c, f.name) for f in fields(c)}
+    with pytest.raises(TypeError):
+        Classification(*values.values())
+    assert Classification(**values).T_min == c.T_min

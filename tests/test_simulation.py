@@ -342,3 +342,16 @@ def test_one_pass_sample_step_is_rk4_step_and_fault_value(times):
         got = rk4_sample(mc, F, *x, t, h, *u, split)
         assert got[:3] == rk4_step(mc, F, *x, t, h, *u)
         assert got[3:] == (fault_value(F, 0, t, u[0], t), fault_value(F, 1, t, u[1], t))
+
+
+@pytest.mark.parametrize("values, stop", [
+    ({}, "COMPLETED"), (dict(fa1=-2.0, S1=1.0), "SINGULAR"), (dict(F1_start=5e-324), "SINGULAR"),
+    (dict(Tf=1e-100), "NON_FINITE")])
+def test_the_loop_names_why_it_stopped(values, stop):
+    from ftc_core.simulation import REASONS, LoopStatus
+
+    assert [(s.name, int(s)) for s in LoopStatus] == [("COMPLETED", 0), ("SINGULAR", 1), ("UNBOUNDED", 2),
+                                                      ("NON_FINITE", 3)]
+    sim = simulate(Scenario(**values))
+    assert sim.loop_status is LoopStatus[stop] and sim.reason == REASONS[sim.loop_status]
+    assert (sim.status == "ok") == (sim.loop_status is LoopStatus.COMPLETED) == (sim.diverged_at is None)

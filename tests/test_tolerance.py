@@ -64,3 +64,27 @@ def test_a_fault_pair_of_another_shape_is_refused():
         scenario_min_transfer_time(Scenario(), 2.0, 2.5, Fa=np.zeros((2, 2)))
     with pytest.raises(ValueError, match=r"Fa must be a pair"):
         classify_offline(Scenario(), Fa=[[0.1, 0.2], [0.1, 0.2]])
+
+
+def test_maps_and_margins_are_frozen_and_built_by_keyword():
+    from dataclasses import FrozenInstanceError
+
+    from ftc_core import FaultToleranceMap, FaultToleranceMargins
+
+    s = Scenario()
+    m = fault_tolerance_map(s, Fa1=[-0.1, 0.0, 0.1], Fa2=[0.0, 0.1])
+    with pytest.raises(FrozenInstanceError):
+        m.classes = None
+    with pytest.raises(ValueError, match="read-only"):
+        m.classes[0, 0] = 2
+    with pytest.raises(TypeError):
+        FaultToleranceMap(m.Fa1, m.Fa2, m.T_min, m.classes)
+    assert np.array_equal(FaultToleranceMap(Fa1=m.Fa1, Fa2=m.Fa2, T_min=m.T_min, classes=m.classes).classes,
+                          m.classes)
+    g = fault_tolerance_margins(s)
+    with pytest.raises(FrozenInstanceError):
+        g.reachable = None
+    with pytest.raises(ValueError, match="read-only"):
+        g.accommodable[0, 0] = 0.0
+    with pytest.raises(TypeError):
+        FaultToleranceMargins(g.accommodable, g.reachable)
