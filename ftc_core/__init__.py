@@ -22,7 +22,7 @@ from .outcome import FAILED, SATURATED, TRACKED, VERDICTS, Outcome, outcome
 from .reference import BEZIER, FAMILIES, QUINTIC, Reference, ReferenceFamily, bezier_reference, quintic_reference
 from .regions import min_transfer_time, nominal_limits, scenario_min_transfer_time
 from .run import classify, simulate
-from .scenario import Scenario
+from .scenario import FrozenScenario, Scenario
 from .simulation import Simulation, follow
 from .tolerance import FaultToleranceMap, FaultToleranceMargins, fault_tolerance_map, fault_tolerance_margins
 
@@ -35,7 +35,7 @@ __all__ = [
     "KINDS", "ActuatorFault", "FaultModel", "PAPER_BODY", "RigidBody",
     "BEZIER", "QUINTIC", "FAMILIES", "Reference", "ReferenceFamily", "bezier_reference", "quintic_reference",
     "min_transfer_time", "nominal_limits", "scenario_min_transfer_time",
-    "Scenario", "Simulation", "follow", "simulate",
+    "Scenario", "FrozenScenario", "Simulation", "follow", "simulate",
     "FaultToleranceMap", "FaultToleranceMargins", "fault_tolerance_map", "fault_tolerance_margins",
     "Campaign", "CampaignMap", "CampaignResult",
 ]

@@ -6,6 +6,8 @@ figures and the dashboard (whose widgets take their labels from the parameters).
 from __future__ import annotations
 
 import numbers
+from collections.abc import Iterator, Mapping
+from functools import lru_cache
 
 import param
 
@@ -164,6 +166,24 @@ class Scenario(param.Parameterized):
                             doc="Shape of the rest-to-rest reference: 'bezier' (9) or 'quintic' "
                                 "(C2: u* does not jump at the start).")
 
+    def values(self) -> dict:
+        """The parameter values by name, without ``name`` (``param.values()`` costs three times more)."""
+        return {name: getattr(self, name) for name in _names(type(self))}
+
+    @classmethod
+    def defaults(cls) -> dict:
+        """The default value of every parameter, without ``name``."""
+        return {k: p.default for k, p in cls.param.objects("existing").items() if k != "name"}
+
+    @classmethod
+    def label_of(cls, name: str) -> str:
+        """The label of parameter ``name`` (as the page shows it), or ``name`` if it has none."""
+        return cls.param[name].label or name
+
+    def frozen(self) -> "FrozenScenario":
+        """A frozen copy of the values (what a result was computed from)."""
+        return FrozenScenario(self.values())
+
     def copy(self, **changes) -> "Scenario":
         """A new scenario with the same values, except ``changes``."""
         values = {k: v for k, v in self.param.values().items() if k != "name"}
@@ -193,3 +213,60 @@ class Scenario(param.Parameterized):
         """Raise :class:`ParameterError` ``(message)`` followed by the labels of ``names``."""
         legend = "; ".join(f"{n}: {self.param[n].label}" for n in names)
         raise ParameterError(f"{message} ({legend})", names)
+
+
+@lru_cache(maxsize=8)
+def _names(cls: type) -> tuple[str, ...]:
+    """The parameter names of ``cls`` but ``name``, in the order ``param.values()`` gives them."""
+    return tuple(n for n in cls.param.values() if n != "name")
+
+
+class FrozenScenario(Mapping):
+    """The values of a :class:`Scenario`, frozen: read by name (``fs["Tf"]``) or as attributes
+    (``fs.Tf``); :meth:`scenario` builds a :class:`Scenario` of them.
+
+    A mapping, not a ``Scenario``: a ``Scenario`` costs about a millisecond to build
+    (``param``'s constructor), a few percent of a run; this costs a dict copy.
+    """
+
+    __slots__ = ("_values",)
+
+    def __init__(self, values: Mapping):
+        values = dict(values)
+        values.pop("name", None)
+        object.__setattr__(self, "_values", values)
+
+    def __getitem__(self, name: str):
+        return self._values[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+    def __getattr__(self, name: str):
+        try:
+            return self._values[name]
+        except KeyError:
+            raise AttributeError(f"{type(self).__name__} has no parameter {name!r}") from None
+
+    def __setattr__(self, name: str, value) -> None:
+        raise AttributeError(f"a frozen scenario refuses changes (got {name} = {value!r:.40}): "
+                             f"use .scenario({name}=...) for a new Scenario")
+
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError(f"a frozen scenario refuses changes (del {name})")
+
+    def __hash__(self) -> int:
+        return hash(frozenset(self._values.items()))
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self._values!r})"
+
+    def __reduce__(self):                     # pickle and copy by the values (setattr refuses)
+        return type(self), (self._values,)
+
+    def scenario(self, **changes) -> Scenario:
+        """A new (mutable) :class:`Scenario` with these values, except ``changes``."""
+        return Scenario(**{**self._values, **changes})

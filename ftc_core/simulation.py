@@ -24,7 +24,7 @@ from .model import PAPER_BODY, RigidBody
 from .plant import rk4_sample
 from .reference import FAMILIES, Reference, evaluate_at
 from .saturation import sat
-from .scenario import Scenario
+from .scenario import FrozenScenario, Scenario
 
 if TYPE_CHECKING:
     from .classification import Classification
@@ -71,7 +71,8 @@ class Simulation:
     diverged_at : time of divergence [s] or ``None``; arrays stop before it
     reason : why the run diverged (empty if ok)
     loop_status : the :class:`LoopStatus` the compiled loop ended with
-    params : the scenario's parameter values
+    scenario : the :class:`~ftc_core.scenario.FrozenScenario` the run was computed from
+    params : (property) the same values, as a read-only mapping
     ref_original : the scenario's reference before any replanning (``ref`` if none)
     unadapted : with ``scenario.replan`` and an adaptation, the same run without it
     classification : with ``scenario.replan``, the online
@@ -93,7 +94,7 @@ class Simulation:
     diverged_at: float | None = None
     reason: str = ""
     loop_status: LoopStatus = LoopStatus.COMPLETED
-    params: dict | None = None
+    scenario: FrozenScenario | None = None
     ref_original: Reference | None = None
     unadapted: "Simulation | None" = None
     classification: "Classification | None" = None
@@ -101,6 +102,11 @@ class Simulation:
     def __post_init__(self):
         if self.ref_original is None:
             object.__setattr__(self, "ref_original", self.ref)
+
+    @property
+    def params(self) -> FrozenScenario | None:
+        """The scenario's parameter values (read-only): :attr:`scenario`."""
+        return self.scenario
 
     @property
     def reference_original(self) -> np.ndarray:
@@ -359,7 +365,7 @@ def follow(scenario: Scenario, ref: Reference, faults: FaultModel | None = None,
                       derivative_estimate=D, reference=Rf, ref=ref,
                       status=OK if status == LoopStatus.COMPLETED else DIVERGED,
                       diverged_at=None if status == LoopStatus.COMPLETED else float(t[m]),
-                      reason=REASONS[status], loop_status=status, params=params)
+                      reason=REASONS[status], loop_status=status, scenario=FrozenScenario(params))
 
 
 def scenario_values(scenario: Scenario) -> dict:

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from ftc_core import FAILED, SATURATED, TRACKED, VERDICTS, Scenario, Simulation, bezier_reference, outcome, simulate
+from ftc_core import (FAILED, SATURATED, TRACKED, VERDICTS, FrozenScenario, Scenario, Simulation, bezier_reference,
+                      outcome, simulate)
 from ftc_core.outcome import settling_time
 
 # default gains: e1' = -2 e1 settles by ln(50)/2 = 1.96 s; s^2 + 3 s + 2.25 = (s + 1.5)^2, so from a unit
@@ -64,7 +65,7 @@ def record(F_offset=None, u_free=None, Tf=2.0, status="ok", **params):
     z = np.zeros((n, 2))
     return Simulation(t=t, x=x, y=x, u=np.clip(u_free, -S, S), u_free=u_free, u_nominal=z, fault=z,
                       fault_estimate=z, derivative_estimate=z, reference=reference, ref=ref, status=status,
-                      diverged_at=None if status == "ok" else 10.5, params=p)
+                      diverged_at=None if status == "ok" else 10.5, scenario=FrozenScenario(p))
 
 
 def offsets(*entries):
@@ -167,7 +168,7 @@ def test_bad_records_raise():
     with pytest.raises(ValueError, match="sim.x holds non-finite values"):
         outcome(sim)
     sim = record()
-    del sim.params["K3"], sim.params["noise"]
+    sim = replace(sim, scenario=FrozenScenario({k: v for k, v in sim.params.items() if k not in ("K3", "noise")}))
     with pytest.raises(ValueError, match="lacks K3, noise"):
         outcome(sim)
 

@@ -132,3 +132,33 @@ def test_seed_rejects_bools_and_floats_by_name(value):
 def test_seed_takes_integers_as_python_ints(value):
     s = Scenario(seed=value)
     assert type(s.seed) is int and s.seed == value
+
+
+def test_a_frozen_scenario_refuses_changes_and_rebuilds_a_scenario():
+    from ftc_core import FrozenScenario
+
+    s = Scenario(Tf=7.0, estimator="ekf")
+    fs = s.frozen()
+    assert isinstance(fs, FrozenScenario) and dict(fs) == s.values() and "name" not in fs
+    assert fs.Tf == fs["Tf"] == 7.0 and fs.get("missing") is None
+    with pytest.raises(AttributeError, match="refuses changes"):
+        fs.Tf = 8.0
+    with pytest.raises(TypeError):
+        fs["Tf"] = 8.0
+    with pytest.raises(AttributeError, match="no parameter 'Tff'"):
+        fs.Tff
+    s.Tf = 8.0                                   # the copy does not follow the scenario
+    assert fs.Tf == 7.0 and hash(fs) == hash(Scenario(Tf=7.0, estimator="ekf").frozen())
+    import copy
+    import pickle
+    assert pickle.loads(pickle.dumps(fs)) == fs == copy.deepcopy(fs)
+    again = fs.scenario(seed=3)
+    assert isinstance(again, Scenario) and again.Tf == 7.0 and again.seed == 3 and again.estimator == "ekf"
+
+
+def test_values_defaults_and_labels_are_the_scenarios():
+    s = Scenario(Tf=7.0, fa1=-0.1, replan=True)
+    assert list(s.values().items()) == [(k, v) for k, v in s.param.values().items() if k != "name"]
+    assert list(Scenario.defaults().items()) == [(k, p.default) for k, p in Scenario.param.objects("existing").items()
+                                                 if k != "name"]
+    assert Scenario.label_of("Tf") == "Desired transfer time T_f [s]" and Scenario.label_of("name") == "Name"

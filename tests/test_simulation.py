@@ -355,3 +355,18 @@ def test_the_loop_names_why_it_stopped(values, stop):
     sim = simulate(Scenario(**values))
     assert sim.loop_status is LoopStatus[stop] and sim.reason == REASONS[sim.loop_status]
     assert (sim.status == "ok") == (sim.loop_status is LoopStatus.COMPLETED) == (sim.diverged_at is None)
+
+
+def test_a_run_holds_the_frozen_scenario_it_was_computed_from():
+    from ftc_core import FrozenScenario
+
+    s = Scenario(T_end=2.0, t_start=0.0, Tf=1.0, fa1=0.1)
+    sim = simulate(s)
+    assert isinstance(sim.scenario, FrozenScenario) and dict(sim.scenario) == s.values()
+    assert sim.params is sim.scenario
+    s.fa1 = 0.2                                   # changing the scenario afterwards changes nothing of the run
+    assert sim.scenario.fa1 == 0.1
+    with pytest.raises(AttributeError):
+        sim.scenario.fa1 = 0.3
+    with pytest.raises(TypeError):
+        sim.params["fa1"] = 0.3
