@@ -13,14 +13,10 @@ import param
 
 from .fault_estimation import ESTIMATORS
 from .reference import FAMILIES
+from .rules import MAX_SAMPLES, RULES, Range, Rule, _short, allowed_range, broken_rule, range_dependencies
 
-MAX_SAMPLES = 2_000_000
-
-
-def _short(x) -> str:
-    """A number as short as it is exact: ``100`` for 100.0, ``0.1``, ``1e-05``, ``nan``."""
-    text = repr(x)
-    return text[:-2] if text.endswith(".0") else text
+__all__ = ["MAX_SAMPLES", "Bounded", "BoundedInteger", "FrozenScenario", "ParameterError", "ParameterTypeError",
+           "Scenario"]
 
 
 class ParameterError(ValueError):
@@ -95,8 +91,12 @@ class Scenario(param.Parameterized):
     Types and bounds of single parameters are enforced on assignment
     (``ValueError`` naming the parameter and its label, with the allowed
     range); combinations are checked by :meth:`validate`, which
-    :func:`ftc_core.simulate` calls.
+    :func:`ftc_core.simulate` calls, from the table :attr:`rules`
+    (:mod:`ftc_core.rules`), which also gives each parameter's range given
+    the others (:meth:`allowed_range`).
     """
+
+    rules: tuple[Rule, ...] = RULES
 
     # trajectory (9)
     F1_start = _num(1.0, 0.0, 10.0, "Start F1(0)", "F1 = x1 at rest before the transfer (must be > 0).",
@@ -190,29 +190,31 @@ class Scenario(param.Parameterized):
         return Scenario(**{**values, **changes})
 
     def validate(self) -> None:
-        """Check combinations of parameters; raise ``ValueError`` naming them and their labels."""
-        for i in (1, 2):
-            S, eps = getattr(self, f"S{i}"), getattr(self, f"eps{i}")
-            if not eps < S:
-                self._reject(f"eps{i} must be in [0, S{i}) = [0, {_short(S)}), got eps{i} = {_short(eps)}",
-                             f"eps{i}", f"S{i}")
-        if self.T_win < 2 * self.Ts * (1 - 1e-9):
-            self._reject(f"T_win must be >= 2*Ts = {_short(2 * self.Ts)} s, got T_win = {_short(self.T_win)} s",
-                         "T_win", "Ts")
-        if self.t_start + self.Tf > self.T_end:
-            self._reject(f"t_start + Tf must be <= T_end = {_short(self.T_end)} s, "
-                         f"got t_start + Tf = {_short(self.t_start + self.Tf)} s", "t_start", "Tf", "T_end")
-        if self.Tf > self.Tf_max:
-            self._reject(f"Tf must be <= Tf_max = {_short(self.Tf_max)} s, got Tf = {_short(self.Tf)} s",
-                         "Tf", "Tf_max")
-        if self.T_end / self.Ts > MAX_SAMPLES:
-            self._reject(f"T_end/Ts must be <= {MAX_SAMPLES} samples, got {self.T_end / self.Ts:.0f} "
-                         f"with T_end = {_short(self.T_end)} s, Ts = {_short(self.Ts)} s", "T_end", "Ts")
+        """Check combinations of parameters (:attr:`rules`); raise :class:`ParameterError` naming them
+        and their labels."""
+        self.check(self.values())
 
-    def _reject(self, message: str, *names: str) -> None:
-        """Raise :class:`ParameterError` ``(message)`` followed by the labels of ``names``."""
-        legend = "; ".join(f"{n}: {self.param[n].label}" for n in names)
-        raise ParameterError(f"{message} ({legend})", names)
+    @classmethod
+    def check(cls, values: Mapping, rules: tuple[Rule, ...] | None = None) -> None:
+        """Raise :class:`ParameterError` for the first of ``rules`` (default :attr:`rules`) that ``values``
+        break: its message followed by the labels of the parameters it names."""
+        rule = broken_rule(values, cls.rules if rules is None else rules)
+        if rule is not None:
+            legend = "; ".join(f"{n}: {cls.label_of(n)}" for n in rule.names)
+            raise ParameterError(f"{rule.message(values)} ({legend})", rule.names)
+
+    @classmethod
+    def allowed_range(cls, name: str, values: Mapping, rules: tuple[Rule, ...] | None = None) -> Range:
+        """The :class:`~ftc_core.rules.Range` ``(lo, hi, lo_inclusive, hi_inclusive)`` that ``rules``
+        (default :attr:`rules`) leave parameter ``name`` given the other ``values``; its own bounds
+        (``Scenario.param[name].bounds``) are not included."""
+        return allowed_range(name, values, cls.rules if rules is None else rules)
+
+    @classmethod
+    def range_dependencies(cls, name: str | None = None, rules: tuple[Rule, ...] | None = None) -> tuple[str, ...]:
+        """The other parameters the range of ``name`` depends on; without ``name``, every parameter
+        some other parameter's range depends on."""
+        return range_dependencies(name, cls.rules if rules is None else rules)
 
 
 @lru_cache(maxsize=8)

@@ -162,3 +162,97 @@ def test_values_defaults_and_labels_are_the_scenarios():
     assert list(Scenario.defaults().items()) == [(k, p.default) for k, p in Scenario.param.objects("existing").items()
                                                  if k != "name"]
     assert Scenario.label_of("Tf") == "Desired transfer time T_f [s]" and Scenario.label_of("name") == "Name"
+
+
+# --- the rules table (ftc_core.rules) against the dashboard's copies of the rules -------------------------
+
+def _page_rules():
+    """The page's budget as rules, as app/compute.py is to declare them beside PAGE_MAX_SAMPLES."""
+    from app.compute import PAGE_MAX_SAMPLES, PAGE_MAX_WINDOW
+    from ftc_core.rules import ratio_rule
+
+    lab = Scenario.label_of
+    return Scenario.rules + (
+        ratio_rule("T_end", "Ts", PAGE_MAX_SAMPLES, slack=1e-9, message=lambda v: (
+            f"{lab('T_end')} / {lab('Ts')} = {v['T_end'] / v['Ts']:.0f} samples exceeds the page's budget of "
+            f"{PAGE_MAX_SAMPLES} (T_end = {v['T_end']:g} s, Ts = {v['Ts']:g} s); longer runs belong in a "
+            f"script: ftc_core allows {MAX_SAMPLES}")),
+        ratio_rule("T_win", "Ts", PAGE_MAX_WINDOW, slack=1e-9, message=lambda v: (
+            f"{lab('T_win')} / {lab('Ts')} = {v['T_win'] / v['Ts']:.0f} samples per window exceeds the page's "
+            f"budget of {PAGE_MAX_WINDOW} (T_win = {v['T_win']:g} s, Ts = {v['Ts']:g} s)")))
+
+
+from ftc_core.scenario import MAX_SAMPLES  # noqa: E402
+
+GRID = [{**Scenario.defaults(), "T_end": T_end, "Ts": Ts, "T_win": T_win, "t_start": t_start, "Tf": Tf,
+         "Tf_max": Tf_max, "S1": S, "eps1": eps, "S2": S / 2, "eps2": eps}
+        for T_end in (2.0, 20.0, 60.0, 300.0) for Ts in (1e-5, 1e-4, 1e-3, 0.01) for T_win in (0.01, 0.1, 0.5, 2.0)
+        for t_start in (0.0, 5.0) for Tf in (0.5, 6.0, 12.0) for Tf_max in (6.0, 15.0)
+        for S in (0.1, 1.0) for eps in (0.05, 0.5)]
+
+
+def test_the_rules_give_the_sliders_ranges_of_app_ranges():
+    from app.ranges import _dynamic_limits
+
+    rules = _page_rules()
+    for v in GRID:
+        for name in Scenario.defaults():
+            assert tuple(Scenario.allowed_range(name, v, rules)) == _dynamic_limits(v, name), (name, v)
+
+
+def test_the_rules_depend_on_what_app_controls_lists():
+    from app.controls import _RANGE_DEPENDS
+
+    assert set(Scenario.range_dependencies(rules=_page_rules())) == set(_RANGE_DEPENDS)
+    assert set(Scenario.range_dependencies()) == set(_RANGE_DEPENDS)
+    assert set(Scenario.range_dependencies("Tf")) == {"t_start", "T_end", "Tf_max"}
+    assert Scenario.range_dependencies("K1") == () and Scenario.allowed_range("K1", GRID[0]) == (-math.inf, math.inf,
+                                                                                                 True, True)
+
+
+def test_the_rules_refuse_what_validate_and_check_budget_refused():
+    from app.compute import check_budget
+
+    rules, lib_only = _page_rules(), len(Scenario.rules)
+    refused = {False: 0, True: 0}
+    for v in GRID[::7]:
+        s = Scenario(**v)
+        try:
+            s.validate()
+        except ValueError:
+            with pytest.raises(ValueError):
+                Scenario.check(v, rules)
+            continue
+        try:
+            check_budget(s)
+            budget = None
+        except ValueError as e:
+            budget = str(e)
+        try:
+            Scenario.check(v, rules[lib_only:])
+            page = None
+        except ValueError as e:
+            page = str(e)
+        assert (budget is None) == (page is None) and (page is None or page.startswith(budget)), v
+        refused[budget is not None] += 1
+    assert refused[False] and refused[True]                      # the grid has both kinds
+
+
+@pytest.mark.parametrize("changes, names", [
+    (dict(eps1=1.0), ("eps1", "S1")), (dict(eps2=0.7), ("eps2", "S2")), (dict(T_win=0.001), ("T_win", "Ts")),
+    (dict(t_start=15.0), ("t_start", "Tf", "T_end")), (dict(Tf=16.0, T_end=30.0), ("Tf", "Tf_max")),
+    (dict(T_end=1000.0, Ts=1e-4), ("T_end", "Ts"))])
+def test_each_rule_refuses_naming_its_parameters_and_bounds_them(changes, names):
+    from ftc_core.scenario import ParameterError
+
+    v = {**Scenario.defaults(), **changes}
+    with pytest.raises(ParameterError) as err:
+        Scenario.check(v)
+    assert err.value.names == names
+    for name in changes:                               # the range the others leave it holds the default value
+        lo, hi, lo_in, hi_in = Scenario.allowed_range(name, v)
+        x = Scenario.defaults()[name]
+        assert (lo <= x if lo_in else lo < x) and (x <= hi if hi_in else x < hi), name
+    for name in names:                                 # and not the value that broke the rule
+        lo, hi, lo_in, hi_in = Scenario.allowed_range(name, v)
+        assert not ((lo <= v[name] if lo_in else lo < v[name]) and (v[name] <= hi if hi_in else v[name] < hi)), name
