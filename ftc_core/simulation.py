@@ -19,7 +19,7 @@ from .derivative import window_samples
 from .ekf import KalmanFaultEstimator, ekf_step, filter_workspace, model_derivatives
 from .fault_estimation import Estimator, FaultEstimator, eq10, eq11, fault_estimator
 from .faults import TIME, FaultModel, latch_stuck
-from .flatness import u1_nominal, u2_nominal
+from .flatness import u1_nominal, u2_nominal, x2_from_flat
 from .model import PAPER_BODY, RigidBody
 from .plant import rk4_sample
 from .reference import FAMILIES, Reference, evaluate_at
@@ -351,7 +351,7 @@ def follow(scenario: Scenario, ref: Reference, faults: FaultModel | None = None,
     faults = FaultModel.from_scenario(s) if faults is None else faults
     mc = body.coef
     t = sample_times(s)
-    x0 = np.array([s.F1_start, 0.0, s.F2_start])          # at rest on the reference start
+    x0 = np.array([s.F1_start, x2_from_flat(mc, s.F1_start, 0.0), s.F2_start])   # at rest at the start: (3)
     u_rest = np.array([0.0, u2_nominal(mc, s.F1_start, 0.0, s.F2_start, 0.0, 0.0)])
     est = fault_estimator(s.estimator, s.T_win, s.Ts)
     channels, filt = estimator_arguments(est, x0, s.noise, body)
