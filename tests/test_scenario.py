@@ -9,6 +9,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from ftc_core import Scenario
+from ftc_core.scenario import MAX_SAMPLES
 
 NAMES = [n for n in Scenario.param if n != "name"]
 REAL = [n for n in NAMES if isinstance(Scenario.param[n], param.Number)
@@ -181,8 +182,6 @@ def _page_rules():
             f"{lab('T_win')} / {lab('Ts')} = {v['T_win'] / v['Ts']:.0f} samples per window exceeds the page's "
             f"budget of {PAGE_MAX_WINDOW} (T_win = {v['T_win']:g} s, Ts = {v['Ts']:g} s)")))
 
-
-from ftc_core.scenario import MAX_SAMPLES  # noqa: E402
 
 GRID = [{**Scenario.defaults(), "T_end": T_end, "Ts": Ts, "T_win": T_win, "t_start": t_start, "Tf": Tf,
          "Tf_max": Tf_max, "S1": S, "eps1": eps, "S2": S / 2, "eps2": eps}
