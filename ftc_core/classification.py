@@ -43,7 +43,7 @@ import numpy as np
 from .detection import detect_faults
 from .flatness import nominal_inputs
 from .model import PAPER_BODY, RigidBody
-from .reference import FAMILIES, Reference, quintic_reference
+from .reference import Reference, ReferenceFamily, family_of, quintic_reference
 from .regions import min_transfer_time, nominal_limits
 from .replanning import REPLAN_MARGIN, fits, min_remaining_time, nearest_reachable, postpone, retarget
 
@@ -132,18 +132,21 @@ def class_of(T_min, Tf: float, Tf_max: float) -> np.ndarray:
     return np.where(T_min <= Tf, 0, np.where(T_min <= Tf_max, 1, 2))
 
 
-def fault_free_T_min(scenario, body: RigidBody = PAPER_BODY) -> float:
-    """Smallest fault-free transfer time of the scenario's designated transfer (its family)."""
+def fault_free_T_min(scenario, body: RigidBody = PAPER_BODY, family: ReferenceFamily | str | None = None) -> float:
+    """Smallest fault-free transfer time of the scenario's designated transfer (in ``family``,
+    default the scenario's)."""
     s = scenario
     u_min, u_max = nominal_limits(s)
     return float(min_transfer_time((s.F1_start, s.F2_start), s.F1_target, s.F2_target, u_min, u_max,
-                                   family=FAMILIES[s.family], body=body))
+                                   family=s.family if family is None else family, body=body))
 
 
-def classify_offline(scenario, Fa=None, metric=(1.0, 1.0), body: RigidBody = PAPER_BODY) -> Classification:
-    """Classify the step fault ``Fa`` (default: the scenario's ``fa1, fa2``) known from the start."""
+def classify_offline(scenario, Fa=None, metric=(1.0, 1.0), body: RigidBody = PAPER_BODY,
+                     family: ReferenceFamily | str | None = None) -> Classification:
+    """Classify the step fault ``Fa`` (default: the scenario's ``fa1, fa2``) known from the start,
+    for transfers of ``family`` (default the scenario's)."""
     s = scenario
-    family = FAMILIES[s.family]
+    family = family_of(s.family if family is None else family)
     Fa = np.array([s.fa1, s.fa2] if Fa is None else Fa, dtype=float)
     start, target = np.array([s.F1_start, s.F2_start]), np.array([s.F1_target, s.F2_target])
     u_min, u_max = nominal_limits(s, Fa)
@@ -165,7 +168,7 @@ def classify_offline(scenario, Fa=None, metric=(1.0, 1.0), body: RigidBody = PAP
         goal = target if new_target is None else new_target
         T_new = float(T_min_to(*goal))
         Tf_new = min(max(s.Tf, T_new * (1 + REPLAN_MARGIN)), s.Tf_max) if np.isfinite(T_new) else s.Tf
-    T_free = fault_free_T_min(s, body)
+    T_free = fault_free_T_min(s, body, family)
     return Classification(fault_class=FAULT_CLASSES[code], T_min=T_min, Tf_des=s.Tf, Tf_max=s.Tf_max,
                           mode="offline", t_r=None, Fa_hat=Fa, target=target, new_target=new_target,
                           arrival=s.t_start + Tf_new, detected=bool(np.any(Fa != 0)),
@@ -260,7 +263,8 @@ def online_events(scenario, sim, adapt: bool, metric=(1.0, 1.0), rerun=None, bod
             sim = rerun(ref)
 
 
-def summarize(scenario, events: list, ref: Reference, body: RigidBody = PAPER_BODY) -> Classification:
+def summarize(scenario, events: list, ref: Reference, body: RigidBody = PAPER_BODY,
+              family: ReferenceFamily | str | None = None) -> Classification:
     """One Classification for a run that followed ``ref`` (its original reference).
 
     The class is the worst over ``events``, set by the decisive event (the earliest
@@ -269,10 +273,10 @@ def summarize(scenario, events: list, ref: Reference, body: RigidBody = PAPER_BO
     to follow is the adaptation of the last event that proposed one (replanned, the
     chain of adaptations the run followed), else ``ref``. Without events the class
     is :data:`NO_FAULT`. ``plan_feasible`` and ``T_min_fault_free`` come from the
-    fault-free transfer in either case.
+    fault-free transfer (in ``family``, default the scenario's) in either case.
     """
     s = scenario
-    T_free = fault_free_T_min(s, body)
+    T_free = fault_free_T_min(s, body, family)
     target = np.array([s.F1_target, s.F2_target])
     if not events:
         return Classification(fault_class=NO_FAULT, T_min=T_free, Tf_des=s.Tf, Tf_max=s.Tf_max, mode="online",

@@ -246,6 +246,15 @@ QUINTIC = ReferenceFamily("quintic", SMOOTHERSTEP, "C2 quintic 10 tau^3 - 15 tau
 FAMILIES = {f.name: f for f in (BEZIER, QUINTIC)}
 
 
+def family_of(family: ReferenceFamily | str) -> ReferenceFamily:
+    """``family`` itself, or the family of that name in :data:`FAMILIES`; else an error naming ``family``."""
+    if isinstance(family, ReferenceFamily):
+        return family
+    if isinstance(family, str) and family in FAMILIES:
+        return FAMILIES[family]
+    raise ValueError(f"family must be a ReferenceFamily or one of {tuple(FAMILIES)}, got {family!r:.80}")
+
+
 def bezier_reference(t_start: float, Tf: float, start, target) -> Reference:
     """Rest-to-rest Bezier reference (9) for both flat outputs (:data:`BEZIER`).
 

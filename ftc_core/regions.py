@@ -25,7 +25,7 @@ from numba import njit, prange
 
 from .flatness import rest_u2
 from .model import K_U1, K_U2, M1, PAPER_BODY, RigidBody
-from .reference import BEZIER, FAMILIES, ReferenceFamily, horner3
+from .reference import BEZIER, ReferenceFamily, family_of, horner3
 from .saturation import admissible_interval
 
 N_TAU = 49          # samples of tau in [0, 1]; each maximum is then refined
@@ -174,8 +174,8 @@ def min_transfer_time(start, F1_target, F2_target, u_min, u_max, family: Referen
         Interval the nominal inputs must stay in, already narrowed by the
         margins and shifted by faults (see :func:`nominal_limits`). Each entry
         may be an array broadcasting with the targets; ``lo <= hi``.
-    family : ReferenceFamily
-        Shape of the transfer; the Bezier (9) by default.
+    family : ReferenceFamily or str
+        Shape of the transfer, or its name in :data:`~ftc_core.reference.FAMILIES`; the Bezier (9) by default.
     body : RigidBody
         The plant model whose (7), (8) give ``u*``.
 
@@ -191,6 +191,7 @@ def min_transfer_time(start, F1_target, F2_target, u_min, u_max, family: Referen
         Naming the argument, if an entry is NaN or infinite, the start is not a
         pair with ``F1_0 > 0``, or a lower limit exceeds its upper limit.
     """
+    family = family_of(family)
     F10, F20 = (float(v) for v in _finite("start", _pair("start", start)))
     if not F10 > 0:
         raise ValueError(f"start F1 must be > 0, got {F10:g}")
@@ -225,4 +226,4 @@ def scenario_min_transfer_time(scenario, F1_target, F2_target, Fa=(0.0, 0.0)) ->
     limits shifted by ``Fa``."""
     u_min, u_max = nominal_limits(scenario, Fa)
     return min_transfer_time((scenario.F1_start, scenario.F2_start), F1_target, F2_target, u_min, u_max,
-                             family=FAMILIES[scenario.family])
+                             family=scenario.family)

@@ -14,11 +14,13 @@ from .arguments import require
 from .budget import check_work
 from .classification import Classification, classify_offline, online_events, summarize
 from .model import PAPER_BODY, RigidBody
-from .scenario import Scenario
+from .reference import ReferenceFamily, family_of
+from .scenario import FrozenScenario, Scenario
 from .simulation import Simulation, follow, scenario_reference
 
 
-def simulate(scenario: Scenario, body: RigidBody = PAPER_BODY, max_work: float | None = None) -> Simulation:
+def simulate(scenario: Scenario, body: RigidBody = PAPER_BODY, max_work: float | None = None,
+             family: ReferenceFamily | str | None = None) -> Simulation:
     """Simulate the closed loop of ``scenario``.
 
     The plant (2) is integrated by RK4 under zero-order hold (split at the
@@ -42,6 +44,9 @@ def simulate(scenario: Scenario, body: RigidBody = PAPER_BODY, max_work: float |
         Refuse a run whose estimated work exceeds this many multiply-adds
         (:func:`~ftc_core.budget.estimated_work`); default
         :data:`~ftc_core.budget.MAX_WORK`, about 30 s.
+    family : ReferenceFamily or str, optional
+        The reference family (an object, or its name in :data:`~ftc_core.reference.FAMILIES`);
+        default the scenario's ``family``. The result's ``scenario.family`` is its name.
 
     Raises
     ------
@@ -61,14 +66,22 @@ def simulate(scenario: Scenario, body: RigidBody = PAPER_BODY, max_work: float |
     require("body", body, RigidBody)
     scenario.validate()
     check_work(scenario, max_work)
-    ref = scenario_reference(scenario)
-    sim = follow(scenario, ref, body=body)
+    family = family_of(scenario.family if family is None else family)
+    ref = scenario_reference(scenario, family)
+    sim = _named(follow(scenario, ref, body=body), family)
     if not scenario.replan:
         return sim
     events, final, _ = online_events(scenario, sim, adapt=True, body=body,
-                                     rerun=lambda r: follow(scenario, r, body=body))
+                                     rerun=lambda r: _named(follow(scenario, r, body=body), family))
     return replace(final, ref_original=ref, unadapted=None if final is sim else sim,
-                   classification=summarize(scenario, events, ref, body))
+                   classification=summarize(scenario, events, ref, body, family))
+
+
+def _named(sim: Simulation, family: ReferenceFamily) -> Simulation:
+    """``sim`` recording the name of the ``family`` it followed (if another than the scenario's)."""
+    if sim.scenario.family == family.name:
+        return sim
+    return replace(sim, scenario=FrozenScenario({**sim.scenario, "family": family.name}))
 
 
 def _check_metric(metric) -> None:
@@ -83,7 +96,7 @@ def _check_metric(metric) -> None:
 
 
 def classify(scenario: Scenario, sim: Simulation | None = None, mode: str = "online", metric=(1.0, 1.0),
-             body: RigidBody = PAPER_BODY) -> Classification:
+             body: RigidBody = PAPER_BODY, family: ReferenceFamily | str | None = None) -> Classification:
     """Classify the scenario's actuator faults.
 
     Parameters
@@ -99,6 +112,8 @@ def classify(scenario: Scenario, sim: Simulation | None = None, mode: str = "onl
         Weights (finite, > 0) of the distance used to propose a new target for a severe fault.
     body : RigidBody
         The plant model; the paper's by default.
+    family : ReferenceFamily or str, optional
+        The reference family (an object or its name); default the scenario's ``family``.
 
     Returns
     -------
@@ -123,11 +138,12 @@ def classify(scenario: Scenario, sim: Simulation | None = None, mode: str = "onl
         raise ValueError(f"mode must be 'online' or 'offline', got {mode!r}")
     _check_metric(metric)
     scenario.validate()
+    family = family_of(scenario.family if family is None else family)
     if mode == "offline":
-        return classify_offline(scenario, metric=metric, body=body)
+        return classify_offline(scenario, metric=metric, body=body, family=family)
     if sim is None:
-        sim = follow(scenario, scenario_reference(scenario), body=body)
+        sim = follow(scenario, scenario_reference(scenario, family), body=body)
     if sim.classification is not None:                 # a replanned run carries its own
         return sim.classification
     events, _, _ = online_events(scenario, sim, adapt=False, metric=metric, body=body)
-    return summarize(scenario, events, sim.ref_original, body)
+    return summarize(scenario, events, sim.ref_original, body, family)

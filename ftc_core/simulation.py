@@ -22,7 +22,7 @@ from .faults import TIME, FaultModel, latch_stuck
 from .flatness import u1_nominal, u2_nominal, x2_from_flat
 from .model import PAPER_BODY, RigidBody
 from .plant import rk4_sample
-from .reference import FAMILIES, Reference, evaluate_at
+from .reference import Reference, ReferenceFamily, evaluate_at, family_of
 from .saturation import sat
 from .scenario import FrozenScenario, Scenario
 
@@ -130,10 +130,11 @@ class Simulation:
         return self.outputs - self.reference
 
 
-def scenario_reference(scenario: Scenario) -> Reference:
-    """The scenario's rest-to-rest reference (its ``family``, the Bezier (9) by default)."""
+def scenario_reference(scenario: Scenario, family: ReferenceFamily | str | None = None) -> Reference:
+    """The scenario's rest-to-rest reference, of ``family`` (default: the scenario's ``family``,
+    the Bezier (9) by default)."""
     s = scenario
-    return FAMILIES[s.family](s.t_start, s.Tf, (s.F1_start, s.F2_start), (s.F1_target, s.F2_target))
+    return family_of(s.family if family is None else family)(s.t_start, s.Tf, (s.F1_start, s.F2_start), (s.F1_target, s.F2_target))
 
 
 def poly_kernel(w: np.ndarray) -> np.ndarray | None:

@@ -187,3 +187,19 @@ def test_a_classification_is_frozen_and_built_by_keyword():
     with pytest.raises(TypeError):
         Classification(*values.values())
     assert Classification(**values).T_min == c.T_min
+
+
+def test_classify_takes_a_family_as_an_object_or_by_name():
+    from ftc_core import QUINTIC, ReferenceFamily
+
+    s = Scenario(**HAND, Tf=6.0)
+    want = classify(s.copy(family="quintic"), mode="offline")
+    assert want.T_min != classify(s, mode="offline").T_min                     # the family matters here
+    for family in (QUINTIC, "quintic", ReferenceFamily("mine", QUINTIC.shape)):
+        c = classify(s, mode="offline", family=family)
+        assert (c.T_min, c.fault_class, c.T_min_fault_free) == (want.T_min, want.fault_class, want.T_min_fault_free)
+    u_min, u_max = nominal_limits(s)
+    assert min_transfer_time((1.0, 2.0), 1.0, 3.0, u_min, u_max, family="quintic") == \
+        min_transfer_time((1.0, 2.0), 1.0, 3.0, u_min, u_max, family=QUINTIC)
+    with pytest.raises(ValueError, match="family must be"):
+        min_transfer_time((1.0, 2.0), 1.0, 3.0, u_min, u_max, family=None)

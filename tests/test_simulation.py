@@ -370,3 +370,17 @@ def test_a_run_holds_the_frozen_scenario_it_was_computed_from():
         sim.scenario.fa1 = 0.3
     with pytest.raises(TypeError):
         sim.params["fa1"] = 0.3
+
+
+def test_a_family_is_passed_as_an_object_or_by_name():
+    from ftc_core import QUINTIC, ReferenceFamily
+
+    s = Scenario(T_end=8.0, Tf=5.0, replan=True, fa1=-0.8, ta1=3.0)
+    by_scenario = simulate(s.copy(family="quintic"))
+    mine = ReferenceFamily("mine", QUINTIC.shape)                 # a family the scenario cannot name
+    for family in (QUINTIC, "quintic", mine):
+        sim = simulate(s, family=family)
+        assert _digest(sim) == _digest(by_scenario) and sim.classification.T_min == by_scenario.classification.T_min
+        assert sim.scenario.family == getattr(family, "name", family) and sim.scenario.fa1 == -0.8
+    with pytest.raises(ValueError, match=r"family must be a ReferenceFamily or one of \('bezier', 'quintic'\)"):
+        simulate(s, family="cubic")
