@@ -36,7 +36,7 @@ This module only classifies; :mod:`ftc_core.run` simulates and replans.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -44,7 +44,7 @@ from . import display
 from .detection import detect_faults
 from .flatness import nominal_inputs
 from .model import PAPER_BODY, RigidBody
-from .reference import FAMILIES, Reference, quintic_reference
+from .reference import Reference, ReferenceFamily, family_of, quintic_reference
 from .regions import min_transfer_time, nominal_limits
 from .replanning import REPLAN_MARGIN, fits, min_remaining_time, nearest_reachable, postpone, retarget
 
@@ -53,9 +53,11 @@ FAULT_CLASSES = (ACCOMMODABLE, DYNAMICALLY_SEVERE, SEVERE)
 NO_FAULT = "no fault"
 
 
-@dataclass
+@dataclass(frozen=True, kw_only=True, eq=False)
 class Classification:
     """Outcome of :func:`ftc_core.classify`: of one event, or of a whole run.
+
+    Frozen and built by keyword; its arrays are read-only copies, ``events`` a tuple; compared by identity.
 
     Attributes
     ----------
@@ -76,7 +78,7 @@ class Classification:
     detected : whether a fault was detected (online) / is present (offline)
     reference : the reference to follow: kept, postponed or re-targeted (for a run, the
         adaptation of its last event that proposed one, else the original)
-    events : for a run, per detection event its own Classification (online)
+    events : for a run, per detection event its own Classification (online), a tuple
     note : why no adaptation was found, if so
     t_d : detection time of the event (online) or ``None``
     decisive : for a run, the event that set ``fault_class`` (the earliest of the worst)
@@ -97,13 +99,20 @@ class Classification:
     arrival: float
     detected: bool
     reference: Reference
-    events: list = field(default_factory=list)
+    events: tuple = ()
     note: str = ""
     t_d: float | None = None
     decisive: "Classification | None" = None
     plan_feasible: bool = True
     T_min_fault_free: float = 0.0
     adapted: bool = False
+
+    def __post_init__(self):
+        for name in ("Fa_hat", "target", "new_target"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, _read_only(value))
+        object.__setattr__(self, "events", tuple(self.events))
 
     @property
     def code(self) -> int:
@@ -118,24 +127,34 @@ class Classification:
         return display.html("Classification", display.classification_rows(self))
 
 
+def _read_only(values) -> np.ndarray:
+    """A read-only float copy of ``values``."""
+    a = np.array(values, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
 def class_of(T_min, Tf: float, Tf_max: float) -> np.ndarray:
     """Class code per ``T_min``: 0 if ``<= Tf``, 1 if ``<= Tf_max``, else 2."""
     T_min = np.asarray(T_min)
     return np.where(T_min <= Tf, 0, np.where(T_min <= Tf_max, 1, 2))
 
 
-def fault_free_T_min(scenario, body: RigidBody = PAPER_BODY) -> float:
-    """Smallest fault-free transfer time of the scenario's designated transfer (its family)."""
+def fault_free_T_min(scenario, body: RigidBody = PAPER_BODY, family: ReferenceFamily | str | None = None) -> float:
+    """Smallest fault-free transfer time of the scenario's designated transfer (in ``family``,
+    default the scenario's)."""
     s = scenario
     u_min, u_max = nominal_limits(s)
     return float(min_transfer_time((s.F1_start, s.F2_start), s.F1_target, s.F2_target, u_min, u_max,
-                                   family=FAMILIES[s.family], body=body))
+                                   family=s.family if family is None else family, body=body))
 
 
-def classify_offline(scenario, Fa=None, metric=(1.0, 1.0), body: RigidBody = PAPER_BODY) -> Classification:
-    """Classify the step fault ``Fa`` (default: the scenario's ``fa1, fa2``) known from the start."""
+def classify_offline(scenario, Fa=None, metric=(1.0, 1.0), body: RigidBody = PAPER_BODY,
+                     family: ReferenceFamily | str | None = None) -> Classification:
+    """Classify the step fault ``Fa`` (default: the scenario's ``fa1, fa2``) known from the start,
+    for transfers of ``family`` (default the scenario's)."""
     s = scenario
-    family = FAMILIES[s.family]
+    family = family_of(s.family if family is None else family)
     Fa = np.array([s.fa1, s.fa2] if Fa is None else Fa, dtype=float)
     start, target = np.array([s.F1_start, s.F2_start]), np.array([s.F1_target, s.F2_target])
     u_min, u_max = nominal_limits(s, Fa)
@@ -157,10 +176,11 @@ def classify_offline(scenario, Fa=None, metric=(1.0, 1.0), body: RigidBody = PAP
         goal = target if new_target is None else new_target
         T_new = float(T_min_to(*goal))
         Tf_new = min(max(s.Tf, T_new * (1 + REPLAN_MARGIN)), s.Tf_max) if np.isfinite(T_new) else s.Tf
-    T_free = fault_free_T_min(s, body)
-    return Classification(FAULT_CLASSES[code], T_min, s.Tf, s.Tf_max, "offline", None, Fa, target,
-                          new_target, s.t_start + Tf_new, bool(np.any(Fa != 0)),
-                          family(s.t_start, Tf_new, start, goal),
+    T_free = fault_free_T_min(s, body, family)
+    return Classification(fault_class=FAULT_CLASSES[code], T_min=T_min, Tf_des=s.Tf, Tf_max=s.Tf_max,
+                          mode="offline", t_r=None, Fa_hat=Fa, target=target, new_target=new_target,
+                          arrival=s.t_start + Tf_new, detected=bool(np.any(Fa != 0)),
+                          reference=family(s.t_start, Tf_new, start, goal),
                           plan_feasible=T_free <= s.Tf, T_min_fault_free=T_free)
 
 
@@ -206,8 +226,9 @@ def classify_event(scenario, ref: Reference, t_r: float, Fa_hat, metric=(1.0, 1.
                                                       new_target))
         else:
             note = _no_target_note(st, u_min, u_max, body)
-    return Classification(FAULT_CLASSES[code], T_min, s.Tf, s.Tf_max, "online", t_r, Fa_hat, target,
-                          new_target, new_ref.arrival, True, new_ref, note=note, t_d=t_d,
+    return Classification(fault_class=FAULT_CLASSES[code], T_min=T_min, Tf_des=s.Tf, Tf_max=s.Tf_max,
+                          mode="online", t_r=t_r, Fa_hat=Fa_hat, target=target, new_target=new_target,
+                          arrival=new_ref.arrival, detected=True, reference=new_ref, note=note, t_d=t_d,
                           adapted=new_ref is not ref)
 
 
@@ -250,7 +271,8 @@ def online_events(scenario, sim, adapt: bool, metric=(1.0, 1.0), rerun=None, bod
             sim = rerun(ref)
 
 
-def summarize(scenario, events: list, ref: Reference, body: RigidBody = PAPER_BODY) -> Classification:
+def summarize(scenario, events: list, ref: Reference, body: RigidBody = PAPER_BODY,
+              family: ReferenceFamily | str | None = None) -> Classification:
     """One Classification for a run that followed ``ref`` (its original reference).
 
     The class is the worst over ``events``, set by the decisive event (the earliest
@@ -259,20 +281,23 @@ def summarize(scenario, events: list, ref: Reference, body: RigidBody = PAPER_BO
     to follow is the adaptation of the last event that proposed one (replanned, the
     chain of adaptations the run followed), else ``ref``. Without events the class
     is :data:`NO_FAULT`. ``plan_feasible`` and ``T_min_fault_free`` come from the
-    fault-free transfer in either case.
+    fault-free transfer (in ``family``, default the scenario's) in either case.
     """
     s = scenario
-    T_free = fault_free_T_min(s, body)
+    T_free = fault_free_T_min(s, body, family)
     target = np.array([s.F1_target, s.F2_target])
     if not events:
-        return Classification(NO_FAULT, T_free, s.Tf, s.Tf_max, "online", None, np.zeros(2), target, None,
-                              ref.arrival, False, ref, plan_feasible=T_free <= s.Tf, T_min_fault_free=T_free)
+        return Classification(fault_class=NO_FAULT, T_min=T_free, Tf_des=s.Tf, Tf_max=s.Tf_max, mode="online",
+                              t_r=None, Fa_hat=np.zeros(2), target=target, new_target=None,
+                              arrival=ref.arrival, detected=False, reference=ref,
+                              plan_feasible=T_free <= s.Tf, T_min_fault_free=T_free)
     worst = max(ev.code for ev in events)
     decisive = next(ev for ev in events if ev.code == worst)
     follow = next((ev.reference for ev in reversed(events) if ev.adapted), ref)
     goal = follow.target
     new_target = None if np.allclose(goal, target, rtol=0, atol=1e-9) else goal
-    return Classification(decisive.fault_class, decisive.T_min, s.Tf, s.Tf_max, "online", decisive.t_r,
-                          events[-1].Fa_hat, target, new_target, follow.arrival, True, follow,
-                          events=list(events), note=decisive.note, t_d=decisive.t_d, decisive=decisive,
+    return Classification(fault_class=decisive.fault_class, T_min=decisive.T_min, Tf_des=s.Tf, Tf_max=s.Tf_max,
+                          mode="online", t_r=decisive.t_r, Fa_hat=events[-1].Fa_hat, target=target,
+                          new_target=new_target, arrival=follow.arrival, detected=True, reference=follow,
+                          events=events, note=decisive.note, t_d=decisive.t_d, decisive=decisive,
                           plan_feasible=T_free <= s.Tf, T_min_fault_free=T_free, adapted=follow is not ref)

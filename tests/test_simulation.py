@@ -342,3 +342,45 @@ def test_one_pass_sample_step_is_rk4_step_and_fault_value(times):
         got = rk4_sample(mc, F, *x, t, h, *u, split)
         assert got[:3] == rk4_step(mc, F, *x, t, h, *u)
         assert got[3:] == (fault_value(F, 0, t, u[0], t), fault_value(F, 1, t, u[1], t))
+
+
+@pytest.mark.parametrize("values, stop", [
+    ({}, "COMPLETED"), (dict(fa1=-2.0, S1=1.0), "SINGULAR"), (dict(F1_start=5e-324), "SINGULAR"),
+    (dict(Tf=1e-100), "NON_FINITE")])
+def test_the_loop_names_why_it_stopped(values, stop):
+    from ftc_core.simulation import REASONS, LoopStatus
+
+    assert [(s.name, int(s)) for s in LoopStatus] == [("COMPLETED", 0), ("SINGULAR", 1), ("UNBOUNDED", 2),
+                                                      ("NON_FINITE", 3)]
+    sim = simulate(Scenario(**values))
+    assert sim.loop_status is LoopStatus[stop] and sim.reason == REASONS[sim.loop_status]
+    assert (sim.status == "ok") == (sim.loop_status is LoopStatus.COMPLETED) == (sim.diverged_at is None)
+
+
+def test_a_run_holds_the_frozen_scenario_it_was_computed_from():
+    from ftc_core import FrozenScenario
+
+    s = Scenario(T_end=2.0, t_start=0.0, Tf=1.0, fa1=0.1)
+    sim = simulate(s)
+    assert isinstance(sim.scenario, FrozenScenario) and dict(sim.scenario) == s.values()
+    assert sim.params is sim.scenario
+    s.fa1 = 0.2                                   # changing the scenario afterwards changes nothing of the run
+    assert sim.scenario.fa1 == 0.1
+    with pytest.raises(AttributeError):
+        sim.scenario.fa1 = 0.3
+    with pytest.raises(TypeError):
+        sim.params["fa1"] = 0.3
+
+
+def test_a_family_is_passed_as_an_object_or_by_name():
+    from ftc_core import QUINTIC, ReferenceFamily
+
+    s = Scenario(T_end=8.0, Tf=5.0, replan=True, fa1=-0.8, ta1=3.0)
+    by_scenario = simulate(s.copy(family="quintic"))
+    mine = ReferenceFamily("mine", QUINTIC.shape)                 # a family the scenario cannot name
+    for family in (QUINTIC, "quintic", mine):
+        sim = simulate(s, family=family)
+        assert _digest(sim) == _digest(by_scenario) and sim.classification.T_min == by_scenario.classification.T_min
+        assert sim.scenario.family == getattr(family, "name", family) and sim.scenario.fa1 == -0.8
+    with pytest.raises(ValueError, match=r"family must be a ReferenceFamily or one of \('bezier', 'quintic'\)"):
+        simulate(s, family="cubic")
