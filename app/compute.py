@@ -15,7 +15,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ftc_core import (FaultToleranceMap, FaultToleranceMargins, Outcome, Scenario, Simulation, classify,
+from ftc_core import (FAMILIES, FaultToleranceMap, FaultToleranceMargins, Outcome, Scenario, Simulation, classify,
                       fault_tolerance_map, fault_tolerance_margins, jacobi_estimator, min_transfer_time,
                       nominal_limits, outcome, simulate)
 from ftc_core.scenario import MAX_SAMPLES
@@ -50,6 +50,8 @@ class RegionMap:
         Estimated fault amplitudes that shift the limits.
     u_min, u_max : (2,) arrays
         The shifted admissible intervals of the nominal inputs.
+    family : str
+        The reference family of the transfers (``Scenario.family``).
     """
 
     F1: np.ndarray
@@ -60,6 +62,7 @@ class RegionMap:
     Fa_hat: np.ndarray
     u_min: np.ndarray
     u_max: np.ndarray
+    family: str = "bezier"
 
 
 @dataclass(frozen=True)
@@ -114,10 +117,6 @@ class Result:
         return self.unadapted is not None
 
 
-class RunDiverged(RuntimeError):
-    """The closed loop left the domain of the model; the message says where."""
-
-
 def scenario_values(scenario: Scenario) -> dict:
     """The parameter values of ``scenario`` without its name."""
     return {k: v for k, v in scenario.param.values().items() if k != "name"}
@@ -153,27 +152,28 @@ def _key(values: dict, ignore: frozenset = frozenset({"name"})) -> tuple:
 
 
 @lru_cache(maxsize=64)
-def _fault_free_T_min(start: tuple, lo: tuple, hi: tuple, axes_key: tuple) -> np.ndarray:
+def _fault_free_T_min(start: tuple, lo: tuple, hi: tuple, axes_key: tuple, family: str) -> np.ndarray:
     G1, G2 = np.meshgrid(np.linspace(*axes_key[0]), np.linspace(*axes_key[1]))
-    out = min_transfer_time(start, G1, G2, lo, hi)
+    out = min_transfer_time(start, G1, G2, lo, hi, family=FAMILIES[family])
     out.setflags(write=False)
     return out
 
 
 def compute_region(scenario: Scenario, Fa_hat) -> RegionMap:
-    """:class:`RegionMap` of ``scenario`` with the limits shifted by ``Fa_hat``."""
+    """:class:`RegionMap` of ``scenario`` (in its reference family) with the limits shifted by ``Fa_hat``."""
     v = scenario_values(scenario)
     F1, F2 = region_axes(v)
     G1, G2 = np.meshgrid(F1, F2)
     Fa_hat = np.asarray(Fa_hat, dtype=float)
     u_min, u_max = nominal_limits(scenario, Fa_hat)
     start = (v["F1_start"], v["F2_start"])
-    T_min = min_transfer_time(start, G1, G2, u_min, u_max)
+    family = v["family"]
+    T_min = min_transfer_time(start, G1, G2, u_min, u_max, family=FAMILIES[family])
     lo, hi = (tuple(float(a) for a in lim) for lim in nominal_limits(scenario))
-    free = _fault_free_T_min(start, lo, hi, ((F1[0], F1[-1], len(F1)), (F2[0], F2[-1], len(F2))))
+    free = _fault_free_T_min(start, lo, hi, ((F1[0], F1[-1], len(F1)), (F2[0], F2[-1], len(F2))), family)
     return RegionMap(F1=F1, F2=F2, T_min=T_min, T_min_fault_free=free,
                      levels=transfer_levels(v["Tf"], v["Tf_max"]), Fa_hat=Fa_hat,
-                     u_min=np.asarray(u_min), u_max=np.asarray(u_max))
+                     u_min=np.asarray(u_min), u_max=np.asarray(u_max), family=family)
 
 
 def tolerance_axes(values: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -234,19 +234,18 @@ def compute_run(scenario: Scenario) -> Result:
     """First phase: the run, its classification and its outcome (what the time series and the
     badge show); the regions and the tolerance map are left to :func:`complete`.
 
+    A run that diverges is a result like any other: its record stops at ``sim.diverged_at``
+    and its outcome says it failed there.
+
     Raises
     ------
     ValueError
         If :mod:`ftc_core` or the page's budget rejects the parameters (the message names them).
-    RunDiverged
-        If the shown run diverged.
     """
     t0 = time.perf_counter()
     scenario.validate()
     check_budget(scenario)
     sim = simulate(scenario)
-    if sim.status != "ok":
-        raise RunDiverged(f"The run diverged at t = {sim.diverged_at:.2f} s ({sim.reason}).")
     classification = classify(scenario, sim)          # a replanned run carries its own
     unadapted = None
     if scenario.replan:                               # the run without adaptation (itself if none was needed)

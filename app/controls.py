@@ -21,7 +21,7 @@ from app.presets import PRESETS
 from app.compute import scenario_defaults, scenario_values
 from app.ranges import slider_range
 from app.state import DashboardState
-from app.widgets import Markdown, ReleaseSlider
+from app.widgets import Markdown, ReleaseSlider, WholeNumberInput
 from ftc_core import Scenario
 
 SECTIONS = {
@@ -33,13 +33,22 @@ SECTIONS = {
 ADVANCED = ["K1", "K2", "K3", "Ts", "F1_start", "F2_start", "t_start", "T_end", "seed", "estimator", "family"]
 
 
+def decimals_of(x: float) -> int:
+    """Decimals of ``x`` as written: 0.005 -> 3, 2.25 -> 2, 1.0 -> 0."""
+    return max(0, -Decimal(repr(float(x))).normalize().as_tuple().exponent)
+
+
 def step_format(step: float, value: float | None = None) -> str:
     """Slider number format with as many decimals as ``step`` (and as the ``value`` shown, should it lie
     off the step's grid, as K3 = 2.25 on a 0.1 grid): 0.005 -> ``0[.]000``, 1.0 -> ``0``."""
-    decimals = max(0, -Decimal(repr(step)).normalize().as_tuple().exponent)
-    if value is not None:
-        decimals = max(decimals, -Decimal(repr(float(value))).normalize().as_tuple().exponent)
+    decimals = max(decimals_of(step), decimals_of(value) if value is not None else 0)
     return "0[.]" + "0" * decimals if decimals else "0"
+
+
+def on_step(value: float, step: float) -> float:
+    """A slider's ``value`` written with its ``step``'s decimals: the browser's
+    ``start + k step`` in binary floating point (``-0.020000000000000018``) becomes ``-0.02``."""
+    return round(float(value), decimals_of(step))
 
 
 def toggle_label(label: str, on: bool) -> str:
@@ -55,8 +64,8 @@ def make_widget(name: str, values: dict) -> pn.widgets.Widget:
         cls, kw = pn.widgets.Toggle, {"label": toggle_label(p.label, value), "color": "light"}
     elif isinstance(p, param.Selector):
         cls, kw = pn.widgets.Select, {"label": p.label, "options": list(p.objects)}
-    elif isinstance(p, param.Integer):
-        cls, kw = pn.widgets.IntInput, {"label": p.label, "start": p.bounds[0], "end": p.bounds[1]}
+    elif isinstance(p, param.Integer):                # its range is checked where it enters the scenario
+        cls, kw = WholeNumberInput, {"label": p.label, "step": 1}
     else:
         start, end = slider_range(values, name)
         cls, kw = ReleaseSlider, {"label": p.label, "start": start, "end": end, "step": p.step,
@@ -88,8 +97,17 @@ class ScenarioWidgets:
         self.sync()
 
     def _changed(self, name: str, value) -> None:
-        if not self._syncing and value != getattr(self.state.scenario, name):
+        """A widget's value enters the scenario here (a slider's on its step's decimals)."""
+        if self._syncing:
+            return
+        if isinstance(self.widgets[name], ReleaseSlider):
+            value = on_step(value, self.widgets[name].step)
+        elif isinstance(value, float) and value.is_integer() and isinstance(Scenario.param[name], param.Integer):
+            value = int(value)          # a whole number typed in a box; other numbers are refused with the range
+        if value != getattr(self.state.scenario, name):
             self.state.update(**{name: value})
+        else:                           # the slider shows the scenario's value, not the browser's float
+            self.sync()
 
     def sync(self) -> None:
         """Show the scenario's values, and the ranges they leave each slider."""

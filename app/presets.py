@@ -29,7 +29,8 @@ PRESETS: dict[str, Preset] = {
     "figs_1_3": Preset(
         "Figs. 1–3",
         "The paper's first example: two step faults, estimated within one window and "
-        "compensated; the outputs track the reference and no input saturates.",
+        "compensated; the outputs track the reference. u2' touches its limit for a few samples only, "
+        "where the Bézier u2* jumps at the start (the outcome counts them).",
         {}),
     "accommodable": Preset(
         "Accommodable",
@@ -50,8 +51,8 @@ PRESETS: dict[str, Preset] = {
     "figs_6_7": Preset(
         "Figs. 6–7",
         "Replanning after a dynamically severe fault during the transfer (the set-up of the "
-        "README's Figs. 6–7): the arrival is postponed and the free input u1 stays off the "
-        "saturation, unlike the original plan (dashed, bottom).",
+        "README's Figs. 6–7): the arrival is postponed and the free input u1' touches the "
+        "saturation for a sample or so, where the original plan (dashed, bottom) stays cut for seconds.",
         dict(FIG6_SCENARIO, replan=True)),
     "no_fault": Preset(
         "No fault",

@@ -9,7 +9,8 @@ meanwhile are coalesced (the latest wins, stale results are dropped), and the
 result is published in two steps when the regions take long: first the run
 (time series, badge), then the regions; regions ready within
 :data:`FIRST_WAIT_MS` of the run go out with it, as one patch. A change that
-is refused is rolled back, and the page says why.
+is refused is rolled back, and the page says why; a run that diverges is not
+refused: it is a result (its record stops where it diverged, its outcome failed).
 """
 from __future__ import annotations
 
@@ -22,11 +23,12 @@ import numpy as np
 import panel as pn
 import param
 
-from app.compute import (Result, RunDiverged, check_budget, complete, compute_run, label_of, scenario_defaults,
+from app.compute import (Result, check_budget, complete, compute_run, label_of, scenario_defaults,
                          scenario_values)
 from app.hold import held
 from app.post import SessionPost
 from app.ranges import slider_range
+from app.widgets import whole_number
 from ftc_core import Scenario
 
 log = logging.getLogger(__name__)
@@ -35,7 +37,9 @@ WORKERS = ThreadPoolExecutor(max_workers=os.cpu_count() or 2, thread_name_prefix
 """Runs the sessions' computations off the server's event loop (the compiled kernels release the GIL)."""
 BUSY_DELAY_MS = 150          # a view shows that it is updating once its data is this late
 INLINE_MAX_SAMPLES = 50_000  # a page's first run up to this size is computed as the page is built (~15 ms)
-FIRST_WAIT_MS = 40           # the run waits this long for its regions, to be drawn with them in one go
+FIRST_WAIT_MS = int(os.environ.get("FTC_FIRST_WAIT_MS", "40"))
+"""How long [ms] a run waits for its regions, to be drawn with them in one go (``FTC_FIRST_WAIT_MS``: a
+test that needs one message for both sets it large, whatever the machine's speed)."""
 
 
 class DashboardState(param.Parameterized):
@@ -44,8 +48,9 @@ class DashboardState(param.Parameterized):
     Every accepted change of the scenario (one parameter, or a batch from a
     preset, a click or a link) triggers one computation. A change that
     :mod:`ftc_core` or the page's budget rejects is rolled back to the latest
-    accepted request (shown, or being computed); one whose run diverges or
-    fails, to the values of the shown result. :attr:`message` says what was
+    accepted request (shown, or being computed); one whose computation fails
+    unexpectedly, to the values of the shown result. A run that diverges is shown
+    (up to its divergence), not refused. :attr:`message` says what was
     refused (by the slider's label, with the range it allows) and why, and
     :attr:`rejected` fires so that the widgets show the restored values. The
     page therefore never stays on a value that it does not plot.
@@ -142,8 +147,8 @@ class DashboardState(param.Parameterized):
     def set_target(self, F1: float, F2: float) -> bool:
         """Move the target, rounded to the sliders' step and clipped to their ranges.
 
-        If the run to the new target is refused (it diverges, say), the target
-        stays where it was and :attr:`message` says why. A target where the
+        If the new target is refused, the target stays where it was and
+        :attr:`message` says why (a run that diverges is shown, not refused). A target where the
         scenario already is (the second click of a double click) runs nothing.
         """
         new, values = {}, scenario_values(self.scenario)
@@ -297,7 +302,7 @@ class DashboardState(param.Parameterized):
 
     def _failed(self, exc: Exception) -> None:
         """The latest request failed: back to the shown result's values (the defaults if none)."""
-        if isinstance(exc, (ValueError, RunDiverged)):
+        if isinstance(exc, ValueError):
             text = str(exc)
         else:                           # never a traceback in the page; the log keeps it
             log.error("computation failed", exc_info=exc)
@@ -353,7 +358,12 @@ class DashboardState(param.Parameterized):
         if len(asked) == 1:
             (name, value), = asked.items()
             p = Scenario.param[name]
-            if isinstance(p, param.Number) and not isinstance(p, param.Integer) and isinstance(value, (int, float)):
+            if isinstance(p, param.Integer) and isinstance(value, (int, float)) and not isinstance(value, bool):
+                try:
+                    whole_number(value, label_of(name), *p.bounds)
+                except ValueError as refusal:
+                    return str(refusal)
+            elif isinstance(p, param.Number) and isinstance(value, (int, float)):
                 lo, hi = slider_range(now if now is not None else scenario_values(self.scenario), name, soft=False)
                 return f"{label_of(name)} = {value:g} is not allowed: it must be in [{lo:g}, {hi:g}] now ({exc})"
         return str(exc)

@@ -37,15 +37,12 @@ def warm_up() -> float:
     global _warm
     if _warm:
         return 0.0
-    from app.compute import RunDiverged, compute
+    from app.compute import compute
 
     t0 = time.perf_counter()
     for fa1, ta1 in WARM_FAULTS:
         for replan in (False, True):
-            try:
-                compute(Scenario(fa1=fa1, ta1=ta1, fa2=0.0, replan=replan))
-            except RunDiverged:         # compiled all the same
-                pass
+            compute(Scenario(fa1=fa1, ta1=ta1, fa2=0.0, replan=replan))   # a diverging run compiles too
     _warm = True
     gc.collect()
     gc.freeze()

@@ -18,6 +18,25 @@ class ReleaseSlider(pn.widgets.FloatSlider):
     _debounce: t.ClassVar[int] = 0
 
 
+class WholeNumberInput(pn.widgets.FloatInput):
+    """A number box for a whole number, checked in Python, not in the browser.
+
+    Bokeh's integer box drops a typed ``.`` ("1.5" becomes 15) and clamps a value
+    beyond its ``low``/``high`` without redrawing, so the box can show a number
+    its model does not hold. This box sends every number typed; its owner accepts
+    it or refuses it with the reason (:func:`whole_number`) and puts the box back.
+    """
+
+
+def whole_number(value, label: str, lo: int, hi: int) -> int:
+    """``value`` as an ``int`` in ``[lo, hi]``; ``ValueError`` naming ``label`` and the range otherwise."""
+    ok = isinstance(value, (int, float)) and float(value).is_integer() and lo <= value <= hi
+    if not ok:
+        shown = f"{value:g}" if isinstance(value, (int, float)) else repr(value)
+        raise ValueError(f"{label} = {shown} is not allowed: it must be a whole number in [{lo}, {hi}]")
+    return int(value)
+
+
 class _KeptStyleSheets:
     """A text pane whose updates leave its style sheets as the page was built.
 

@@ -14,6 +14,7 @@ import numpy as np
 import ftc_core
 from app.compute import Result
 from app.style import CLASS_SYMBOLS, INFEASIBLE
+from ftc_core.replanning import REPLAN_MARGIN
 
 FTC_OFF = "ftc off"
 
@@ -64,29 +65,80 @@ def transfer_words(result: Result) -> str:
     """What the faults leave of the transfer time, beside the fault-free ``T_min``.
 
     A plan that still fits is *kept*: its ``T_min`` online is then the planned
-    ``T_f`` itself, not a smaller minimal time, and is not called one.
+    ``T_f`` itself, not a smaller minimal time, and is not called one. A plan
+    that does not fit even without a fault, or a run without compensation, is
+    said to be so instead: no plan is "kept" there.
     """
     c, v = result.classification, result.values
     limits = f"(T_f = {v['Tf']:g} s, T_f,max = {v['Tf_max']:g} s)"
     free = seconds(c.T_min_fault_free)
+    if not c.plan_feasible:
+        return (f"<b>plan infeasible</b>: even without a fault the transfer needs <b>T_min</b> {free} "
+                f"&gt; T_f {limits}")
+    if not v["ftc"]:
+        seen = "no fault detected" if not c.detected else "the faults are not compensated"
+        return f"<b>FTC off</b>: {seen}; <b>T_min</b> {free} without faults {limits}"
     if not c.detected:
         return f"<b>no fault</b> detected; <b>T_min</b> {free} {limits}"
     if c.fault_class == ftc_core.ACCOMMODABLE:             # as the timeline's "plan kept"
         return f"<b>plan kept</b> with the faults, arrival {c.arrival:.2f} s; <b>T_min</b> {free} without {limits}"
+    if c.fault_class == ftc_core.DYNAMICALLY_SEVERE:       # T_min counts from t_start; the plan keeps a margin
+        plan = "the adapted plan" if result.sim.replanned else "the proposed plan"
+        return (f"<b>T_min</b> {seconds(c.T_min)} with the faults (arrival ≥ "
+                f"{v['t_start'] + c.T_min:.2f} s from t_start = {v['t_start']:g} s; {plan} keeps a "
+                f"{REPLAN_MARGIN:.0%} margin: arrival {c.arrival:.2f} s), {free} without {limits}")
     return f"<b>T_min</b> {seconds(c.T_min)} with the faults, {free} without {limits}"
 
 
+def cut_samples(sim) -> tuple[int, int]:
+    """Samples of ``sim`` where ``u1'``, ``u2'`` lie beyond their limits ``±S1``, ``±S2``."""
+    S = np.array([sim.params["S1"], sim.params["S2"]])
+    outside = np.abs(sim.u_free) > S
+    return int(outside[:, 0].sum()), int(outside[:, 1].sum())
+
+
 def verdict_words(result: Result) -> str:
-    """The observed outcome in a few words, e.g. ``"observed: saturated, u' cut 35 % of the time"``."""
-    o = result.outcome
+    """The observed outcome in a few words, e.g. ``"observed: saturated, u' cut 35 % of the time"``;
+    for a run that diverged, ``"FAILED — diverged at t = 8.44 s: F1 reached 0 ..."``."""
+    o, sim = result.outcome, result.sim
+    if sim.status != "ok":
+        return f"FAILED — diverged at t = {sim.diverged_at:.2f} s: {sim.reason}"
     if o.verdict == ftc_core.TRACKED:
-        return "observed: tracked"
+        touched = [f"u{i + 1}' beyond ±S{i + 1} on {n} sample{'s' if n > 1 else ''}"
+                   for i, n in enumerate(cut_samples(sim)) if n]
+        return "observed: tracked" + (f" ({', '.join(touched)}, under one window)" if touched else "")
     if o.verdict == ftc_core.SATURATED:
         share = f"{o.saturated_share:.0%}" if o.saturated_share >= 0.1 else f"{o.saturated_share:.1%}"
         return f"observed: saturated, u' cut {share} of the time"
     if o.final_error is not None:
         return f"observed: failed, target missed by {o.final_error:.2f}"
     return "observed: failed"
+
+
+def comparison_words(result: Result | None) -> str:
+    """What the replanning comparison (Fig. 7) shows of ``result``: where each free input of the
+    replanned and of the original plan leaves its limits (``None``: nothing replanned yet)."""
+    legend = ("Dashed: the free inputs of the original plan; solid: of the adapted one; dotted: the limits.")
+    if result is None or not result.replanned:
+        return f"**With vs. without replanning** (Fig. 7), filled by *Apply replanning*. {legend}"
+    head = f"**With vs. without replanning** (Fig. 7). {legend} "
+    if not result.sim.replanned:
+        return head + "No adaptation was applied: both follow the original plan."
+    Ts = result.values["Ts"]
+    mine, theirs = cut_samples(result.sim), cut_samples(result.unadapted)
+    if not any(mine):
+        if any(theirs):
+            return head + ("Replanning keeps *u'* inside the limits, where the original plan leaves them for "
+                           + _durations(theirs, Ts) + ".")
+        return head + "Neither plan's *u'* leaves the limits."
+    effect = ("replanning shortens the cut, it does not remove it" if sum(mine) < sum(theirs)
+              else "replanning does not shorten the cut")
+    return head + (f"*u'* outside the limits: replanned {_durations(mine, Ts)}; original plan "
+                   f"{_durations(theirs, Ts) if any(theirs) else 'never'} ({effect}).")
+
+
+def _durations(counts: tuple[int, int], Ts: float) -> str:
+    return " and ".join(f"u{i + 1}' {n * Ts:.3g} s" for i, n in enumerate(counts) if n)
 
 
 def disagreement(result: Result) -> str:
@@ -103,9 +155,14 @@ def disagreement(result: Result) -> str:
     return ""
 
 
-def _action(event, applied: bool) -> str:
+def _action(event, applied: bool, result: Result) -> str:
+    c, v = result.classification, result.values
+    if not v["ftc"]:
+        return "none: FTC off, the fault is not compensated"
     verb = "" if applied else "proposed: "
     if event.fault_class == ftc_core.ACCOMMODABLE:
+        if not c.plan_feasible:
+            return f"plan kept, though it saturates even without a fault (needs T_f ≥ {seconds(c.T_min_fault_free)})"
         return "plan kept"
     if event.fault_class == ftc_core.DYNAMICALLY_SEVERE:
         return f"{verb}arrival postponed to {event.arrival:.1f} s"
@@ -119,5 +176,5 @@ def timeline_rows(result: Result) -> list[dict]:
     c = result.classification
     applied = result.sim.replanned or result.replanned
     return [{"event": i + 1, "t_d": ev.t_d, "t_r": ev.t_r, "Fa_hat": tuple(float(a) for a in ev.Fa_hat),
-             "class": ev.fault_class, "action": _action(ev, applied),
+             "class": ev.fault_class, "action": _action(ev, applied, result),
              "decisive": ev is c.decisive} for i, ev in enumerate(c.events)]

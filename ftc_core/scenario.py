@@ -149,7 +149,7 @@ class Scenario(param.Parameterized):
                                doc="Fault estimator: a discrete form of (10)-(11), 'kernel' (one kernel for "
                                    "every term), 'literal' (shows the algebraic loop), 'jacobi1' (the Jacobi "
                                    "N = 1 differentiator: less delay, more noise) or 'savgol' (Savitzky-Golay "
-                                   "slope at the newest sample: no delay, most noise); or 'ekf' (an extended "
+                                   "slope at the newest sample: the shortest delay, most noise); or 'ekf' (an extended "
                                    "Kalman filter on the state and the faults, as fast as 'kernel').")
     family = param.Selector(default="bezier", objects=list(FAMILIES), label="Reference family",
                             doc="Shape of the rest-to-rest reference: 'bezier' (9) or 'quintic' "

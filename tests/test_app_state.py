@@ -125,12 +125,38 @@ def test_out_of_bounds_sets_message(state):
     assert state.result is good and state.scenario.fa1 == 0.3 and state.scenario.fa2 == -0.2   # nothing half-applied
 
 
-def test_diverged_run_is_rolled_back(state):
-    good = state.result
-    assert not state.update(fa1=-0.95, ta1=0.5, fa2=0.0)
-    assert "diverged" in state.message
-    assert state.result is good
-    assert (state.scenario.fa1, state.scenario.ta1, state.scenario.fa2) == (0.3, 4.0, -0.2)
+def test_a_diverged_run_is_shown_not_refused(state):
+    # issue 18, item 2: a run that diverges is a result: kept in the scenario, shown up to its divergence
+    assert state.update(fa1=-0.95, ta1=0.5, fa2=0.0)
+    assert state.message == ""
+    r = state.result
+    assert r.complete and r.sim.status == "diverged" and r.outcome.verdict == ftc_core.FAILED
+    assert (state.scenario.fa1, state.scenario.ta1, state.scenario.fa2) == (-0.95, 0.5, 0.0)
+    assert r.values["fa1"] == -0.95 and r.sim.t[-1] < r.sim.diverged_at      # the record stops there
+
+
+def test_a_link_that_diverges_keeps_all_its_values(state):
+    # issue 18, item 2: ?fa2=0.5&ta2=3&fa1=0.1&ta1=12 lost all four values, the harmless fa1=0.1 too
+    state.apply_each({"fa2": 0.5, "ta2": 3.0, "fa1": 0.1, "ta1": 12.0})
+    assert state.message == ""
+    assert {k: state.result.values[k] for k in ("fa2", "ta2", "fa1", "ta1")} == \
+        {"fa2": 0.5, "ta2": 3.0, "fa1": 0.1, "ta1": 12.0}
+    assert state.result.sim.diverged_at == pytest.approx(8.44, abs=0.01)
+
+
+def test_a_link_names_the_invalid_value_and_keeps_the_rest(state):
+    state.apply_each({"fa2": 0.5, "ta2": 3.0, "fa1": 100.0, "ta1": 12.0})
+    assert "F_a,1" in state.message and "fa2" not in state.message
+    assert (state.scenario.fa2, state.scenario.ta2, state.scenario.ta1, state.scenario.fa1) == (0.5, 3.0, 12.0, 0.3)
+
+
+@pytest.mark.parametrize("values", [{"fa2": 0.6}, {"loss1": 0.99}, {"loss2": 0.99}, {"F2_target": 5.0},
+                                    {"S1": 0.1}, {"S2": 0.1}])
+def test_the_slider_ends_that_diverge_show_their_run(state, values):
+    # issue 18, item 2: six slider ends were refused with "run diverged ... back to ..."
+    assert state.update(**values) and state.message == ""
+    r = state.result
+    assert r.sim.status == "diverged" and all(r.values[k] == v for k, v in values.items())
 
 
 def test_rejection_fires_the_event(state):
@@ -140,12 +166,12 @@ def test_rejection_fires_the_event(state):
     assert len(fired) == 1
 
 
-def test_diverging_click_keeps_the_target(state):
-    # issue 7, item 6: a click that would diverge leaves the target (and its marker) where it was
-    assert not state.set_target(1.25, 5.0)                   # u2* far beyond S2: F1 is driven to 0
-    assert "diverged" in state.message and "Back to" in state.message
-    assert (state.scenario.F1_target, state.scenario.F2_target) == (2.0, 2.5)
-    assert (state.result.values["F1_target"], state.result.values["F2_target"]) == (2.0, 2.5)
+def test_a_click_on_a_diverging_target_shows_its_run(state):
+    # issue 18, item 2 (it was issue 7, item 6: refused): the target moves and the run shows where it failed
+    assert state.set_target(1.25, 5.0)                       # u2* far beyond S2: F1 is driven to 0
+    assert state.message == ""
+    assert (state.scenario.F1_target, state.scenario.F2_target) == (1.25, 5.0)
+    assert state.result.values["F2_target"] == 5.0 and state.result.sim.status == "diverged"
 
 
 def test_unexpected_failure_is_a_message(state, monkeypatch):
@@ -448,14 +474,14 @@ def test_a_stale_result_is_never_published(served):
     assert 0.11 not in shown and shown[-1] == 0.22
 
 
-def test_a_diverging_latest_change_is_rolled_back_in_the_background(served):
+def test_a_diverging_latest_change_is_shown_in_the_background(served):
     state, pool, doc = served
-    good = state.result
-    assert state.update(F1_target=1.25, F2_target=5.0)        # accepted for computing ...
+    assert state.update(F1_target=1.25, F2_target=5.0)
     pool.run_next()
     run_loop(doc)
-    assert "diverged" in state.message                        # ... refused once it diverged
-    assert state.result is good and (state.scenario.F1_target, state.scenario.F2_target) == (2.0, 2.5)
+    assert state.message == "" and state.result.sim.status == "diverged"
+    assert (state.scenario.F1_target, state.scenario.F2_target) == (1.25, 5.0) == \
+        (state.result.values["F1_target"], state.result.values["F2_target"])
     assert not state.updating_run and not state.updating_regions
 
 
@@ -596,3 +622,27 @@ def test_regions_that_fail_do_not_let_their_run_show_later(served, monkeypatch):
     run_loop(doc, timeouts=True)                             # the run's wait ends
     assert "no regions" in state.message and state.scenario.fa1 == 0.3
     assert state.result.values["fa1"] == 0.3 == state.scenario.fa1   # what is plotted is what is set
+
+
+# --- issue 18, item 1: the regions follow the reference family ------------------------------------------------
+def test_the_regions_follow_the_reference_family():
+    # ?family=quintic&Tf=4&fa1=0&fa2=0: the page's quintic map was the Bezier map
+    from app.compute import compute_region
+    from app.views.regions import RegionsView
+
+    state = DashboardState()
+    assert state.update(family="quintic", Tf=4.0, fa1=0.0, fa2=0.0)
+    region = state.result.region
+    G1, G2 = np.meshgrid(region.F1, region.F2)
+    lo, hi = ftc_core.nominal_limits(state.scenario)
+    quintic = ftc_core.min_transfer_time((1.0, 2.0), G1, G2, lo, hi, family=ftc_core.QUINTIC)
+    bezier = ftc_core.min_transfer_time((1.0, 2.0), G1, G2, lo, hi, family=ftc_core.BEZIER)
+    assert np.array_equal(region.T_min, quintic) and np.array_equal(region.T_min_fault_free, quintic)
+    assert not np.array_equal(region.T_min, bezier)
+    T = ftc_core.min_transfer_time((1.0, 2.0), 2.0, 2.5, lo, hi, family=ftc_core.QUINTIC)
+    assert T == pytest.approx(3.37, abs=0.01) and state.result.classification.fault_class == ftc_core.NO_FAULT
+    view = RegionsView(state=state)
+    assert "quintic" in view.caption.object and "Bézier" not in view.caption.object
+    assert np.array_equal(compute_region(state.scenario.copy(family="bezier"), (0, 0)).T_min, bezier)
+    state.set_target(2.5, 2.0)                                # the click: the quintic map, after it too
+    assert state.result.region.family == "quintic" and state.scenario.family == "quintic"

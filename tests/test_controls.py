@@ -7,7 +7,8 @@ import pytest
 
 from app.controls import ADVANCED, SECTIONS, Controls, step_format
 from app.state import DashboardState
-from app.widgets import ReleaseSlider
+from app.export import run_csv
+from app.widgets import ReleaseSlider, WholeNumberInput
 from ftc_core import Scenario
 
 
@@ -31,7 +32,7 @@ def test_every_widget_shows_its_parameters_label():
         assert widget.value == getattr(controls.state.scenario, name)
         if isinstance(widget, ReleaseSlider):
             assert widget.format == step_format(p.step, p.default)
-    assert isinstance(controls.widgets["seed"], pn.widgets.IntInput)
+    assert isinstance(controls.widgets["seed"], WholeNumberInput)
     assert controls.widgets["ftc"].label == "Fault compensation (FTC): on"
 
 
@@ -68,11 +69,49 @@ def test_ranges_follow_the_other_parameters():
 def test_a_refused_release_puts_the_slider_back():
     controls = Controls(state=DashboardState())
     w, state = controls.widgets, controls.state
-    release(w["F2_target"], 5.0)                                # u2* far beyond S2: F1 driven to 0, diverges
-    assert "diverged" in state.message
-    assert w["F2_target"].value == state.scenario.F2_target == state.result.values["F2_target"] == 2.5
+    release(w["F2_target"], 5.0)                                # diverges: shown, not refused (issue 18, item 2)
+    assert state.message == "" and state.result.sim.status == "diverged"
+    assert w["F2_target"].value == state.scenario.F2_target == state.result.values["F2_target"] == 5.0
     state.update(Tf=30.0)                                       # beyond T_end - t_start: refused
     assert "Desired transfer time T_f [s]" in state.message and w["Tf"].value == 6.0
+
+
+@pytest.mark.parametrize("name, dragged, kept", [("fa2", -0.020000000000000018, -0.02), ("fa1", 0.3999999999999999, 0.4),
+                                                 ("noise", 0.013000000000000001, 0.013), ("Ts", 0.0024000000000000002, 0.0024)])
+def test_a_slider_value_enters_on_its_steps_grid(name, dragged, kept):
+    # issue 18, item 3: a mouse drag wrote ?fa2=-0.020000000000000018 into the scenario, the URL and the CSV
+    controls = Controls(state=DashboardState())
+    w, state = controls.widgets, controls.state
+    release(w[name], dragged)
+    assert state.message == ""
+    assert repr(state.scenario.param.values()[name]) == repr(kept) == repr(state.result.values[name])
+    assert w[name].value == kept
+    assert f"# {name} = {kept!r}\n" in run_csv(state.result).getvalue()
+
+
+@pytest.mark.parametrize("typed", [-5, 4294967296, 1.5])
+def test_a_number_box_never_shows_what_the_scenario_does_not_hold(typed):
+    # issue 18, item 4: -5 or 4294967296 stayed in the seed box while the scenario kept 0, with no message
+    controls = Controls(state=DashboardState())
+    box, state = controls.widgets["seed"], controls.state
+    box.value = typed
+    assert state.scenario.seed == 0 and box.value == 0
+    assert "Noise seed" in state.message and "whole number in [0, 4294967295]" in state.message
+    box.value = 7.0                                             # a whole number, as the browser's box sends it
+    assert state.scenario.seed == 7 and isinstance(state.scenario.seed, int) and state.message == ""
+
+
+@pytest.mark.parametrize("typed", [1000, 1, -3, 2.5])
+def test_the_campaign_boxes_hold_only_what_they_run(typed):
+    # issue 18, item 4: "points per axis" 1000, 1, -3: the box showed it, the info said 121 cases
+    from app.views.campaign import CampaignView
+
+    view = CampaignView(state=DashboardState())
+    view.points.value = typed
+    assert view.points.value == 11 and len(view.campaign()) == 121
+    assert f"Points per axis = {typed:g} is not allowed: it must be a whole number in [2, 25]" in view.info.object
+    view.points.value = 3
+    assert len(view.campaign()) == 9 and "9 cases" in view.info.object
 
 
 def test_toggle_turns_ftc_off_and_says_so():

@@ -31,7 +31,7 @@ from app.post import SessionPost
 from app.ranges import slider_range
 from app.state import DashboardState
 from app.style import CLASS_COLORS, TEXT_STYLE, VERDICT_COLORS, explained
-from app.widgets import HTML, Markdown
+from app.widgets import HTML, Markdown, WholeNumberInput, whole_number
 from ftc_core import FAULT_CLASSES, VERDICTS, Scenario
 from ftc_core.campaign import CATEGORIES, Campaign, CampaignResult, local_pool
 
@@ -115,10 +115,11 @@ class CampaignView(pn.viewable.Viewer):
         self.y = pn.widgets.Select(label="Vary along y", options=options, value="fa2", sizing_mode="stretch_width")
         self.x_span = pn.widgets.RangeSlider(label="x from, to", sizing_mode="stretch_width")   # not the label:
         self.y_span = pn.widgets.RangeSlider(label="y from, to", sizing_mode="stretch_width")   # one slider each
-        self.points = pn.widgets.IntInput(label="Points per axis", value=DEFAULT_POINTS, start=2, end=MAX_POINTS,
-                                          sizing_mode="stretch_width", css_classes=["ftc-campaign-points"])
-        self.seeds = pn.widgets.IntInput(label="Noise seeds per cell", value=1, start=1, end=MAX_SEEDS,
-                                         sizing_mode="stretch_width", css_classes=["ftc-campaign-seeds"])
+        self.points = WholeNumberInput(label="Points per axis", value=DEFAULT_POINTS, step=1,
+                                       sizing_mode="stretch_width", css_classes=["ftc-campaign-points"])
+        self.seeds = WholeNumberInput(label="Noise seeds per cell", value=1, step=1,
+                                      sizing_mode="stretch_width", css_classes=["ftc-campaign-seeds"])
+        self._counts = {self.points: (2, MAX_POINTS, DEFAULT_POINTS), self.seeds: (1, MAX_SEEDS, 1)}   # lo, hi, held
         self.run_button = pn.widgets.Button(label="Run campaign", color="primary", sizing_mode="stretch_width")
         self.cancel_button = pn.widgets.Button(label="Cancel", color="light", disabled=True,
                                                sizing_mode="stretch_width")
@@ -131,7 +132,7 @@ class CampaignView(pn.viewable.Viewer):
         self.x.param.watch(lambda _e: self._reset_span(self.x, self.x_span), "value")
         self.y.param.watch(lambda _e: self._reset_span(self.y, self.y_span), "value")
         for w in (self.points, self.seeds):
-            w.param.watch(lambda _e: self._check_budget(), "value")
+            w.param.watch(lambda e: self._count_entered(e.obj, e.new), "value")
         self._reset_span(self.x, self.x_span)
         self._reset_span(self.y, self.y_span)
         self._stop = threading.Event()
@@ -157,11 +158,12 @@ class CampaignView(pn.viewable.Viewer):
     # -- the campaign ------------------------------------------------------------
     def campaign(self) -> Campaign:
         """The campaign the widgets describe, around the current scenario."""
-        vary = {w.value: np.linspace(*span.value, self.points.value) for w, span in
+        points, seeds = (self._counts[w][2] for w in (self.points, self.seeds))
+        vary = {w.value: np.linspace(*span.value, points) for w, span in
                 ((self.x, self.x_span), (self.y, self.y_span))}
         if self.x.value == self.y.value:
             raise ValueError("choose two different parameters")
-        return Campaign(self.state.scenario.copy(), vary=vary, seeds=range(self.seeds.value))
+        return Campaign(self.state.scenario.copy(), vary=vary, seeds=range(seeds))
 
     def start(self) -> None:
         """Run the campaign the widgets describe: in the background on a server, else here and now."""
@@ -223,8 +225,23 @@ class CampaignView(pn.viewable.Viewer):
         self.cancel_button.disabled = not running
         self._check_budget()
 
+    def _count_entered(self, box: WholeNumberInput, value) -> None:
+        """A number typed in the points or seeds box: held if it is a whole number in the box's range,
+        else refused with the reason, and the box shows the number held again."""
+        lo, hi, held = self._counts[box]
+        try:
+            n = whole_number(value, box.label, lo, hi)
+        except ValueError as exc:
+            if value != held:
+                box.value = held                       # comes back here, with the number held
+                self.info.object = f"{exc}; back to {held}."
+            return
+        self._counts[box] = (lo, hi, n)
+        self._check_budget()
+
     def _check_budget(self) -> None:
-        n = self.points.value ** 2 * self.seeds.value
+        points, seeds = (self._counts[w][2] for w in (self.points, self.seeds))
+        n = points ** 2 * seeds
         over = n > CAMPAIGN_BUDGET
         self.run_button.disabled = self.running or over
         if over:

@@ -21,6 +21,15 @@ BACKGROUND = Blues256[40:230]                                      # T_min shadi
 MOVE_COLOR = "#CC79A7"                                             # arrow to the proposed target
 LABEL_WIDTH = 0.1        # share of the plot's width that a contour label "12.5 s" takes at 1024 px, right of its point
 SHORT_NAMES = dict(zip(CLASS_NAMES, ("accommodable", "dyn. severe", "severe")))   # legend: fits 2 columns
+FAMILY_WORDS = {"bezier": "Bézier transfer (9)", "quintic": "C2 quintic transfer"}   # Scenario.family
+
+
+def regions_explanation(family: str) -> str:
+    """The regions' caption for transfers of reference family ``family`` (``Scenario.family``)."""
+    return ("**Reachable regions** (Fig. 5). Each curve encloses the targets that the "
+            f"{FAMILY_WORDS.get(family, family + ' transfer')} reaches in that time without saturating, "
+            "with the limits shifted by the *estimated* fault. Grey dashed: the fault-free region at *T_f*. "
+            "Shading: minimal transfer time *T_min*. **Click in the plane to move the target.**")
 
 
 def level_labels(lines: dict[str, list], avoid: list[tuple[float, float]], corner: tuple[float, float],
@@ -90,11 +99,6 @@ class RegionsView(pn.viewable.Viewer):
 
     state = param.ClassSelector(class_=DashboardState)
 
-    explanation = ("**Reachable regions** (Fig. 5). Each curve encloses the targets that the Bézier "
-                   "transfer (9) reaches in that time without saturating, with the limits shifted "
-                   "by the *estimated* fault. Grey dashed: the fault-free region at *T_f*. Shading: "
-                   "minimal transfer time *T_min*. **Click in the plane to move the target.**")
-
     def __init__(self, **params):
         super().__init__(**params)
         p = make_figure("regions_fig", "Reachable regions from the start point", "target F1(T_f) [rad/s]",
@@ -137,10 +141,11 @@ class RegionsView(pn.viewable.Viewer):
                                   background_fill_alpha=0.75, name="regions_target_label")
         p.add_layout(self.target_label)
         # legend keys drawn from one point outside the data, so a symbol shows while the data is empty
+        kinds = (*CLASS_NAMES, INFEASIBLE)
         keys = [p.scatter([np.nan], [np.nan], marker=CLASS_MARKERS[c], size=16, fill_color=CLASS_COLORS[c],
-                          line_color="black") for c in CLASS_NAMES]
-        p.legend[0].items.extend(LegendItem(label=SHORT_NAMES[c], renderers=[r])
-                                 for c, r in zip(CLASS_NAMES, keys))
+                          line_color="black") for c in kinds]
+        p.legend[0].items.extend(LegendItem(label=SHORT_NAMES.get(c, c), renderers=[r])
+                                 for c, r in zip(kinds, keys))
         p.legend[0].items.append(LegendItem(label="new target",
                                             renderers=[p.scatter([np.nan], [np.nan], size=18, **star)]))
         style_legend(p, place="below", ncols=2)
@@ -150,7 +155,9 @@ class RegionsView(pn.viewable.Viewer):
         # it moves the target as well, so that two quick clicks end at the second point
         p.on_event(Tap, self._on_tap)
         p.on_event(DoubleTap, self._on_tap)
-        self._layout = explained(pn.pane.Bokeh(p, sizing_mode="stretch_width"), text=self.explanation)
+        family = self.state.scenario.family if self.state.result is None else self.state.result.values["family"]
+        self._layout = explained(pn.pane.Bokeh(p, sizing_mode="stretch_width"), text=regions_explanation(family))
+        self.caption = self._layout[-1]
         if self.state.result is not None:
             self.refresh()
 
@@ -172,6 +179,7 @@ class RegionsView(pn.viewable.Viewer):
         v, c = result.values, result.classification
         F1, F2 = region.F1, region.F2
         p = self.figure
+        self.caption.object = regions_explanation(region.family)
         p.x_range.start, p.x_range.end = float(F1[0]), float(F1[-1])
         p.y_range.start, p.y_range.end = float(F2[0]), float(F2[-1])
         top = max(region.levels)

@@ -16,6 +16,9 @@ from app.compute import Result
 from app.state import DashboardState
 from app.style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, add_hover, explained, make_figure,
                        style_legend, update_range)
+from app.words import comparison_words
+
+DIVERGED_COLOR = "#a50026"
 
 
 def padded(a: np.ndarray, n: int) -> np.ndarray:
@@ -43,9 +46,19 @@ class TimeSeriesView(pn.viewable.Viewer):
         self.figure = make_figure(f"{self.name_prefix}_fig", self.title, "time t [s]", self.y_label,
                                   x_range=self.x_range, y_range=Range1d(-1, 1))
         self.draw(self.figure)
+        # where a run diverged: its record stops there (marked in every time-series view)
+        self.diverged = Span(dimension="height", line_color=DIVERGED_COLOR, line_width=3, location=0,
+                             visible=False, name=f"{self.name_prefix}_diverged")
+        self.diverged_label = Label(x=0, y=48, y_units="screen", text="", x_offset=-4, text_align="right",
+                                    text_font_size="12pt", text_font_style="bold", text_color=DIVERGED_COLOR,
+                                    background_fill_color="white", background_fill_alpha=0.85, visible=False,
+                                    name=f"{self.name_prefix}_diverged_label")
+        self.figure.add_layout(self.diverged)
+        self.figure.add_layout(self.diverged_label)
         style_legend(self.figure, place="below", ncols=3)
         self._pane = pn.pane.Bokeh(self.figure, sizing_mode="stretch_width")
         self._layout = explained(self._pane, text=self.explanation)
+        self.caption = self._layout[-1]
         self._drawn = None                   # the run whose series the source holds
         if self.state.result is not None:
             self.refresh()
@@ -87,6 +100,11 @@ class TimeSeriesView(pn.viewable.Viewer):
             self.source.data = {k: np.asarray(v, dtype=np.float32) for k, v in {"t": t, **cols}.items()}
         elif len(self.source.data["t"]):
             self.source.data = {k: np.array([], dtype=np.float32) for k in self.source.data}
+        at = result.sim.diverged_at if self.shows(result) else None
+        self.diverged.visible = self.diverged_label.visible = at is not None
+        if at is not None:
+            self.diverged.location = self.diverged_label.x = float(at)
+            self.diverged_label.text = f"diverged at {at:.2f} s"
         self.annotate(result)
 
     def __panel__(self):
@@ -109,13 +127,16 @@ def _limit_lines(p, name: str) -> ColumnDataSource:
     return limits
 
 
-def _show_limits(limits: ColumnDataSource, figure, v: dict) -> None:
-    """Move the limit lines to the run's ``S1``, ``S2`` and ``T_end``; fit the y range to them."""
+def _show_limits(limits: ColumnDataSource, figure, v: dict, *curves: np.ndarray) -> None:
+    """Move the limit lines to the run's ``S1``, ``S2`` and ``T_end``; fit the y range to them and
+    to every plotted curve in ``curves`` (none is cut out of view)."""
     T = float(v["T_end"])
     limits.data = {"t": [0.0, T], "hi1": [v["S1"]] * 2, "lo1": [-v["S1"]] * 2,
                    "hi2": [v["S2"]] * 2, "lo2": [-v["S2"]] * 2}
     S = max(v["S1"], v["S2"])
-    update_range(figure.y_range, -1.6 * S, 1.6 * S, shrink=0.9)
+    lo, hi = _finite_bounds(*curves, [-1.4 * S, 1.4 * S])
+    pad = 0.08 * (hi - lo)
+    update_range(figure.y_range, lo - pad, hi + pad, shrink=0.9)
 
 
 def _finite_bounds(*arrays) -> tuple[float, float]:
@@ -222,7 +243,8 @@ class InputsView(TimeSeriesView):
         return {"u1": sim.u[:, 0], "u2": sim.u[:, 1], "u1_free": sim.u_free[:, 0], "u2_free": sim.u_free[:, 1]}
 
     def annotate(self, result):
-        _show_limits(self.limits, self.figure, result.values)
+        sim = result.sim
+        _show_limits(self.limits, self.figure, result.values, sim.u, sim.u_free)
 
 
 class FaultsView(TimeSeriesView):
@@ -265,9 +287,7 @@ class ComparisonView(TimeSeriesView):
     name_prefix = "compare"
     title = "u': replanned vs. original plan"
     y_label = "free input u'"
-    explanation = ("**With vs. without replanning** (Fig. 7), filled by *Apply replanning*. Dashed: the "
-                   "free inputs of the original plan; solid: of the adapted one. Replanning keeps *u'* "
-                   "inside the dotted limits where the original plan would be cut by the saturation.")
+    explanation = comparison_words(None)
 
     def columns(self):
         return ["u1_with", "u2_with", "u1_without", "u2_without"]
@@ -292,7 +312,9 @@ class ComparisonView(TimeSeriesView):
                 "u1_without": padded(base.u_free[:, 0], n), "u2_without": padded(base.u_free[:, 1], n)}
 
     def annotate(self, result):
-        _show_limits(self.limits, self.figure, result.values)
+        curves = (result.sim.u_free, result.unadapted.u_free) if result.replanned else ()
+        _show_limits(self.limits, self.figure, result.values, *curves)
+        self.caption.object = comparison_words(result)
         if result.replanned:
             self.figure.title.text = self.title
         else:
