@@ -45,6 +45,9 @@ def run_csv(result: Result) -> io.StringIO:
         buf.write(f"# event {r['event']}: t_d = {r['t_d']:.4f}, t_r = {r['t_r']:.4f}, "
                   f"Fa_hat = ({r['Fa_hat'][0]:.4f}, {r['Fa_hat'][1]:.4f}), class = {r['class']}, "
                   f"action = {r['action']}{', decisive' if r['decisive'] else ''}\n")
+    sim = result.sim
+    buf.write(f"# status = {sim.status}\n" + (f"# diverged_at = {sim.diverged_at}\n# reason = {sim.reason}\n"
+                                              if sim.diverged_at is not None else ""))
     buf.write(f"# verdict = {o.verdict}\n# saturated_share = {o.saturated_share}\n# final_error = {o.final_error}\n"
               f"# outcome = {o.reason}\n# badge = {badge_text(result)} | {verdict_words(result)}\n")
     note = disagreement(result)

@@ -32,7 +32,8 @@ def whole_number(value, label: str, lo: int, hi: int) -> int:
     """``value`` as an ``int`` in ``[lo, hi]``; ``ValueError`` naming ``label`` and the range otherwise."""
     ok = isinstance(value, (int, float)) and float(value).is_integer() and lo <= value <= hi
     if not ok:
-        shown = f"{value:g}" if isinstance(value, (int, float)) else repr(value)
+        shown = (repr(value) if not isinstance(value, (int, float)) else
+                 str(int(value)) if float(value).is_integer() else f"{value:g}")
         raise ValueError(f"{label} = {shown} is not allowed: it must be a whole number in [{lo}, {hi}]")
     return int(value)
 

@@ -3,8 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 import panel as pn
+import param
 import pytest
 from bokeh.document import Document
+from bokeh.models import Range1d
 from panel.io.state import set_curdoc
 
 import app.compute as compute_module
@@ -646,3 +648,76 @@ def test_the_regions_follow_the_reference_family():
     assert np.array_equal(compute_region(state.scenario.copy(family="bezier"), (0, 0)).T_min, bezier)
     state.set_target(2.5, 2.0)                                # the click: the quintic map, after it too
     assert state.result.region.family == "quintic" and state.scenario.family == "quintic"
+
+
+# --- issue 18, items 2 and 6: what the plots show ----------------------------------------------------------------
+def test_a_diverged_run_is_cut_and_marked_where_it_diverged():
+    from app.views.timeseries import InputsView, OutputsView
+
+    state = DashboardState()
+    assert state.update(fa2=0.5, ta2=3.0, fa1=0.1, ta1=12.0)
+    at = state.result.sim.diverged_at
+    for cls in (OutputsView, InputsView):
+        view = cls(state=state, x_range=Range1d(0, 1))
+        assert view.diverged.visible and view.diverged.location == at
+        assert view.diverged_label.text == f"diverged at {at:.2f} s"
+        assert max(view.source.data["t"]) < at                      # the plots stop there
+    assert state.update(fa1=0.3, ta1=4.0, fa2=-0.2, ta2=10.0)      # a run that does not diverge: no marker
+    assert not view.diverged.visible
+
+
+@pytest.mark.parametrize("values, view_name, column", [({"Tf": 3.0}, "InputsView", "u2_free"),
+                                                        (PRESETS["figs_6_7"].values, "ComparisonView", "u1_without")])
+def test_the_inputs_range_never_cuts_a_curve(values, view_name, column):
+    # issue 18, item 6: +-1.6 S cut u2' = 1.83 at Tf = 3 and the original u1' = 2.24 of Figs. 6-7
+    import app.views.timeseries as ts
+
+    state = DashboardState()
+    assert state.update(**values)
+    view = getattr(ts, view_name)(state=state, x_range=Range1d(0, 1))
+    y = np.asarray(view.source.data[column], dtype=float)
+    peak = np.nanmax(np.abs(y))
+    assert peak > 1.6 * max(state.scenario.S1, state.scenario.S2)    # the case of the issue
+    assert view.figure.y_range.start < np.nanmin(y) and np.nanmax(y) < view.figure.y_range.end
+
+
+def test_the_regions_legend_shows_the_plan_infeasible_marker():
+    from app.style import CLASS_MARKERS, INFEASIBLE
+    from app.views.regions import RegionsView
+
+    view = RegionsView(state=DashboardState())
+    items = {getattr(item.label, "value", None): item for item in view.figure.legend[0].items}
+    assert INFEASIBLE in items
+    assert items[INFEASIBLE].renderers[0].glyph.marker == CLASS_MARKERS[INFEASIBLE]
+
+
+def test_the_confusion_counts_are_readable_on_their_cells():
+    # issue 18, item 6: black counts on the darkest blue cells
+    import holoviews as hv
+    from bokeh.models import ColumnDataSource
+    from test_campaign import synthetic
+
+    from app.views.campaign import CampaignView, count_ink
+
+    view = CampaignView(state=DashboardState())
+    # 9 runs accommodable and tracked, 1 severe and failed, of 10 cases
+    result = synthetic({"offline_class": [0] * 9 + [2], "verdict": [0] * 9 + [2]},
+                       {"fa1": list(np.linspace(0, 0.4, 5)), "fa2": [0.0, 0.1]})
+    with param.edit_constant(view):
+        view.result = result
+    fig = hv.render(view._confusion_element())
+    sources = {m.name: m.data for m in fig.select({"type": ColumnDataSource}) if m.name}
+    white, black = (sources[f"campaign_counts_{ink}"] for ink in ("white", "black"))
+    assert list(white["runs"]) == ["9"]                             # the darkest cell
+    assert "1" in list(black["runs"]) and "0" in list(black["runs"])
+    assert count_ink(0, 9) == "black" and count_ink(9, 9) == "white"
+
+
+def test_the_csv_of_a_diverged_run_says_where_it_stops():
+    state = DashboardState()
+    state.apply_each({"fa2": 0.5, "ta2": 3.0, "fa1": 0.1, "ta1": 12.0})
+    text = run_csv(state.result).getvalue()
+    sim = state.result.sim
+    assert "# status = diverged\n" in text and f"# diverged_at = {sim.diverged_at}\n" in text
+    assert "# fa1 = 0.1\n" in text and "FAILED \u2014 diverged at t = 8.44 s" in text
+    assert text.count("\n") - sum(line.startswith("#") for line in text.splitlines()) == len(sim.t) + 1

@@ -25,6 +25,7 @@ import numpy as np
 import panel as pn
 import param
 from bokeh.models import CustomJSHover
+from holoviews.plotting.util import process_cmap
 
 from app.compute import scenario_values
 from app.post import SessionPost
@@ -89,8 +90,25 @@ def _name_map(plot, element) -> None:
                                                          "return value >= 0 ? n[value] : 'none';")}
 
 
+CONFUSION_CMAP = process_cmap("Blues", 256)     # light (no run) to dark (most runs)
+
+
+def count_ink(count: float, top: float) -> str:
+    """Text colour of a count on its confusion-matrix cell (coloured ``count / top`` along
+    :data:`CONFUSION_CMAP`): white on dark cells, black on light ones, by the cell's relative luminance."""
+    hex_ = CONFUSION_CMAP[min(255, int(round(255 * count / top))) if top > 0 else 0].lstrip("#")
+    rgb = [int(hex_[k:k + 2], 16) / 255 for k in (0, 2, 4)]
+    lin = [c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in rgb]
+    luminance = 0.2126 * lin[0] + 0.7152 * lin[1] + 0.0722 * lin[2]
+    return "white" if luminance < 0.18 else "black"     # the contrast of both inks is equal near 0.18
+
+
 def _name_confusion(plot, element) -> None:
     plot.handles["source"].name = "campaign_confusion"
+
+
+def _name_labels(ink: str, plot, element) -> None:
+    plot.handles["source"].name = f"campaign_counts_{ink}"
 
 
 class CampaignView(pn.viewable.Viewer):
@@ -311,11 +329,16 @@ class CampaignView(pn.viewable.Viewer):
         table = None if self.result is None else self.result.confusion("offline_class")
         rows = [(v, c, 0 if table is None else int(table.loc[c, v])) for c in FAULT_CLASSES for v in VERDICTS]
         kdims = [hv.Dimension("verdict", values=list(VERDICTS)), hv.Dimension("offline class", values=list(FAULT_CLASSES))]
+        top = max(1, max(n for *_, n in rows))
         heat = hv.HeatMap(rows, kdims=kdims, vdims=["runs"]).opts(
-            cmap="Blues", responsive=True, height=440, colorbar=False, tools=["hover"], hooks=[_name_confusion],
-            title="runs: predicted class × verdict", xrotation=0, framewise=True)
-        labels = hv.Labels(rows, kdims=kdims, vdims=["runs"]).opts(text_font_size="14pt")
-        return heat * labels
+            cmap=CONFUSION_CMAP, clim=(0, top), responsive=True, height=440, colorbar=False, tools=["hover"],
+            hooks=[_name_confusion], title="runs: predicted class × verdict", xrotation=0, framewise=True)
+        overlay = heat
+        for ink in ("black", "white"):                # each count readable on its cell
+            mine = [r for r in rows if count_ink(r[2], top) == ink]
+            overlay = overlay * hv.Labels(mine, kdims=kdims, vdims=["runs"]).opts(
+                text_font_size="14pt", text_color=ink, hooks=[partial(_name_labels, ink)])
+        return overlay
 
     def __panel__(self):
         return self._layout

@@ -29,6 +29,7 @@ from ftc_core.compare import ESTIMATOR_COLORS, comparison_table, estimator_runs
 log = logging.getLogger(__name__)
 
 ZOOM = (-0.1, 0.4)                 # seconds around each fault step for the estimates
+FAULT_FIG_WIDTH = 280              # px: the narrowest estimate plot, its title and ticks whole
 ERROR_FLOOR = 1e-5                 # the log axis of the tracking errors starts here
 TABLE_CSS = """
 .ftc-estimators-table {border-collapse: collapse; font-size: 0.95em; margin: 4px 10px;}
@@ -137,8 +138,11 @@ class EstimatorsView(pn.viewable.Viewer):
         self.table = HTML("", stylesheets=[TABLE_CSS], css_classes=["ftc-estimators-table-pane"])
         self._generation = 0
         self._values: dict | None = None          # the scenario the shown comparison is for
-        plots = pn.Column(pn.Row(*(pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.fault_figs),
-                                 sizing_mode="stretch_width"),
+        # side by side where there is room for both, else one above the other (a 1024 px projector)
+        faults = pn.FlexBox(*(pn.Column(pn.pane.Bokeh(f, sizing_mode="stretch_width"), min_width=FAULT_FIG_WIDTH,
+                                        styles={"flex": f"1 1 {FAULT_FIG_WIDTH}px"}) for f in self.fault_figs),
+                            flex_wrap="wrap", sizing_mode="stretch_width")
+        plots = pn.Column(faults,
                           pn.pane.Bokeh(self.error_fig, sizing_mode="stretch_width"),
                           sizing_mode="stretch_width", styles={"flex": "1 1 0"}, min_width=300)
         table = pn.Column(self.table, styles={"flex": "0 0 auto"})          # as wide as its columns
@@ -148,7 +152,7 @@ class EstimatorsView(pn.viewable.Viewer):
 
     def _fault_figure(self, i: int):
         """Estimates of fault ``i`` around its step, one line per estimator, the injected fault thick."""
-        p = make_figure(f"estimators_fault{i}_fig", f"Estimates of f_a,{i} around its step",
+        p = make_figure(f"estimators_fault{i}_fig", f"Estimates of f_a,{i}",
                         f"t - T_a,{i} [s]", f"f̂_a,{i}", x_range=Range1d(*ZOOM), y_range=Range1d(-1, 1), height=260)
         true = p.line("dt", f"true{i}", source=self.faults, color="black", line_width=3, line_dash="dashed",
                       legend_label="injected")

@@ -6,8 +6,14 @@ whole answer: a new result with its regions, or a message.
 """
 from __future__ import annotations
 
+import os
 import time
 from pathlib import Path
+
+WORK_TIMEOUT_MS = float(os.environ.get("FTC_BROWSER_WORK_TIMEOUT_S", "900")) * 1000
+"""How long a test waits for the page's long work (a campaign) [ms]: a setting
+(``FTC_BROWSER_WORK_TIMEOUT_S``), generous by default, since a test asserts what the page does,
+not how fast a shared machine does it."""
 
 JS_SOURCE_LENGTH = """(name) => {
     const docs = (window.Bokeh && window.Bokeh.documents) || [];

@@ -80,3 +80,22 @@ def test_a_choice_of_estimators_and_a_stale_comparison(open_dashboard):
     page.get_by_role("button", name="Severe", exact=True).click()                # another scenario
     page.locator(".ftc-estimators-note", has_text="earlier scenario").wait_for()
     assert errors == []
+
+
+@pytest.mark.parametrize("width", [1680, 1024])
+def test_the_estimate_titles_fit_their_plots(open_dashboard, width):
+    # issue 18, item 6: "Estimates of f_a,1 around its step" was cut at the plot's edge
+    from pagetools import bbox, text_width
+
+    page, errors = open_dashboard(width=width, height=768 if width == 1024 else 1050)
+    show_tab(page, "Estimator shoot-out", model="estimators_faults")
+    for i in (1, 2):
+        name = f"estimators_fault{i}_fig"
+        title = page.evaluate("(name) => { const t = window.Bokeh.documents[0].get_model_by_name(name).title;"
+                              " return [t.text, t.text_font_style, t.text_font_size, t.text_font]; }", name)
+        text, style, size, font = title
+        width_px = text_width(page, text, f"{style} {size} {font}")
+        frame = page.evaluate("(name) => { const v = window.Bokeh.index.find_one("
+                              "window.Bokeh.documents[0].get_model_by_name(name)); return v.frame.bbox.width; }", name)
+        assert width_px <= frame, (text, width_px, frame, bbox(page, name))
+    assert errors == []

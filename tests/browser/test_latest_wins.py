@@ -134,12 +134,11 @@ def test_slider_ends_by_keyboard_are_accepted(open_dashboard):
     assert errors == []
 
 
-def test_a_diverging_click_moves_nothing_and_says_why(open_dashboard):
-    # issue 7, item 6: a click whose run diverges leaves the marker and the sliders where they were
+def test_a_diverging_click_moves_the_target_and_shows_the_failed_run(open_dashboard):
+    # issue 18, item 2 (issue 7, item 6 refused it): a click whose run diverges is a result, shown
     from pagetools import click_in_figure
 
     page, errors = open_dashboard()
-    before = source_column(page, "regions_target", "x"), source_column(page, "regions_target", "y")
     x_range = page.evaluate("(() => { const r = window.Bokeh.documents[0].get_model_by_name('regions_fig')"
                             ".x_range; return [r.start, r.end]; })()")
     y_range = page.evaluate("(() => { const r = window.Bokeh.documents[0].get_model_by_name('regions_fig')"
@@ -147,10 +146,9 @@ def test_a_diverging_click_moves_nothing_and_says_why(open_dashboard):
     fx = (1.25 - x_range[0]) / (x_range[1] - x_range[0])             # target (1.25, 5): u2* far beyond S2
     fy = (y_range[1] - 5.0) / (y_range[1] - y_range[0])
     click_in_figure(page, "regions_fig", fx, fy)
-    page.locator(".ftc-message", has_text="diverged").wait_for(timeout=60_000)
-    assert (source_column(page, "regions_target", "x"), source_column(page, "regions_target", "y")) == before
-    assert float(slider_value(page, "Target F1(T_f)")) == pytest.approx(2.0)
-    assert float(slider_value(page, "Target F2(T_f)")) == pytest.approx(2.5)
+    page.locator(".ftc-outcome", has_text="diverged at t =").wait_for(timeout=60_000)
+    assert float(slider_value(page, "Target F2(T_f)")) == pytest.approx(5.0, abs=0.05)
+    assert page.locator(".ftc-message").is_hidden()
     assert errors == []
 
 
@@ -167,18 +165,36 @@ def test_every_change_arrives_whole(open_dashboard):
     assert errors == []
 
 
-def test_a_change_is_drawn_from_one_message(open_dashboard):
-    # every plot of a change arrives in one patch (Bokeh alone sends each change as its own message,
-    # some thirty, and the browser draws frames between them), the regions with the time series
-    page, errors = open_dashboard()
-    show_faults(page)
-    names = ["outputs_source", "inputs_source", "faults_source", "regions_contours", "regions_target"]
-    for k, value in enumerate((0.42, 0.17, 0.33)):
-        page.evaluate(JS_RECORD_PATCHES, names)
-        release(page, FA1, value)
-        wait_fault_step(page, value)
-        page.wait_for_timeout(500)
-        patches = page.evaluate("window.__patches")
-        assert sorted(name for name, _ in patches) == sorted(names), patches   # each plot once
-        assert len({message for _, message in patches}) == 1, patches            # all in one message
-    assert errors == []
+class TestOneMessage:
+    """A served app whose run waits for its regions as long as they take (``FTC_FIRST_WAIT_MS``), so that
+    the one message of a change does not depend on the machine's speed (issue 18, item 8)."""
+
+    @pytest.fixture(scope="class")
+    def server_url(self, tmp_path_factory):
+        import os
+
+        from conftest import ROOT, free_port, panel_serve
+
+        port = free_port()
+        log = tmp_path_factory.mktemp("one_message") / "panel.log"
+        with panel_serve([str(ROOT / "app" / "main.py"), "--port", str(port), "--address", "127.0.0.1",
+                          "--allow-websocket-origin", f"127.0.0.1:{port}", "--warm"], port, log,
+                         {**os.environ, "FTC_FIRST_WAIT_MS": "600000"}) as url:
+            yield url
+
+    def test_a_change_is_drawn_from_one_message(self, open_dashboard):
+        # every plot of a change arrives in one patch (Bokeh alone sends each change as its own message,
+        # some thirty, and the browser draws frames between them), the regions with the time series
+        page, errors = open_dashboard()
+        show_faults(page)
+        names = ["outputs_source", "inputs_source", "faults_source", "regions_contours", "regions_target"]
+        for k, value in enumerate((0.42, 0.17, 0.33)):
+            page.evaluate(JS_RECORD_PATCHES, names)
+            release(page, FA1, value)
+            wait_fault_step(page, value)
+            page.wait_for_function("(n) => window.__patches.length >= n", arg=len(names), timeout=120_000)
+            page.wait_for_timeout(500)
+            patches = page.evaluate("window.__patches")
+            assert sorted(name for name, _ in patches) == sorted(names), patches   # each plot once
+            assert len({message for _, message in patches}) == 1, patches            # all in one message
+        assert errors == []

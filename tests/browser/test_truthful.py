@@ -10,6 +10,7 @@ import math
 import re
 
 import pytest
+from playwright.sync_api import expect
 
 from pagetools import (act, badge_text, bbox, click_at, click_button, frame, message_text,
                        model_attrs, open_card, outcome, press_slider, screenshot_both, show_tab, shown, slider,
@@ -138,6 +139,36 @@ def test_ftc_off_badge_outcome_and_outputs_agree(open_dashboard):
     assert errors == []
 
 
+def test_a_dragged_slider_writes_its_steps_value(open_dashboard):
+    # issue 18, item 3: a mouse drag of F_a,2 wrote ?fa2=-0.020000000000000018
+    from pagetools import drag_slider
+
+    page, errors = open_dashboard()
+    for dx in (37, -61, 23):
+        assert act(page, lambda: drag_slider(page, "Fault amplitude F_a,2", dx)) == "applied"
+        query = page.evaluate("window.location.search")
+        value = re.search(r"fa2=([^&]*)", query).group(1)
+        assert len(value.split(".")[-1]) <= 2, query                     # on the 0.01 grid, as written
+        assert slider(page, "Fault amplitude F_a,2")["value"] == float(value)
+    assert errors == []
+
+
+def test_a_number_box_shows_what_the_scenario_holds(open_dashboard):
+    # issue 18, item 4: -5 or 4294967296 stayed in the seed box with no message; "1.5" became 15
+    page, errors = open_dashboard()
+    open_card(page, "Advanced")
+    box = page.locator(".bk-input-group", has_text="Noise seed").locator("input")
+    for typed in ("-5", "4294967296", "1.5"):
+        box.fill(typed)
+        box.press("Enter")
+        page.locator(".ftc-message", has_text=f"Noise seed = {typed} is not allowed").wait_for()
+        assert "whole number in [0, 4294967295]" in message_text(page)
+        expect(box).to_have_value("0")                                  # the box shows what the scenario holds
+    assert act(page, lambda: (box.fill("7"), box.press("Enter"))) == "applied"
+    assert box.input_value() == "7" and "seed=7" in page.evaluate("window.location.search")
+    assert errors == []
+
+
 def test_slider_end_is_accepted_and_the_page_stays_live(open_dashboard):
     page, errors = open_dashboard()
     tf = slider(page, TF)
@@ -180,26 +211,30 @@ def test_link_refusal_names_the_allowed_range(open_dashboard):
     assert "must be in [0.1, 15] now" in message_text(page)
 
 
-# The sliders whose two ends are driven, from the defaults. All 24 take about 170 s (some 70 runs); these 12
-# cover every range that follows other parameters (T_f, T_f,max, T_end, t_start, T_win, Ts, eps, S), the ends
-# known to diverge (F_a,2, loss of u1, target F2, S1) and an off-grid default (K3 = 2.25 on a 0.1 grid). The
-# other 12 have fixed ranges (their soft bounds), as tests/test_controls.py checks headless.
-SLIDERS_AT_ENDS = ["Fault amplitude F_a,2", "Loss of effectiveness of u1 (from T_a,1)", "Target F2(T_f)", TF,
-                   "Maximum transfer time T_f,max [s]", "Saturation S1 of u1", "Margin ε2 of u2",
+# The sliders whose two ends are driven, from the defaults. All 24 take about 170 s (some 70 runs); these 14
+# cover every range that follows other parameters (T_f, T_f,max, T_end, t_start, T_win, Ts, eps, S), the six ends
+# known to diverge (F_a,2, loss of u1 and of u2, target F2, S1, S2) and an off-grid default (K3 = 2.25 on a 0.1
+# grid). The other 10 have fixed ranges (their soft bounds), as tests/test_controls.py checks headless.
+SLIDERS_AT_ENDS = ["Fault amplitude F_a,2", "Loss of effectiveness of u1 (from T_a,1)",
+                   "Loss of effectiveness of u2 (from T_a,2)", "Target F2(T_f)", TF,
+                   "Maximum transfer time T_f,max [s]", "Saturation S1 of u1", "Saturation S2 of u2", "Margin ε2 of u2",
                    "Estimator window T_win [s]", "Gain K3", "Sampling period Ts [s]", "Transfer start [s]",
                    "Simulated time [s]"]
+DIVERGING_ENDS = {("Fault amplitude F_a,2", "End"), ("Loss of effectiveness of u1 (from T_a,1)", "End"),
+                  ("Loss of effectiveness of u2 (from T_a,2)", "End"), ("Target F2(T_f)", "End"),
+                  ("Saturation S1 of u1", "Home"), ("Saturation S2 of u2", "Home")}
 
 
 def test_every_slider_end_is_valid(open_dashboard):
-    """A slider at its start and at its end, in every card (Advanced too): accepted (no message, the
-    slider there) or, if that run diverges, refused with a message saying so and the slider back
-    where it was. Never a silent snap-back. One slider at a time from the defaults (the "Figs. 1-3"
-    preset resets between sliders)."""
+    """A slider at its start and at its end, in every card (Advanced too): accepted, no message, the
+    slider there. A run that diverges is a result too (issue 18, item 2): the outcome says where it
+    failed and the plots mark it. One slider at a time from the defaults (the "Figs. 1-3" preset
+    resets between sliders)."""
     page, errors = open_dashboard()
     open_card(page, "Advanced")
     titles = slider_titles(page)
     assert len(titles) == 24 and set(SLIDERS_AT_ENDS) <= set(titles)
-    refused = []
+    diverged = set()
     for title in SLIDERS_AT_ENDS:
         default = slider(page, title)["value"]
         for key in ("Home", "End"):
@@ -212,46 +247,91 @@ def test_every_slider_end_is_valid(open_dashboard):
                 answer = press_slider(page, title, key)
             except TimeoutError as exc:
                 raise AssertionError(f"{title}, {key}: {before} -> {slider(page, title)}") from exc
-            now = slider(page, title)
-            if answer == "applied":
-                assert message_text(page) == "", (title, key)
-                assert now["value"] == pytest.approx(goal, rel=1e-9, abs=1e-12), (title, key, now)
+            assert answer == "applied" and message_text(page) == "", (title, key, message_text(page))
+            assert slider(page, title)["value"] == pytest.approx(goal, rel=1e-9, abs=1e-12), (title, key)
+            verdict, words = outcome(page)
+            marker = model_attrs(page, "outputs_diverged", "visible", "location")
+            if words.startswith("FAILED \u2014 diverged at t = "):
+                assert verdict == "failed" and marker["visible"], (title, key, words)
+                assert f"diverged at t = {marker['location']:.2f} s" in words
+                diverged.add((title, key))
             else:
-                message = message_text(page)
-                assert "diverged" in message, (title, key, message)
-                page.wait_for_function("([t, v]) => Array.from(Bokeh.documents[0].all_models).some((m) => "
-                                       "m.type === 'Slider' && m.title === t && Math.abs(m.value - v) < 1e-12)",
-                                       arg=[title, before["value"]], timeout=10_000)
-                assert f"Back to {title} = " in message, (title, key, message)
-                refused.append((title, key))
+                assert not marker["visible"], (title, key, words)
         if slider(page, title)["value"] != pytest.approx(default) or message_text(page):
             try:
                 assert act(page, lambda: click_button(page, "Figs. 1–3")) == "applied"   # back to the defaults
             except TimeoutError as exc:
                 raise AssertionError(f"reset after {title}: {slider(page, title)}, {message_text(page)!r}, "
                                      f"{shown(page)}") from exc
-    # the ends that diverge from the defaults (F1 reaches 0): known, and said each time
-    assert set(refused) <= {("Fault amplitude F_a,2", "End"), ("Loss of effectiveness of u1 (from T_a,1)", "End"),
-                            ("Target F2(T_f)", "End"), ("Saturation S1 of u1", "Home")}, refused
-    assert len(refused) < len(SLIDERS_AT_ENDS)                      # the rest was accepted
+    assert diverged == DIVERGING_ENDS                   # the ends where F1 reaches 0 show their run
     assert errors == []
 
 
-def test_click_on_a_diverging_target_changes_nothing_and_says_why(open_dashboard):
+def test_a_click_on_a_diverging_target_shows_its_run(open_dashboard):
     page, errors = open_dashboard()
     target = source_column(page, "regions_target", "x"), source_column(page, "regions_target", "y")
     assert target == ([2.0], [2.5])
-    assert act(page, lambda: click_at(page, "regions_fig", 1.25, 5.0)) == "refused"   # F1 would reach 0
-    assert "diverged" in message_text(page)
-    assert (source_column(page, "regions_target", "x"), source_column(page, "regions_target", "y")) == target
-    assert slider(page, "Target F1(T_f)")["value"] == 2.0 and slider(page, "Target F2(T_f)")["value"] == 2.5
-    # a normal click moves the marker and both sliders together, and clears the message
+    assert act(page, lambda: click_at(page, "regions_fig", 1.25, 5.0)) == "applied"   # F1 reaches 0
+    assert message_text(page) == ""
+    assert (source_column(page, "regions_target", "x"), source_column(page, "regions_target", "y")) == \
+        ([pytest.approx(1.25)], [pytest.approx(5.0)])
+    assert slider(page, "Target F1(T_f)")["value"] == pytest.approx(1.25)
+    assert slider(page, "Target F2(T_f)")["value"] == pytest.approx(5.0)
+    verdict, words = outcome(page)
+    assert verdict == "failed" and words.startswith("FAILED \u2014 diverged at t = ")
+    # a normal click moves the marker and both sliders together
     assert act(page, lambda: click_at(page, "regions_fig", 3.0, 1.5)) == "applied"
     assert message_text(page) == ""
     x, y = source_column(page, "regions_target", "x")[0], source_column(page, "regions_target", "y")[0]
     assert (x, y) == (pytest.approx(3.0), pytest.approx(1.5))
     assert slider(page, "Target F1(T_f)")["value"] == pytest.approx(x)
     assert slider(page, "Target F2(T_f)")["value"] == pytest.approx(y)
+    assert not model_attrs(page, "outputs_diverged", "visible")["visible"]
+    assert errors == []
+
+
+def test_a_link_whose_run_diverges_keeps_every_value(open_dashboard, assets_dir):
+    # issue 18, item 2: this link lost all four values (the harmless fa1 = 0.1 too) and its URL was rewritten
+    page, errors = open_dashboard("?fa2=0.5&ta2=3&fa1=0.1&ta1=12")
+    verdict, words = outcome(page)
+    assert verdict == "failed" and words.startswith("FAILED \u2014 diverged at t = 8.44 s: F1 reached 0")
+    assert message_text(page) == ""
+    assert slider(page, "Fault amplitude F_a,1")["value"] == pytest.approx(0.1)
+    assert slider(page, "Fault amplitude F_a,2")["value"] == pytest.approx(0.5)
+    query = page.evaluate("window.location.search")
+    for pair in ("fa2=0.5", "ta2=3", "fa1=0.1", "ta1=12"):
+        assert pair in query, query
+    for name in ("outputs", "inputs", "faults"):
+        marker = model_attrs(page, f"{name}_diverged", "visible", "location")
+        assert marker["visible"] and marker["location"] == pytest.approx(8.44, abs=0.005), name
+        assert max(source_column(page, f"{name}_source", "t")) < 8.44          # the plots stop there
+    # an invalid value beside them is named, the others are kept
+    page2, errors2 = open_dashboard("?fa2=0.5&ta2=3&fa1=100&ta1=12")
+    page2.locator(".ftc-message", has_text="F_a,1").wait_for()
+    assert "F_a,2" not in message_text(page2)
+    assert slider(page2, "Fault amplitude F_a,2")["value"] == pytest.approx(0.5)
+    assert slider(page2, "Fault amplitude F_a,1")["value"] == pytest.approx(0.3)
+    assert errors == [] and errors2 == []
+    screenshot_both(page, assets_dir, "diverged")
+
+
+def test_the_regions_follow_the_reference_family(open_dashboard):
+    # issue 18, item 1: with the quintic family the page drew the Bezier map, the target outside its 4 s contour
+    page, errors = open_dashboard("?family=quintic&Tf=4&fa1=0&fa2=0")
+    wait_class(page, "no fault")
+    caption = page.locator(".ftc-explain", has_text="Reachable regions")
+    expect(caption).to_contain_text("C2 quintic transfer")
+    expect(caption).not_to_contain_text("Bézier")
+    # the target (2, 2.5) needs T_min = 3.37 s of the quintic: inside the 4 s region, shaded so
+    F1, F2 = (source_column(page, "regions_shading", k)[0] for k in ("x", "y"))
+    dw, dh = (source_column(page, "regions_shading", k)[0] for k in ("dw", "dh"))
+    image = page.evaluate("""() => {
+        const m = window.Bokeh.documents[0].get_model_by_name('regions_shading');
+        const img = m.data.image[0]; return [Array.from(img), img.shape || null];
+    }""")
+    values, n = image[0], 100
+    col, row = round((2.0 - F1) / dw * (n - 1)), round((2.5 - F2) / dh * (n - 1))
+    assert values[row * n + col] == pytest.approx(3.37, abs=0.08)
     assert errors == []
 
 
