@@ -11,15 +11,13 @@ drag costs one run.
 """
 from __future__ import annotations
 
-from decimal import Decimal
-
 import panel as pn
 import param
 
 from app.export import run_csv
 from app.presets import PRESETS
 from app.compute import scenario_defaults, scenario_values
-from app.ranges import slider_range
+from app.ranges import decimals_of, on_step, slider_range
 from app.state import DashboardState
 from app.widgets import Markdown, ReleaseSlider, WholeNumberInput
 from ftc_core import Scenario
@@ -33,22 +31,11 @@ SECTIONS = {
 ADVANCED = ["K1", "K2", "K3", "Ts", "F1_start", "F2_start", "t_start", "T_end", "seed", "estimator", "family"]
 
 
-def decimals_of(x: float) -> int:
-    """Decimals of ``x`` as written: 0.005 -> 3, 2.25 -> 2, 1.0 -> 0."""
-    return max(0, -Decimal(repr(float(x))).normalize().as_tuple().exponent)
-
-
 def step_format(step: float, value: float | None = None) -> str:
     """Slider number format with as many decimals as ``step`` (and as the ``value`` shown, should it lie
     off the step's grid, as K3 = 2.25 on a 0.1 grid): 0.005 -> ``0[.]000``, 1.0 -> ``0``."""
     decimals = max(decimals_of(step), decimals_of(value) if value is not None else 0)
     return "0[.]" + "0" * decimals if decimals else "0"
-
-
-def on_step(value: float, step: float) -> float:
-    """A slider's ``value`` written with its ``step``'s decimals: the browser's
-    ``start + k step`` in binary floating point (``-0.020000000000000018``) becomes ``-0.02``."""
-    return round(float(value), decimals_of(step))
 
 
 def toggle_label(label: str, on: bool) -> str:

@@ -5,9 +5,21 @@ Every end of a slider is then a value the page accepts (:func:`slider_range`).
 from __future__ import annotations
 
 import math
+from decimal import Decimal
 
 from app.compute import PAGE_MAX_SAMPLES, PAGE_MAX_WINDOW
 from ftc_core import Scenario
+
+
+def decimals_of(x: float) -> int:
+    """Decimals of ``x`` as written: 0.005 -> 3, 2.25 -> 2, 1.0 -> 0."""
+    return max(0, -Decimal(repr(float(x))).normalize().as_tuple().exponent)
+
+
+def on_step(value: float, step: float) -> float:
+    """A slider's ``value`` written with its ``step``'s decimals: the browser's
+    ``start + k step`` in binary floating point (``-0.020000000000000018``) becomes ``-0.02``."""
+    return round(float(value), decimals_of(step))
 
 
 def _dynamic_limits(v: dict, name: str) -> tuple[float, float, bool, bool]:

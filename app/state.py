@@ -27,7 +27,7 @@ from app.compute import (Result, check_budget, complete, compute_run, label_of, 
                          scenario_values)
 from app.hold import held
 from app.post import SessionPost
-from app.ranges import slider_range
+from app.ranges import on_step, slider_range
 from app.widgets import whole_number
 from ftc_core import Scenario
 
@@ -154,7 +154,7 @@ class DashboardState(param.Parameterized):
         new, values = {}, scenario_values(self.scenario)
         for name, v in (("F1_target", F1), ("F2_target", F2)):
             step = self.scenario.param[name].step or 0.01
-            new[name] = float(np.clip(round(v / step) * step, *slider_range(values, name)))
+            new[name] = on_step(np.clip(round(v / step) * step, *slider_range(values, name)), step)
         if all(values[k] == v for k, v in new.items()):
             return True
         return self.update(**new)

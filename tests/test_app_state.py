@@ -721,3 +721,9 @@ def test_the_csv_of_a_diverged_run_says_where_it_stops():
     assert "# status = diverged\n" in text and f"# diverged_at = {sim.diverged_at}\n" in text
     assert "# fa1 = 0.1\n" in text and "FAILED \u2014 diverged at t = 8.44 s" in text
     assert text.count("\n") - sum(line.startswith("#") for line in text.splitlines()) == len(sim.t) + 1
+
+
+def test_a_click_enters_the_target_on_the_sliders_grid(state):
+    # issue 18, item 3: 25 * 0.05 is 1.2500000000000002 in binary floating point; the target is 1.25
+    assert state.set_target(1.2500001, 2.8300004)
+    assert (repr(state.scenario.F1_target), repr(state.scenario.F2_target)) == ("1.25", "2.85")

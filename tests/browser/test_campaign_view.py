@@ -13,7 +13,7 @@ CAMPAIGN_TIMEOUT = WORK_TIMEOUT_MS   # a campaign's workers start and run at the
 JS_RUNNING_STATE = """() => {
     const models = Array.from(window.Bokeh.documents[0].all_models);
     const classed = (c) => models.find((m) => (m.css_classes || []).includes(c));
-    const button = (label) => models.find((m) => m.type === 'Button' && m.label === label);
+    const button = (label) => models.find((m) => m.label === label && 'disabled' in m && 'button_type' in m);
     return {running: classed('ftc-campaign-progress').visible, run_disabled: button('Run campaign').disabled,
             cancel_disabled: button('Cancel').disabled, done: String(classed('ftc-campaign-info').text).includes('Done')};
 }"""
