@@ -73,8 +73,7 @@ def transfer_words(result: Result) -> str:
     limits = f"(T_f = {v['Tf']:g} s, T_f,max = {v['Tf_max']:g} s)"
     free = seconds(c.T_min_fault_free)
     if not c.plan_feasible:
-        return (f"<b>plan infeasible</b>: even without a fault the transfer needs <b>T_min</b> {free} "
-                f"&gt; T_f {limits}")
+        return f"<b>plan infeasible</b>: <b>T_min</b> {free} without faults &gt; T_f {limits}"
     if not v["ftc"]:
         seen = "no fault detected" if not c.detected else "the faults are not compensated"
         return f"<b>FTC off</b>: {seen}; <b>T_min</b> {free} without faults {limits}"
@@ -118,7 +117,7 @@ def verdict_words(result: Result) -> str:
 def comparison_words(result: Result | None) -> str:
     """What the replanning comparison (Fig. 7) shows of ``result``: where each free input of the
     replanned and of the original plan leaves its limits (``None``: nothing replanned yet)."""
-    legend = ("Dashed: the free inputs of the original plan; solid: of the adapted one; dotted: the limits.")
+    legend = "Dashed: the free inputs of the original plan; solid: of the adapted one; dotted: the limits."
     if result is None or not result.replanned:
         return f"**With vs. without replanning** (Fig. 7), filled by *Apply replanning*. {legend}"
     head = f"**With vs. without replanning** (Fig. 7). {legend} "
@@ -138,6 +137,7 @@ def comparison_words(result: Result | None) -> str:
 
 
 def _durations(counts: tuple[int, int], Ts: float) -> str:
+    """``"u1' 2.5 s and u2' 0.009 s"``: how long each input is cut, from its counts of samples."""
     return " and ".join(f"u{i + 1}' {n * Ts:.3g} s" for i, n in enumerate(counts) if n)
 
 
@@ -162,7 +162,7 @@ def _action(event, applied: bool, result: Result) -> str:
     verb = "" if applied else "proposed: "
     if event.fault_class == ftc_core.ACCOMMODABLE:
         if not c.plan_feasible:
-            return f"plan kept, though it saturates even without a fault (needs T_f ≥ {seconds(c.T_min_fault_free)})"
+            return "kept; infeasible without faults too"          # as the badge says, with its T_min
         return "plan kept"
     if event.fault_class == ftc_core.DYNAMICALLY_SEVERE:
         return f"{verb}arrival postponed to {event.arrival:.1f} s"

@@ -99,7 +99,7 @@ def test_an_infeasible_plan_is_never_called_kept():
     assert not c.plan_feasible and c.fault_class == ftc_core.ACCOMMODABLE     # the events alone would fit
     words = transfer_words(r)
     assert words.startswith("<b>plan infeasible</b>") and "plan kept" not in words and "4.51 s" in words
-    assert all("saturates even without a fault" in row["action"] for row in timeline_rows(r))
+    assert [row["action"] for row in timeline_rows(r)] == ["kept; infeasible without faults too"] * 2
 
 
 def test_ftc_off_claims_no_kept_plan():
