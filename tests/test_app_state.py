@@ -724,6 +724,6 @@ def test_the_csv_of_a_diverged_run_says_where_it_stops():
 
 
 def test_a_click_enters_the_target_on_the_sliders_grid(state):
-    # issue 18, item 3: 25 * 0.05 is 1.2500000000000002 in binary floating point; the target is 1.25
-    assert state.set_target(1.2500001, 2.8300004)
-    assert (repr(state.scenario.F1_target), repr(state.scenario.F2_target)) == ("1.25", "2.85")
+    # issue 18, item 3: 29 * 0.05 is 1.4500000000000002 in binary floating point; the target is 1.45
+    assert state.set_target(1.4500001, 2.3000004)
+    assert (repr(state.scenario.F1_target), repr(state.scenario.F2_target)) == ("1.45", "2.3")
