@@ -12,9 +12,10 @@ import math
 import numpy as np
 
 import ftc_core
-from app.compute import Result
-from app.style import CLASS_SYMBOLS, INFEASIBLE
 from ftc_core.replanning import REPLAN_MARGIN
+
+from .compute import Result
+from .style import CLASS_SYMBOLS, INFEASIBLE
 
 FTC_OFF = "ftc off"
 

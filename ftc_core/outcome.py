@@ -29,6 +29,8 @@ import numpy as np
 from scipy.linalg import expm
 from scipy.optimize import brentq
 
+from . import display
+from .arguments import require
 from .simulation import OK, Simulation
 
 TRACKED, SATURATED, FAILED = "tracked", "saturated", "failed"
@@ -98,6 +100,13 @@ class Outcome:
     settled_from: float
     target: tuple[float, float]
 
+    def __repr__(self) -> str:
+        return display.text("Outcome", display.outcome_rows(self))
+
+    def _repr_html_(self) -> str:
+        """A summary table for Jupyter (:mod:`ftc_core.display`)."""
+        return display.html("Outcome", display.outcome_rows(self))
+
 
 @lru_cache(maxsize=256)
 def settling_time(K1: float, K2: float, K3: float, fraction: float = SETTLING_FRACTION) -> float:
@@ -145,10 +154,13 @@ def outcome(sim: Simulation) -> Outcome:
 
     Raises
     ------
+    TypeError
+        If ``sim`` is not a :class:`~ftc_core.Simulation`.
     ValueError
         If ``sim.params`` lacks a value, the record holds a non-finite value, or
         a run that did not diverge has no samples.
     """
+    require("sim", sim, Simulation)
     p = sim.params
     missing = [k for k in _PARAMS if k not in p]
     if missing:

@@ -27,12 +27,12 @@ import param
 from bokeh.models import CustomJSHover
 from holoviews.plotting.util import process_cmap
 
-from app.compute import scenario_values
-from app.post import SessionPost
-from app.ranges import slider_range
-from app.state import DashboardState
-from app.style import CLASS_COLORS, TEXT_STYLE, VERDICT_COLORS, explained
-from app.widgets import HTML, Markdown, WholeNumberInput, whole_number
+from ..compute import scenario_values
+from ..jobs import LatestJob, OwnThread
+from ..ranges import slider_range
+from ..state import DashboardState
+from ..style import CLASS_COLORS, TEXT_STYLE, VERDICT_COLORS, explained
+from ..widgets import HTML, Markdown, WholeNumberInput, whole_number
 from ftc_core import FAULT_CLASSES, VERDICTS, Scenario
 from ftc_core.campaign import CATEGORIES, Campaign, CampaignResult, local_pool
 
@@ -154,6 +154,8 @@ class CampaignView(pn.viewable.Viewer):
         self._reset_span(self.x, self.x_span)
         self._reset_span(self.y, self.y_span)
         self._stop = threading.Event()
+        # its driving thread mostly waits on the processes: a thread of its own, not a compute thread
+        self._jobs = LatestJob(pn.state.curdoc if self.state.background else None, OwnThread("ftc-campaign"))
         if self.state.background:                # a closed page stops its campaign
             pn.state.on_session_destroyed(lambda _context: self._stop.set())
         self._tap = hv.streams.Tap()             # a stream of the map itself, so the page's copy of the map keeps it
@@ -198,16 +200,9 @@ class CampaignView(pn.viewable.Viewer):
         self.progress.param.update(value=0, max=len(campaign), visible=True)
         self.info.object = f"Running {len(campaign)} cases ({campaign.varied[0]} × {campaign.varied[1]} × " \
                            f"{len(campaign.design.seeds)} seeds)…"
-        if not self.state.background:
-            self._finished(*self._run(campaign, self._progress))
-            return
-        post = SessionPost(pn.state.curdoc)
-
-        def work():
-            outcome = self._run(campaign, lambda done, _total: post(partial(self._progress, done, _total)))
-            post(partial(self._finished, *outcome))
-
-        threading.Thread(target=work, name="ftc-campaign", daemon=True).start()
+        send = self._jobs.send
+        self._jobs.request(lambda: partial(self._finished, *self._run(
+            campaign, lambda done, total: send(partial(self._progress, done, total)))))
 
     def _run(self, campaign: Campaign, progress) -> tuple[CampaignResult | None, Exception | None]:
         try:
