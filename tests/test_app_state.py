@@ -3,8 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 import panel as pn
+import param
 import pytest
 from bokeh.document import Document
+from bokeh.models import Range1d
 from panel.io.state import set_curdoc
 
 import app.compute as compute_module
@@ -125,12 +127,38 @@ def test_out_of_bounds_sets_message(state):
     assert state.result is good and state.scenario.fa1 == 0.3 and state.scenario.fa2 == -0.2   # nothing half-applied
 
 
-def test_diverged_run_is_rolled_back(state):
-    good = state.result
-    assert not state.update(fa1=-0.95, ta1=0.5, fa2=0.0)
-    assert "diverged" in state.message
-    assert state.result is good
-    assert (state.scenario.fa1, state.scenario.ta1, state.scenario.fa2) == (0.3, 4.0, -0.2)
+def test_a_diverged_run_is_shown_not_refused(state):
+    # issue 18, item 2: a run that diverges is a result: kept in the scenario, shown up to its divergence
+    assert state.update(fa1=-0.95, ta1=0.5, fa2=0.0)
+    assert state.message == ""
+    r = state.result
+    assert r.complete and r.sim.status == "diverged" and r.outcome.verdict == ftc_core.FAILED
+    assert (state.scenario.fa1, state.scenario.ta1, state.scenario.fa2) == (-0.95, 0.5, 0.0)
+    assert r.values["fa1"] == -0.95 and r.sim.t[-1] < r.sim.diverged_at      # the record stops there
+
+
+def test_a_link_that_diverges_keeps_all_its_values(state):
+    # issue 18, item 2: ?fa2=0.5&ta2=3&fa1=0.1&ta1=12 lost all four values, the harmless fa1=0.1 too
+    state.apply_each({"fa2": 0.5, "ta2": 3.0, "fa1": 0.1, "ta1": 12.0})
+    assert state.message == ""
+    assert {k: state.result.values[k] for k in ("fa2", "ta2", "fa1", "ta1")} == \
+        {"fa2": 0.5, "ta2": 3.0, "fa1": 0.1, "ta1": 12.0}
+    assert state.result.sim.diverged_at == pytest.approx(8.44, abs=0.01)
+
+
+def test_a_link_names_the_invalid_value_and_keeps_the_rest(state):
+    state.apply_each({"fa2": 0.5, "ta2": 3.0, "fa1": 100.0, "ta1": 12.0})
+    assert "F_a,1" in state.message and "fa2" not in state.message
+    assert (state.scenario.fa2, state.scenario.ta2, state.scenario.ta1, state.scenario.fa1) == (0.5, 3.0, 12.0, 0.3)
+
+
+@pytest.mark.parametrize("values", [{"fa2": 0.6}, {"loss1": 0.99}, {"loss2": 0.99}, {"F2_target": 5.0},
+                                    {"S1": 0.1}, {"S2": 0.1}])
+def test_the_slider_ends_that_diverge_show_their_run(state, values):
+    # issue 18, item 2: six slider ends were refused with "run diverged ... back to ..."
+    assert state.update(**values) and state.message == ""
+    r = state.result
+    assert r.sim.status == "diverged" and all(r.values[k] == v for k, v in values.items())
 
 
 def test_rejection_fires_the_event(state):
@@ -140,12 +168,12 @@ def test_rejection_fires_the_event(state):
     assert len(fired) == 1
 
 
-def test_diverging_click_keeps_the_target(state):
-    # issue 7, item 6: a click that would diverge leaves the target (and its marker) where it was
-    assert not state.set_target(1.25, 5.0)                   # u2* far beyond S2: F1 is driven to 0
-    assert "diverged" in state.message and "Back to" in state.message
-    assert (state.scenario.F1_target, state.scenario.F2_target) == (2.0, 2.5)
-    assert (state.result.values["F1_target"], state.result.values["F2_target"]) == (2.0, 2.5)
+def test_a_click_on_a_diverging_target_shows_its_run(state):
+    # issue 18, item 2 (it was issue 7, item 6: refused): the target moves and the run shows where it failed
+    assert state.set_target(1.25, 5.0)                       # u2* far beyond S2: F1 is driven to 0
+    assert state.message == ""
+    assert (state.scenario.F1_target, state.scenario.F2_target) == (1.25, 5.0)
+    assert state.result.values["F2_target"] == 5.0 and state.result.sim.status == "diverged"
 
 
 def test_unexpected_failure_is_a_message(state, monkeypatch):
@@ -448,14 +476,14 @@ def test_a_stale_result_is_never_published(served):
     assert 0.11 not in shown and shown[-1] == 0.22
 
 
-def test_a_diverging_latest_change_is_rolled_back_in_the_background(served):
+def test_a_diverging_latest_change_is_shown_in_the_background(served):
     state, pool, doc = served
-    good = state.result
-    assert state.update(F1_target=1.25, F2_target=5.0)        # accepted for computing ...
+    assert state.update(F1_target=1.25, F2_target=5.0)
     pool.run_next()
     run_loop(doc)
-    assert "diverged" in state.message                        # ... refused once it diverged
-    assert state.result is good and (state.scenario.F1_target, state.scenario.F2_target) == (2.0, 2.5)
+    assert state.message == "" and state.result.sim.status == "diverged"
+    assert (state.scenario.F1_target, state.scenario.F2_target) == (1.25, 5.0) == \
+        (state.result.values["F1_target"], state.result.values["F2_target"])
     assert not state.updating_run and not state.updating_regions
 
 
@@ -596,3 +624,106 @@ def test_regions_that_fail_do_not_let_their_run_show_later(served, monkeypatch):
     run_loop(doc, timeouts=True)                             # the run's wait ends
     assert "no regions" in state.message and state.scenario.fa1 == 0.3
     assert state.result.values["fa1"] == 0.3 == state.scenario.fa1   # what is plotted is what is set
+
+
+# --- issue 18, item 1: the regions follow the reference family ------------------------------------------------
+def test_the_regions_follow_the_reference_family():
+    # ?family=quintic&Tf=4&fa1=0&fa2=0: the page's quintic map was the Bezier map
+    from app.compute import compute_region
+    from app.views.regions import RegionsView
+
+    state = DashboardState()
+    assert state.update(family="quintic", Tf=4.0, fa1=0.0, fa2=0.0)
+    region = state.result.region
+    G1, G2 = np.meshgrid(region.F1, region.F2)
+    lo, hi = ftc_core.nominal_limits(state.scenario)
+    quintic = ftc_core.min_transfer_time((1.0, 2.0), G1, G2, lo, hi, family=ftc_core.QUINTIC)
+    bezier = ftc_core.min_transfer_time((1.0, 2.0), G1, G2, lo, hi, family=ftc_core.BEZIER)
+    assert np.array_equal(region.T_min, quintic) and np.array_equal(region.T_min_fault_free, quintic)
+    assert not np.array_equal(region.T_min, bezier)
+    T = ftc_core.min_transfer_time((1.0, 2.0), 2.0, 2.5, lo, hi, family=ftc_core.QUINTIC)
+    assert T == pytest.approx(3.37, abs=0.01) and state.result.classification.fault_class == ftc_core.NO_FAULT
+    view = RegionsView(state=state)
+    assert "quintic" in view.caption.object and "Bézier" not in view.caption.object
+    assert np.array_equal(compute_region(state.scenario.copy(family="bezier"), (0, 0)).T_min, bezier)
+    state.set_target(2.5, 2.0)                                # the click: the quintic map, after it too
+    assert state.result.region.family == "quintic" and state.scenario.family == "quintic"
+
+
+# --- issue 18, items 2 and 6: what the plots show ----------------------------------------------------------------
+def test_a_diverged_run_is_cut_and_marked_where_it_diverged():
+    from app.views.timeseries import InputsView, OutputsView
+
+    state = DashboardState()
+    assert state.update(fa2=0.5, ta2=3.0, fa1=0.1, ta1=12.0)
+    at = state.result.sim.diverged_at
+    for cls in (OutputsView, InputsView):
+        view = cls(state=state, x_range=Range1d(0, 1))
+        assert view.diverged.visible and view.diverged.location == at
+        assert view.diverged_label.text == f"diverged at {at:.2f} s"
+        assert max(view.source.data["t"]) < at                      # the plots stop there
+    assert state.update(fa1=0.3, ta1=4.0, fa2=-0.2, ta2=10.0)      # a run that does not diverge: no marker
+    assert not view.diverged.visible
+
+
+@pytest.mark.parametrize("values, view_name, column", [({"Tf": 3.0}, "InputsView", "u2_free"),
+                                                        (PRESETS["figs_6_7"].values, "ComparisonView", "u1_without")])
+def test_the_inputs_range_never_cuts_a_curve(values, view_name, column):
+    # issue 18, item 6: +-1.6 S cut u2' = 1.83 at Tf = 3 and the original u1' = 2.24 of Figs. 6-7
+    import app.views.timeseries as ts
+
+    state = DashboardState()
+    assert state.update(**values)
+    view = getattr(ts, view_name)(state=state, x_range=Range1d(0, 1))
+    y = np.asarray(view.source.data[column], dtype=float)
+    peak = np.nanmax(np.abs(y))
+    assert peak > 1.6 * max(state.scenario.S1, state.scenario.S2)    # the case of the issue
+    assert view.figure.y_range.start < np.nanmin(y) and np.nanmax(y) < view.figure.y_range.end
+
+
+def test_the_regions_legend_shows_the_plan_infeasible_marker():
+    from app.style import CLASS_MARKERS, INFEASIBLE
+    from app.views.regions import RegionsView
+
+    view = RegionsView(state=DashboardState())
+    items = {getattr(item.label, "value", None): item for item in view.figure.legend[0].items}
+    assert INFEASIBLE in items
+    assert items[INFEASIBLE].renderers[0].glyph.marker == CLASS_MARKERS[INFEASIBLE]
+
+
+def test_the_confusion_counts_are_readable_on_their_cells():
+    # issue 18, item 6: black counts on the darkest blue cells
+    import holoviews as hv
+    from bokeh.models import ColumnDataSource
+    from test_campaign import synthetic
+
+    from app.views.campaign import CampaignView, count_ink
+
+    view = CampaignView(state=DashboardState())
+    # 9 runs accommodable and tracked, 1 severe and failed, of 10 cases
+    result = synthetic({"offline_class": [0] * 9 + [2], "verdict": [0] * 9 + [2]},
+                       {"fa1": list(np.linspace(0, 0.4, 5)), "fa2": [0.0, 0.1]})
+    with param.edit_constant(view):
+        view.result = result
+    fig = hv.render(view._confusion_element())
+    sources = {m.name: m.data for m in fig.select({"type": ColumnDataSource}) if m.name}
+    white, black = (sources[f"campaign_counts_{ink}"] for ink in ("white", "black"))
+    assert list(white["runs"]) == ["9"]                             # the darkest cell
+    assert "1" in list(black["runs"]) and "0" in list(black["runs"])
+    assert count_ink(0, 9) == "black" and count_ink(9, 9) == "white"
+
+
+def test_the_csv_of_a_diverged_run_says_where_it_stops():
+    state = DashboardState()
+    state.apply_each({"fa2": 0.5, "ta2": 3.0, "fa1": 0.1, "ta1": 12.0})
+    text = run_csv(state.result).getvalue()
+    sim = state.result.sim
+    assert "# status = diverged\n" in text and f"# diverged_at = {sim.diverged_at}\n" in text
+    assert "# fa1 = 0.1\n" in text and "FAILED \u2014 diverged at t = 8.44 s" in text
+    assert text.count("\n") - sum(line.startswith("#") for line in text.splitlines()) == len(sim.t) + 1
+
+
+def test_a_click_enters_the_target_on_the_sliders_grid(state):
+    # issue 18, item 3: 29 * 0.05 is 1.4500000000000002 in binary floating point; the target is 1.45
+    assert state.set_target(1.4500001, 2.3000004)
+    assert (repr(state.scenario.F1_target), repr(state.scenario.F2_target)) == ("1.45", "2.3")

@@ -25,13 +25,14 @@ import numpy as np
 import panel as pn
 import param
 from bokeh.models import CustomJSHover
+from holoviews.plotting.util import process_cmap
 
 from ..compute import scenario_values
 from ..jobs import LatestJob, OwnThread
 from ..ranges import slider_range
 from ..state import DashboardState
 from ..style import CLASS_COLORS, TEXT_STYLE, VERDICT_COLORS, explained
-from ..widgets import HTML, Markdown
+from ..widgets import HTML, Markdown, WholeNumberInput, whole_number
 from ftc_core import FAULT_CLASSES, VERDICTS, Scenario
 from ftc_core.campaign import CATEGORIES, Campaign, CampaignResult, local_pool
 
@@ -89,8 +90,25 @@ def _name_map(plot, element) -> None:
                                                          "return value >= 0 ? n[value] : 'none';")}
 
 
+CONFUSION_CMAP = process_cmap("Blues", 256)     # light (no run) to dark (most runs)
+
+
+def count_ink(count: float, top: float) -> str:
+    """Text colour of a count on its confusion-matrix cell (coloured ``count / top`` along
+    :data:`CONFUSION_CMAP`): white on dark cells, black on light ones, by the cell's relative luminance."""
+    hex_ = CONFUSION_CMAP[min(255, int(round(255 * count / top))) if top > 0 else 0].lstrip("#")
+    rgb = [int(hex_[k:k + 2], 16) / 255 for k in (0, 2, 4)]
+    lin = [c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in rgb]
+    luminance = 0.2126 * lin[0] + 0.7152 * lin[1] + 0.0722 * lin[2]
+    return "white" if luminance < 0.18 else "black"     # the contrast of both inks is equal near 0.18
+
+
 def _name_confusion(plot, element) -> None:
     plot.handles["source"].name = "campaign_confusion"
+
+
+def _name_labels(ink: str, plot, element) -> None:
+    plot.handles["source"].name = f"campaign_counts_{ink}"
 
 
 class CampaignView(pn.viewable.Viewer):
@@ -115,10 +133,11 @@ class CampaignView(pn.viewable.Viewer):
         self.y = pn.widgets.Select(label="Vary along y", options=options, value="fa2", sizing_mode="stretch_width")
         self.x_span = pn.widgets.RangeSlider(label="x from, to", sizing_mode="stretch_width")   # not the label:
         self.y_span = pn.widgets.RangeSlider(label="y from, to", sizing_mode="stretch_width")   # one slider each
-        self.points = pn.widgets.IntInput(label="Points per axis", value=DEFAULT_POINTS, start=2, end=MAX_POINTS,
-                                          sizing_mode="stretch_width", css_classes=["ftc-campaign-points"])
-        self.seeds = pn.widgets.IntInput(label="Noise seeds per cell", value=1, start=1, end=MAX_SEEDS,
-                                         sizing_mode="stretch_width", css_classes=["ftc-campaign-seeds"])
+        self.points = WholeNumberInput(label="Points per axis", value=DEFAULT_POINTS, step=1,
+                                       sizing_mode="stretch_width", css_classes=["ftc-campaign-points"])
+        self.seeds = WholeNumberInput(label="Noise seeds per cell", value=1, step=1,
+                                      sizing_mode="stretch_width", css_classes=["ftc-campaign-seeds"])
+        self._counts = {self.points: (2, MAX_POINTS, DEFAULT_POINTS), self.seeds: (1, MAX_SEEDS, 1)}   # lo, hi, held
         self.run_button = pn.widgets.Button(label="Run campaign", color="primary", sizing_mode="stretch_width")
         self.cancel_button = pn.widgets.Button(label="Cancel", color="light", disabled=True,
                                                sizing_mode="stretch_width")
@@ -131,7 +150,7 @@ class CampaignView(pn.viewable.Viewer):
         self.x.param.watch(lambda _e: self._reset_span(self.x, self.x_span), "value")
         self.y.param.watch(lambda _e: self._reset_span(self.y, self.y_span), "value")
         for w in (self.points, self.seeds):
-            w.param.watch(lambda _e: self._check_budget(), "value")
+            w.param.watch(lambda e: self._count_entered(e.obj, e.new), "value")
         self._reset_span(self.x, self.x_span)
         self._reset_span(self.y, self.y_span)
         self._stop = threading.Event()
@@ -159,11 +178,12 @@ class CampaignView(pn.viewable.Viewer):
     # -- the campaign ------------------------------------------------------------
     def campaign(self) -> Campaign:
         """The campaign the widgets describe, around the current scenario."""
-        vary = {w.value: np.linspace(*span.value, self.points.value) for w, span in
+        points, seeds = (self._counts[w][2] for w in (self.points, self.seeds))
+        vary = {w.value: np.linspace(*span.value, points) for w, span in
                 ((self.x, self.x_span), (self.y, self.y_span))}
         if self.x.value == self.y.value:
             raise ValueError("choose two different parameters")
-        return Campaign(self.state.scenario.copy(), vary=vary, seeds=range(self.seeds.value))
+        return Campaign(self.state.scenario.copy(), vary=vary, seeds=range(seeds))
 
     def start(self) -> None:
         """Run the campaign the widgets describe: in the background on a server, else here and now."""
@@ -218,8 +238,23 @@ class CampaignView(pn.viewable.Viewer):
         self.cancel_button.disabled = not running
         self._check_budget()
 
+    def _count_entered(self, box: WholeNumberInput, value) -> None:
+        """A number typed in the points or seeds box: held if it is a whole number in the box's range,
+        else refused with the reason, and the box shows the number held again."""
+        lo, hi, held = self._counts[box]
+        try:
+            n = whole_number(value, box.label, lo, hi)
+        except ValueError as exc:
+            if value != held:
+                box.value = held                       # comes back here, with the number held
+                self.info.object = f"{exc}; back to {held}."
+            return
+        self._counts[box] = (lo, hi, n)
+        self._check_budget()
+
     def _check_budget(self) -> None:
-        n = self.points.value ** 2 * self.seeds.value
+        points, seeds = (self._counts[w][2] for w in (self.points, self.seeds))
+        n = points ** 2 * seeds
         over = n > CAMPAIGN_BUDGET
         self.run_button.disabled = self.running or over
         if over:
@@ -289,11 +324,16 @@ class CampaignView(pn.viewable.Viewer):
         table = None if self.result is None else self.result.confusion("offline_class")
         rows = [(v, c, 0 if table is None else int(table.loc[c, v])) for c in FAULT_CLASSES for v in VERDICTS]
         kdims = [hv.Dimension("verdict", values=list(VERDICTS)), hv.Dimension("offline class", values=list(FAULT_CLASSES))]
+        top = max(1, max(n for *_, n in rows))
         heat = hv.HeatMap(rows, kdims=kdims, vdims=["runs"]).opts(
-            cmap="Blues", responsive=True, height=440, colorbar=False, tools=["hover"], hooks=[_name_confusion],
-            title="runs: predicted class × verdict", xrotation=0, framewise=True)
-        labels = hv.Labels(rows, kdims=kdims, vdims=["runs"]).opts(text_font_size="14pt")
-        return heat * labels
+            cmap=CONFUSION_CMAP, clim=(0, top), responsive=True, height=440, colorbar=False, tools=["hover"],
+            hooks=[_name_confusion], title="runs: predicted class × verdict", xrotation=0, framewise=True)
+        overlay = heat
+        for ink in ("black", "white"):                # each count readable on its cell
+            mine = [r for r in rows if count_ink(r[2], top) == ink]
+            overlay = overlay * hv.Labels(mine, kdims=kdims, vdims=["runs"]).opts(
+                text_font_size="14pt", text_color=ink, hooks=[partial(_name_labels, ink)])
+        return overlay
 
     def __panel__(self):
         return self._layout
