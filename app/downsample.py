@@ -41,7 +41,9 @@ def minmax_decimate(t: np.ndarray, columns: dict[str, np.ndarray],
     return t_out, {k: _minmax(np.asarray(y, dtype=float), buckets, width) for k, y in columns.items()}
 
 
-@njit(cache=True)
+# not cached on disk: the package is imported as ``app`` in the tree and as ``ftc_dashboard`` when
+# installed (a notebook), and numba's cache refers to the module by the name that compiled it
+@njit
 def _minmax(y, buckets, width):
     """Per bucket of ``width`` samples of ``y`` (the last one cut at ``n``; past ``n``, the last
     sample): its minimum and maximum, the earlier first. NaN is skipped; an all-NaN bucket gives
