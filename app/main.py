@@ -8,10 +8,12 @@ import panel as pn
 import panel.io.resources
 
 from app.dashboard import Dashboard
+from app.serve import arrange_pages
 from app.state import DashboardState
 from app.warmup import warm_up
 
 warm_up()
+arrange_pages()                                       # arrival order; pages built ahead (app.compat)
 pn.extension()
 # Panel sends Bokeh's MathJax bundle (1.8 of the page's 5.2 MB of scripts) to any page with an HTML
 # pane, in case it holds TeX; this page writes its notation in Unicode, so every student's browser

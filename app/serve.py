@@ -1,12 +1,17 @@
 """Serve the dashboard to a whole class on the local network (``make classroom``).
 
-``python -m app.serve [--port 5006]`` runs ``panel serve app/main.py`` with
+``python -m app.serve [--port 5006] [--procs N]`` runs ``panel serve app/main.py`` with
 the options of :func:`classroom_args`: bound to every interface, websocket
 origins limited to this machine's LAN address and localhost, signed session
 ids (a secret is generated unless ``BOKEH_SECRET_KEY`` is set), and neither
 cookies nor headers copied into the session token. It prints the URL that
 students open. The LAN address is read from the local interface table; no
 packet is sent to find it.
+
+With ``--procs N`` > 1 it runs N such processes on loopback ports behind HAProxy
+(:func:`proxy_config`), which sends a page's websocket to the process that built
+the page (a cookie names it). Each process keeps ``--pool`` pages built ahead
+while it is idle (:func:`pool_env`, :mod:`app.compat`).
 """
 from __future__ import annotations
 
@@ -15,16 +20,25 @@ import ipaddress
 import os
 import re
 import shlex
+import shutil
+import signal
 import socket
 import subprocess
 import sys
+import tempfile
+import time
+import urllib.request
 from collections.abc import Mapping, Sequence
+from contextlib import ExitStack
 from pathlib import Path
 
 from bokeh.util.token import generate_secret_key
 
 APP = Path(__file__).resolve().parent / "main.py"
 DEFAULT_PORT = 5006
+DEFAULT_POOL = 3            # pages each process keeps built ahead (some 5 MB each)
+PROCESS_COOKIE = "FTCPROC"  # HAProxy's cookie naming the process that built a student's page
+STARTUP_TIMEOUT = 300.0     # s for the processes to warm up (numba compiles on a first run)
 # No request header can have this name (tornado takes only token characters) and no
 # cookie either (its name ends at the first '='): as the only name "included" in the
 # session token it lets none through, where --exclude-* would need every name.
@@ -118,17 +132,153 @@ def port_number(text: str) -> int:
     return port
 
 
+def pool_env(environ: Mapping[str, str], port: int, size: int = DEFAULT_POOL) -> dict[str, str]:
+    """``environ`` telling the process serving on 127.0.0.1:``port`` to keep ``size`` pages
+    built ahead (read by :func:`arrange_pages`)."""
+    return {**environ, "FTC_POOL": str(size), "FTC_POOL_URL": f"http://127.0.0.1:{port}/main"}
+
+
+def arrange_pages(environ: Mapping[str, str] = os.environ) -> None:
+    """In a serving process: build pages in arrival order, and keep the pool that
+    :func:`pool_env` asked for (none without it)."""
+    from app.compat import serve_pages_in_order
+
+    serve_pages_in_order(pool=int(environ.get("FTC_POOL", "0") or 0), url=environ.get("FTC_POOL_URL", ""))
+
+
+def backend_args(host: str, port: int, backend_port: int) -> list[str]:
+    """Arguments of ``panel serve`` for one of several processes behind the proxy: the classroom
+    options for students reaching ``host:port``, listening on 127.0.0.1:``backend_port``."""
+    args = classroom_args(host, port, address="127.0.0.1")
+    args[args.index("--port") + 1] = str(backend_port)
+    return args
+
+
+def proxy_config(port: int, backends: Sequence[int], address: str = "0.0.0.0") -> str:
+    """HAProxy's configuration: ``address:port`` spread over the processes on 127.0.0.1:``backends``.
+
+    A new student goes to the process with the fewest open connections (the websockets of the
+    students already in); the cookie :data:`PROCESS_COOKIE` set on the page sends its websocket,
+    and the student's later pages, to the same process. Websockets stay open for a lesson.
+    """
+    servers = "\n".join(f"    server p{k} 127.0.0.1:{p} cookie p{k}" for k, p in enumerate(backends, 1))
+    return f"""global
+    maxconn 2000
+defaults
+    mode http
+    timeout connect 5s
+    timeout client 60s
+    timeout server 60s
+    timeout tunnel 4h
+frontend class
+    bind {address}:{port}
+    default_backend panel
+backend panel
+    balance leastconn
+    cookie {PROCESS_COOKIE} insert indirect nocache httponly
+{servers}
+"""
+
+
+def wait_ready(ports: Sequence[int], procs: Sequence[subprocess.Popen], timeout: float = STARTUP_TIMEOUT) -> None:
+    """Wait until every process answers on its port (a static file: no session is built)."""
+    deadline = time.monotonic() + timeout
+    for port in ports:
+        while True:
+            if any(p.poll() is not None for p in procs):
+                raise RuntimeError("a panel serve process exited while starting")
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/static/js/bokeh.min.js", timeout=5):
+                    break
+            except OSError:
+                if time.monotonic() > deadline:
+                    raise TimeoutError(f"panel serve on port {port} did not start") from None
+                time.sleep(0.5)
+
+
+def free_ports(n: int) -> list[int]:
+    """``n`` TCP ports nobody listens on right now on 127.0.0.1."""
+    socks = [socket.socket() for _ in range(n)]
+    try:
+        for s in socks:
+            s.bind(("127.0.0.1", 0))
+        return [s.getsockname()[1] for s in socks]
+    finally:
+        for s in socks:
+            s.close()
+
+
+def serve_behind_proxy(host: str, port: int, procs: int, pool: int = DEFAULT_POOL,
+                       address: str = "0.0.0.0") -> int:
+    """Run ``procs`` classroom processes behind HAProxy on ``address:port`` until one of them
+    stops or this process is interrupted; returns HAProxy's exit status."""
+    haproxy = shutil.which("haproxy")
+    if haproxy is None:
+        raise SystemExit("haproxy is not installed: run tools/install-proxy.sh (as root), "
+                         "or serve one process (PROCS=1)")
+    env = classroom_env(os.environ)                 # one secret: every process accepts every token
+    backends = free_ports(procs)
+    with ExitStack() as stack, tempfile.TemporaryDirectory(prefix="ftc-proxy-") as tmp:
+        children: list[subprocess.Popen] = []
+
+        def stop(*_args) -> None:
+            for child in reversed(children):
+                if child.poll() is None:
+                    child.terminate()
+            for child in children:
+                try:
+                    child.wait(timeout=15)
+                except subprocess.TimeoutExpired:
+                    child.kill()
+
+        stack.callback(stop)
+        signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
+        for b in backends:
+            children.append(subprocess.Popen([sys.executable, "-m", "panel", "serve", *backend_args(host, port, b)],
+                                             env=pool_env(env, b, pool)))
+        wait_ready(backends, children)
+        config = Path(tmp) / "haproxy.cfg"
+        config.write_text(proxy_config(port, backends, address))
+        children.append(subprocess.Popen([haproxy, "-db", "-f", str(config)]))
+        print(f"Serving with:   {procs} panel processes on 127.0.0.1:{','.join(map(str, backends))} "
+              f"behind HAProxy on {address}:{port}", flush=True)
+        while all(child.poll() is None for child in children):
+            time.sleep(0.5)
+        return children[-1].returncode or 0
+
+
+def count_of(option: str, least: int):
+    """An argparse type: an integer of at least ``least``, for ``option``."""
+    def parse(text: str) -> int:
+        try:
+            n = int(text)
+        except ValueError:
+            n = least - 1
+        if n < least:
+            raise argparse.ArgumentTypeError(f"{option} must be an integer of at least {least}, not {text!r}")
+        return n
+    return parse
+
+
 def main(argv: Sequence[str] | None = None) -> None:
-    """Print the students' URL, then replace this process by ``panel serve``."""
+    """Print the students' URL, then serve: one ``panel serve`` in place of this process, or
+    ``--procs`` of them behind HAProxy."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--port", type=port_number, default=DEFAULT_PORT)
+    parser.add_argument("--procs", type=count_of("--procs", 1), default=1,
+                        help="panel processes behind HAProxy (1: no proxy; a lecture hall: the machine's cores)")
+    parser.add_argument("--pool", type=count_of("--pool", 0), default=DEFAULT_POOL,
+                        help="pages each process keeps built ahead while idle")
+    parser.add_argument("--address", default="0.0.0.0", help="interface to serve on (127.0.0.1: this machine only)")
     args = parser.parse_args(argv)
-    host = classroom_host()
-    cmd = [sys.executable, "-m", "panel", "serve", *classroom_args(host, args.port)]
+    host = classroom_host() if args.address == "0.0.0.0" else args.address
     print(f"Students open:  http://{host}:{args.port}/main   (on this machine: http://localhost:{args.port}/main)",
           flush=True)
+    if args.procs > 1:
+        sys.exit(serve_behind_proxy(host, args.port, args.procs, args.pool, args.address))
+    cmd = [sys.executable, "-m", "panel", "serve", *classroom_args(host, args.port, address=args.address)]
     print("Serving with:   panel", shlex.join(cmd[3:]), flush=True)
-    os.execve(sys.executable, cmd, classroom_env(os.environ))
+    os.execve(sys.executable, cmd, pool_env(classroom_env(os.environ), args.port, args.pool))
 
 
 if __name__ == "__main__":

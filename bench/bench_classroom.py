@@ -59,6 +59,7 @@ import signal
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 import urllib.request
 from collections.abc import Sequence
@@ -197,6 +198,7 @@ class Client:
 
     open_time: float | None = None
     latencies: list[float] = field(default_factory=list)
+    sent: list[float] = field(default_factory=list)      # perf_counter() at which each change was sent
     skipped: int = 0                 # ticks that fell while a change was still in flight
     timeouts: int = 0
     error: str | None = None
@@ -219,6 +221,7 @@ async def move_every(client: Client, period: float, seconds: float, change) -> N
                                             f"{sent - start:.1f} s into the slider moves (change {len(client.latencies) + 1})")
             return
         client.latencies.append(latency)
+        client.sent.append(sent)
         now = time.perf_counter()
         tick += period
         while tick < now:
@@ -281,6 +284,7 @@ class Student(Client):
     """A protocol-level student: a Bokeh session spoken to over one websocket."""
 
     heavy: bool = False              # asks for the heaviest run the page allows, then moves as the others
+    stay_until: float = 0.0          # perf_counter() until which the page stays open after its moves
     html_bytes: int = 0
     doc_bytes: int = 0               # the pulled document and the patches that bring the plots
     n_models: int = 0
@@ -318,6 +322,7 @@ class Student(Client):
                 return time.perf_counter() - t0
 
             await move_every(self, period, seconds, change)
+            await asyncio.sleep(max(0.0, self.stay_until - time.perf_counter()))
         except Exception as exc:                   # reported with the table, never fatal
             self.error = f"{type(exc).__name__}: {exc}"
         finally:
@@ -336,7 +341,10 @@ class Student(Client):
             http.close()
         self.html_bytes = len(page.body)
         token = re.search(r'"token":\s*"([^"]+)"', page.body.decode()).group(1)
-        request = HTTPRequest(base.replace("http", "ws", 1) + "/main/ws", headers={"Origin": base},
+        # as a browser does: the cookies of the page go with its websocket (HAProxy's names the process)
+        cookies = "; ".join(c.split(";", 1)[0] for c in page.headers.get_list("Set-Cookie"))
+        request = HTTPRequest(base.replace("http", "ws", 1) + "/main/ws",
+                              headers={"Origin": base, **({"Cookie": cookies} if cookies else {})},
                               connect_timeout=OPEN_TIMEOUT, request_timeout=OPEN_TIMEOUT)
         connection = await websocket_connect(request, subprotocols=["bokeh", token], max_message_size=MAX_MESSAGE)
         # as browsers do: a message is several frames, and with Nagle's algorithm the frames after the
@@ -556,6 +564,186 @@ def report(phases: list[Phase]) -> None:
         print(f"Chromium: page, scripts and style sheets {page.resource_bytes / 1024:.0f} kB as transferred")
 
 
+# -- a class arriving (issue 19): 1 student; 30 over 30 s; 30 at once, beside 5 already in ----------
+
+ARRIVALS = (("1 student", 1, 0.0), ("30 over 30 s", 30, 30.0), ("30 at once", 30, 0.0))
+IN_CLASS = 5                     # students already in, moving their sliders while the others arrive
+IN_CLASS_PERIOD = 1.0            # s between an in-class student's slider moves
+POOL_REFILL = 10.0               # s between the in-class students' arrival and the class's
+QUIET_CPU = 0.05                 # server CPU [s] per second below which the server is idle
+
+
+@dataclass
+class Serving:
+    """The processes serving one configuration: ``tree``'s app, ``procs`` processes (behind HAProxy
+    when more than one)."""
+
+    label: str
+    base: str
+    servers: list[subprocess.Popen]
+    proxy: subprocess.Popen | None = None
+
+    def cpu(self) -> float:
+        return sum(cpu_seconds(p.pid) for p in self.servers)
+
+    def stop(self) -> None:
+        for p in ([self.proxy] if self.proxy else []) + self.servers:
+            stop_server(p)
+
+
+def start_serving(label: str, tree: Path, procs: int, tmp: Path) -> Serving:
+    """``procs`` ``panel serve`` processes of ``tree``'s app with the classroom options on 127.0.0.1
+    (a pool of pages built ahead where ``tree`` has one), behind HAProxy when ``procs`` > 1."""
+    from app.serve import backend_args, pool_env, proxy_config
+
+    port = free_port()
+    env = classroom_env(os.environ)
+    backends = [port] if procs == 1 else [free_port() for _ in range(procs)]
+    servers = []
+    try:
+        for b in backends:
+            args = backend_args("127.0.0.1", port, b)
+            args[0] = str(tree / "app" / "main.py")
+            servers.append(subprocess.Popen([sys.executable, "-m", "panel", "serve", *args], cwd=tree,
+                                            env={**pool_env(env, b), "PYTHONPATH": str(tree)},
+                                            stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT))
+        for b, proc in zip(backends, servers):
+            wait_static(b, proc)
+        proxy = None
+        if procs > 1:
+            config = tmp / f"haproxy-{port}.cfg"
+            config.write_text(proxy_config(port, backends, "127.0.0.1"))
+            proxy = subprocess.Popen(["haproxy", "-db", "-f", str(config)], stdout=subprocess.DEVNULL,
+                                     stderr=subprocess.STDOUT)
+            wait_static(port, proxy)
+    except BaseException:
+        for proc in servers:
+            stop_server(proc)
+        raise
+    return Serving(label, f"http://127.0.0.1:{port}", servers, proxy)
+
+
+def wait_static(port: int, proc: subprocess.Popen) -> None:
+    """Wait until 127.0.0.1:``port`` serves a static file (no session is built)."""
+    deadline = time.monotonic() + STARTUP_TIMEOUT
+    while True:
+        if proc.poll() is not None:
+            raise RuntimeError(f"the server on port {port} exited with {proc.returncode}")
+        try:
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/static/js/bokeh.min.js", timeout=10):
+                return
+        except OSError:
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"the server on port {port} did not start") from None
+            time.sleep(0.5)
+
+
+async def wait_quiet(serving: Serving, limit: float = 60.0) -> None:
+    """Wait (at most ``limit`` s) until the server uses less than QUIET_CPU s of CPU per second."""
+    end = time.monotonic() + limit
+    before = serving.cpu()
+    while time.monotonic() < end:
+        await asyncio.sleep(1.0)
+        now = serving.cpu()
+        if now - before < QUIET_CPU:
+            return
+        before = now
+
+
+@dataclass
+class Arrival:
+    """One arrival phase of one configuration."""
+
+    serving: str
+    arrival: str
+    students: list[Student]
+    inside: list[Student]
+    cpu: float                       # the server's CPU time [s] from the first GET until it is idle again
+    window: tuple[float, float]      # perf_counter() of the first GET and of the last page open
+
+    def opens(self) -> list[float]:
+        return [c.open_time for c in self.students if c.open_time is not None]
+
+    def in_class(self) -> list[float]:
+        """Update latencies [s] of the students already in, for changes sent while the class arrived."""
+        return [lat for c in self.inside for lat, t in zip(c.latencies, c.sent) if self.window[0] <= t <= self.window[1]]
+
+
+async def arrive(serving: Serving, arrival: str, n: int, spread: float, inside: int) -> Arrival:
+    """``inside`` students open their pages; then ``n`` arrive, evenly over ``spread`` s (0: at once),
+    while those already in move their sliders every IN_CLASS_PERIOD s; each page stays open until
+    every page is open."""
+    base, hold = serving.base, time.perf_counter() + 10 * OPEN_TIMEOUT
+    in_class = [Student(stay_until=hold) for _ in range(inside)]
+    tasks = [asyncio.ensure_future(s.run(base, 0.0, 10 * OPEN_TIMEOUT, IN_CLASS_PERIOD)) for s in in_class]
+    while any(s.open_time is None and s.error is None for s in in_class):
+        await asyncio.sleep(0.2)
+    if inside:
+        await asyncio.sleep(POOL_REFILL)                # the pages taken by those inside are built again
+    cpu0, t0 = serving.cpu(), time.perf_counter()
+    students = [Student(stay_until=hold) for _ in range(n)]
+    tasks += [asyncio.ensure_future(s.run(base, spread * k / n, 0.0, 1.0)) for k, s in enumerate(students)]
+    while any(s.open_time is None and s.error is None for s in students):
+        await asyncio.sleep(0.1)
+    t1 = time.perf_counter()
+    for s in in_class + students:
+        s.stay_until = 0.0
+    for task in tasks:
+        task.cancel()
+    await asyncio.gather(*tasks, return_exceptions=True)
+    await wait_quiet(serving)
+    return Arrival(serving.label, arrival, students, in_class, serving.cpu() - cpu0, (t0, t1))
+
+
+def class_report(rows: list[Arrival]) -> None:
+    """The table of page-open times, CPU per page and in-class update latency, then the ratios of
+    each configuration to the first ("before") one with the same number of processes."""
+    print(f"{'serving':<22} | {'arrival':<13} | {'page open [s]':^20} | lost | {'server CPU':^10} | "
+          f"{'in-class update [ms]':^20}")
+    print(f"{'':<22} | {'':<13} | {'p50':>6} {'p95':>6} {'max':>6} |      | {'per page':>10} | "
+          f"{'p50':>6} {'p95':>6} {'n':>6}")
+    for r in rows:
+        opens, lat = r.opens(), [1000 * x for x in r.in_class()]
+        lost = sum(s.open_time is None for s in r.students)
+        print(f"{r.serving:<22} | {r.arrival:<13} | {quantile(opens, 0.5):>6.2f} {quantile(opens, 0.95):>6.2f} "
+              f"{max(opens, default=float('nan')):>6.2f} | {lost:>4} | {r.cpu / len(r.students):>9.2f}s | "
+              f"{quantile(lat, 0.5):>6.0f} {quantile(lat, 0.95):>6.0f} {len(lat):>6}")
+    for r in rows:
+        errors = collections.Counter(c.error for c in r.students + r.inside if c.error)
+        for error, count in errors.items():
+            print(f"  {r.serving}, {r.arrival}: {count} x {error}")
+    by_key = {(r.serving, r.arrival): r for r in rows}
+    for r in rows:
+        before = by_key.get((r.serving.replace("after", "before"), r.arrival))
+        if before is None or before is r or not before.opens() or not r.opens():
+            continue
+        print(f"{r.serving}, {r.arrival}: page open p95 {quantile(r.opens(), 0.95) / quantile(before.opens(), 0.95):.2f}"
+              f" x before, p50 {quantile(r.opens(), 0.5) / quantile(before.opens(), 0.5):.2f} x, server CPU per page "
+              f"{r.cpu / before.cpu:.2f} x")
+
+
+def run_class(before: Path | None, procs: Sequence[int]) -> None:
+    """Every arrival against each configuration: the code of ``before`` (if given) and this tree,
+    for each number of processes; the configurations take turns, so that both see the same machine."""
+    rows: list[Arrival] = []
+    trees = [("before", before)] * (before is not None) + [("after", ROOT)]
+    with tempfile.TemporaryDirectory(prefix="bench-class-") as tmp:
+        for n_procs in procs:
+            for name, tree in trees:
+                label = f"{name}, {n_procs} proc" + "s" * (n_procs > 1)
+                serving = start_serving(label, tree, n_procs, Path(tmp))
+                try:
+                    asyncio.run(wait_quiet(serving, limit=120.0))
+                    for arrival, n, spread in ARRIVALS:
+                        rows.append(asyncio.run(arrive(serving, arrival, n, spread, IN_CLASS if n > 1 else 0)))
+                        print(f"  {label}, {arrival}: p95 {quantile(rows[-1].opens(), 0.95):.2f} s", flush=True)
+                finally:
+                    serving.stop()
+    print(f"arrivals against the classroom options on 127.0.0.1 ({IN_CLASS} students already in move a slider "
+          f"every {IN_CLASS_PERIOD:g} s while 30 arrive; CPU per page: the server's from the first GET until idle)")
+    class_report(rows)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--students", type=int, nargs="*", default=[1, 10, 30],
@@ -571,7 +759,17 @@ def main() -> None:
                              "sessions of the one before (memory growth across cycles is a leak)")
     parser.add_argument("--server-args", default="",
                         help="more options for panel serve, to compare (e.g. \"--num-procs 2\")")
+    parser.add_argument("--phases", action="store_true",
+                        help="the phases above (update latency, memory, Chromium) instead of the arrivals")
+    parser.add_argument("--procs", type=int, nargs="*", default=[1, 2],
+                        help="arrivals: numbers of processes (more than one: behind HAProxy)")
+    parser.add_argument("--before", type=Path, default=None,
+                        help="arrivals: a checkout of the code before (git worktree add /tmp/class-old main), "
+                             "measured side by side")
     args = parser.parse_args()
+    if not args.phases:
+        run_class(args.before, args.procs)
+        return
     extra = shlex.split(args.server_args)
     port = free_port()
     base = f"http://127.0.0.1:{port}"

@@ -1,0 +1,201 @@
+"""Workarounds that reach into Panel's or Bokeh's server, each with its reason (measured on panel
+1.9.6, bokeh 3.9.2, tornado 6.6); ``tests/test_app_compat.py`` holds a canary for each against the
+real upstream object, so that an upgrade that moves one fails there first."""
+from __future__ import annotations
+
+import asyncio
+import logging
+import secrets
+import threading
+import time
+import weakref
+from collections import deque
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+log = logging.getLogger(__name__)
+
+# -- classroom: pages built in arrival order, each sent before the next build ------------------
+# Bokeh builds a session's document synchronously on the server's one event loop, inside the
+# page's HTTP GET (panel.io.server.DocHandler.get -> get_session -> ApplicationContext.
+# create_session_if_needed -> Application.initialize_document). When a class arrives together,
+# every GET is read before the first page's websocket is, so each student's PULL-DOC waits
+# behind all the builds queued before it: the first page is complete when the last is (issue 19,
+# p50 = max), and the students already in wait a whole build for each slider move. Here
+# * a document is built in a thread of its own (BUILDER), awaited from Panel's session-created
+#   hook, which Bokeh awaits just before it would build on the loop; the loop meanwhile answers
+#   websockets, pulls and slider moves (the build shares the interpreter with them, but holds it
+#   for 5 ms at a time instead of a whole second). The document belongs to the loop's thread
+#   afterwards, as if built there (Panel keys its thread checks on state._thread_id_);
+# * the GETs are built one at a time, in arrival order, and a build waits (at most PULL_GRACE s)
+#   until the page before it has pulled its document;
+# * optionally a few pages are built ahead while no page has been asked for in POOL_IDLE s, and
+#   handed out to plain requests (no query).
+
+PULL_GRACE = 0.5        # s a build waits for the page before it to fetch its document
+POOL_HEADER = "X-Ftc-Pool"
+POOL_IDLE = 2.0         # s without a page request before a pooled page is built
+POOL_TIMEOUT = 600.0    # s a page built ahead may wait behind the students' pages
+POOL_MARGIN = 60.0      # s of a pooled page's token lifetime kept for the student to connect
+
+
+@dataclass
+class _Ready:
+    """A page built ahead: its HTML, its session (kept alive meanwhile) and when it was built."""
+
+    html: bytes
+    session: object
+    built: float
+
+
+class _Pages:
+    """The build queue and the pool of pages built ahead, of one serving process."""
+
+    def __init__(self) -> None:
+        self.lock = asyncio.Lock()                      # FIFO: waiters are woken in arrival order
+        self.pulled: dict[str, asyncio.Event] = {}
+        self.pool: deque[_Ready] = deque()
+        self.size = 0
+        self.url = ""
+        self.secret = secrets.token_hex(16)
+        self.last_request = 0.0
+        self.refilling = False
+        self.ahead = None                               # the session of the page being built ahead
+        self.lifetime = 300.0                           # s, Bokeh's default token expiration
+
+    def take(self) -> _Ready | None:
+        """The oldest pooled page still within its token's lifetime (older ones are dropped)."""
+        while self.pool:
+            ready = self.pool.popleft()
+            ready.session.unblock_expiration()
+            if time.monotonic() - ready.built < self.lifetime - POOL_MARGIN:
+                return ready
+        return None
+
+    async def refill(self) -> None:
+        """Build pages ahead, one at a time, whenever no page has been asked for in POOL_IDLE s."""
+        from tornado.httpclient import AsyncHTTPClient
+
+        if self.refilling:
+            return
+        self.refilling = True
+        client = AsyncHTTPClient(force_instance=True)
+        try:
+            while len(self.pool) < self.size:
+                quiet = time.monotonic() - self.last_request
+                if quiet < POOL_IDLE or self.lock.locked():
+                    await asyncio.sleep(max(POOL_IDLE - quiet, 0.05))
+                    continue
+                for ready in [r for r in self.pool if time.monotonic() - r.built > self.lifetime - POOL_MARGIN]:
+                    self.pool.remove(ready)
+                    ready.session.unblock_expiration()
+                response = await client.fetch(self.url, headers={POOL_HEADER: self.secret}, raise_error=False,
+                                              request_timeout=POOL_TIMEOUT)
+                session, self.ahead = self.ahead, None
+                if response.code != 200 or session is None:
+                    log.warning("building a page ahead failed (%s %s); the pool stops", response.code, response.reason)
+                    return
+                self.pool.append(_Ready(response.body, session, time.monotonic()))
+                log.info("a page built ahead: %d of %d ready", len(self.pool), self.size)
+        finally:
+            client.close()
+            self.refilling = False
+
+
+PAGES = _Pages()
+BUILDER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="ftc-build")
+_built_in_thread: weakref.WeakSet = weakref.WeakSet()
+
+
+def _build_off_the_loop(application_class) -> None:
+    """Build each served document in BUILDER (see above), on Panel's ``application_class``."""
+    from panel.io.state import state
+
+    created, initialize = application_class.on_session_created, application_class.initialize_document
+    loop_thread = threading.get_ident()
+
+    def build(app, doc) -> None:
+        try:
+            initialize(app, doc)
+        finally:
+            state._thread_id_[doc] = loop_thread
+
+    async def on_session_created(self, session_context):
+        await created(self, session_context)
+        doc = session_context._document
+        await asyncio.get_running_loop().run_in_executor(BUILDER, build, self, doc)
+        _built_in_thread.add(doc)
+
+    def initialize_document(self, doc):
+        if doc in _built_in_thread:
+            _built_in_thread.discard(doc)
+            return
+        initialize(self, doc)
+
+    application_class.on_session_created = on_session_created
+    application_class.initialize_document = initialize_document
+
+
+def serve_pages_in_order(pool: int = 0, url: str = "") -> None:
+    """Build the pages of this process in arrival order, each sent before the next build starts;
+    with ``pool`` > 0, also keep that many pages built ahead (fetched from ``url``, this server's
+    page) for requests without a query. Idempotent; a no-op outside ``panel serve``."""
+    from bokeh.server.session import ServerSession
+    from panel.io.application import Application
+    from panel.io.server import DocHandler
+    from tornado.ioloop import IOLoop
+
+    if pool and not PAGES.size:
+        PAGES.size, PAGES.url = pool, url
+        IOLoop.current().add_callback(PAGES.refill)
+    if getattr(DocHandler, "_ftc_in_order", False):
+        return
+    built_get, built_session, pull = DocHandler.get, DocHandler.get_session, ServerSession.pull.__func__
+
+    async def get_session(self):
+        self._ftc_session = await built_session(self)
+        return self._ftc_session
+
+    async def get(self, *args, **kwargs):
+        internal = self.request.headers.get(POOL_HEADER) == PAGES.secret
+        if not internal:
+            PAGES.last_request = time.monotonic()
+            if not self.request.query and (ready := PAGES.take()) is not None:
+                self.set_header("Cache-Control", "no-store")
+                self.set_header("Content-Type", "text/html")
+                self.write(ready.html)
+                if PAGES.size:
+                    IOLoop.current().add_callback(PAGES.refill)
+                return
+        self._ftc_session = None
+        async with PAGES.lock:
+            await built_get(self, *args, **kwargs)
+            session = self._ftc_session
+            if session is None:                         # a redirect or a refusal: nothing built
+                return
+            if internal:
+                PAGES.lifetime = self.application.session_token_expiration
+                session.block_expiration()              # Bokeh drops a session unused for 15 s
+                PAGES.ahead = session
+                return
+            pulled = PAGES.pulled.setdefault(session.id, asyncio.Event())
+            self.finish()
+            try:
+                await asyncio.wait_for(pulled.wait(), PULL_GRACE)
+            except asyncio.TimeoutError:
+                pass
+            finally:
+                PAGES.pulled.pop(session.id, None)
+        if PAGES.size:
+            IOLoop.current().add_callback(PAGES.refill)
+
+    async def pull_and_tell(cls, message, connection):
+        reply = await pull(cls, message, connection)
+        if (event := PAGES.pulled.get(connection.session.id)) is not None:
+            event.set()
+        return reply
+
+    DocHandler.get_session, DocHandler.get = get_session, get
+    ServerSession.pull = classmethod(pull_and_tell)
+    _build_off_the_loop(Application)
+    DocHandler._ftc_in_order = True
