@@ -1,13 +1,16 @@
 # Set-up and everyday commands. Everything installs into ./.venv on first use.
 #   make dashboard   start the dashboard on http://localhost:5006/main (this machine only)
 #   make classroom   serve it to a class on the local network; prints the URL to open
+#                    (PROCS=N: N processes behind HAProxy, for N cores; POOL=K pages built ahead each)
 #   make test        run the whole test suite (core + real-browser tests)
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+PROCS  ?= 1
+POOL   ?= 3
 
-.PHONY: dashboard classroom test test-core test-browser figures screenshots bench clean-cache browser
+.PHONY: dashboard classroom proxy test test-core test-browser figures screenshots bench clean-cache browser
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -21,16 +24,19 @@ browser: $(STAMP)
 dashboard: $(STAMP)
 	$(BIN)/panel serve app/main.py --warm --port $${PORT:-5006} --address $${ADDRESS:-localhost} --allow-websocket-origin=$${ORIGIN:-localhost:$${PORT:-5006}}
 
-classroom: $(STAMP)   # every interface, signed session ids, no cookies/headers in tokens (app/serve.py)
-	$(BIN)/python -m app.serve --port $${PORT:-5006}
+proxy:
+	sh tools/install-proxy.sh
 
-test: $(STAMP) browser
+classroom: $(STAMP) $(if $(filter-out 1,$(PROCS)),proxy)   # every interface, signed session ids, no cookies/headers in tokens (app/serve.py)
+	$(BIN)/python -m app.serve --port $${PORT:-5006} --procs $(PROCS) --pool $(POOL)
+
+test: $(STAMP) browser proxy
 	$(BIN)/python -m pytest
 
 test-core: $(STAMP)
 	$(BIN)/python -m pytest -m "not browser and not server"
 
-test-browser: $(STAMP) browser
+test-browser: $(STAMP) browser proxy
 	$(BIN)/python -m pytest -m "browser or server"
 
 figures: $(STAMP)

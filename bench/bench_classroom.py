@@ -285,6 +285,7 @@ class Student(Client):
 
     heavy: bool = False              # asks for the heaviest run the page allows, then moves as the others
     stay_until: float = 0.0          # perf_counter() until which the page stays open after its moves
+    open_timeout: float = OPEN_TIMEOUT
     html_bytes: int = 0
     doc_bytes: int = 0               # the pulled document and the patches that bring the plots
     n_models: int = 0
@@ -295,8 +296,8 @@ class Student(Client):
         await asyncio.sleep(delay)
         ws = reader = None
         try:
-            ws, receiver, models = await asyncio.wait_for(self._open(base), OPEN_TIMEOUT)
-            slider, source = await asyncio.wait_for(self._plots(ws, receiver, models), OPEN_TIMEOUT)
+            ws, receiver, models = await asyncio.wait_for(self._open(base), self.open_timeout)
+            slider, source = await asyncio.wait_for(self._plots(ws, receiver, models), self.open_timeout)
             updated = asyncio.Event()
             reader = asyncio.ensure_future(self._read(ws, receiver, source["id"], updated))
             value = slider["attributes"]["value"]
@@ -336,7 +337,7 @@ class Student(Client):
         t0 = time.perf_counter()
         http = AsyncHTTPClient(force_instance=True)     # the shared one queues beyond 10 requests
         try:
-            page = await http.fetch(f"{base}/main", connect_timeout=OPEN_TIMEOUT, request_timeout=OPEN_TIMEOUT)
+            page = await http.fetch(f"{base}/main", connect_timeout=self.open_timeout, request_timeout=self.open_timeout)
         finally:
             http.close()
         self.html_bytes = len(page.body)
@@ -345,7 +346,7 @@ class Student(Client):
         cookies = "; ".join(c.split(";", 1)[0] for c in page.headers.get_list("Set-Cookie"))
         request = HTTPRequest(base.replace("http", "ws", 1) + "/main/ws",
                               headers={"Origin": base, **({"Cookie": cookies} if cookies else {})},
-                              connect_timeout=OPEN_TIMEOUT, request_timeout=OPEN_TIMEOUT)
+                              connect_timeout=self.open_timeout, request_timeout=self.open_timeout)
         connection = await websocket_connect(request, subprotocols=["bokeh", token], max_message_size=MAX_MESSAGE)
         # as browsers do: a message is several frames, and with Nagle's algorithm the frames after the
         # first wait for the server's delayed ACK (40 ms on Linux), which the latency would then include
@@ -571,6 +572,7 @@ IN_CLASS = 5                     # students already in, moving their sliders whi
 IN_CLASS_PERIOD = 1.0            # s between an in-class student's slider moves
 POOL_REFILL = 10.0               # s between the in-class students' arrival and the class's
 QUIET_CPU = 0.05                 # server CPU [s] per second below which the server is idle
+CLASS_OPEN_TIMEOUT = 600.0       # one page open while a class arrives (a busy shared machine)
 
 
 @dataclass
@@ -594,7 +596,7 @@ class Serving:
 def start_serving(label: str, tree: Path, procs: int, tmp: Path) -> Serving:
     """``procs`` ``panel serve`` processes of ``tree``'s app with the classroom options on 127.0.0.1
     (a pool of pages built ahead where ``tree`` has one), behind HAProxy when ``procs`` > 1."""
-    from app.serve import backend_args, pool_env, proxy_config
+    from app.serve import backend_args, pool_env, proxy_config, wait_ready
 
     port = free_port()
     env = classroom_env(os.environ)
@@ -607,35 +609,19 @@ def start_serving(label: str, tree: Path, procs: int, tmp: Path) -> Serving:
             servers.append(subprocess.Popen([sys.executable, "-m", "panel", "serve", *args], cwd=tree,
                                             env={**pool_env(env, b), "PYTHONPATH": str(tree)},
                                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT))
-        for b, proc in zip(backends, servers):
-            wait_static(b, proc)
+        wait_ready(backends, servers, STARTUP_TIMEOUT)
         proxy = None
         if procs > 1:
             config = tmp / f"haproxy-{port}.cfg"
             config.write_text(proxy_config(port, backends, "127.0.0.1"))
             proxy = subprocess.Popen(["haproxy", "-db", "-f", str(config)], stdout=subprocess.DEVNULL,
                                      stderr=subprocess.STDOUT)
-            wait_static(port, proxy)
+            wait_ready([port], [*servers, proxy], STARTUP_TIMEOUT)
     except BaseException:
         for proc in servers:
             stop_server(proc)
         raise
     return Serving(label, f"http://127.0.0.1:{port}", servers, proxy)
-
-
-def wait_static(port: int, proc: subprocess.Popen) -> None:
-    """Wait until 127.0.0.1:``port`` serves a static file (no session is built)."""
-    deadline = time.monotonic() + STARTUP_TIMEOUT
-    while True:
-        if proc.poll() is not None:
-            raise RuntimeError(f"the server on port {port} exited with {proc.returncode}")
-        try:
-            with urllib.request.urlopen(f"http://127.0.0.1:{port}/static/js/bokeh.min.js", timeout=10):
-                return
-        except OSError:
-            if time.monotonic() > deadline:
-                raise TimeoutError(f"the server on port {port} did not start") from None
-            time.sleep(0.5)
 
 
 async def wait_quiet(serving: Serving, limit: float = 60.0) -> None:
@@ -681,7 +667,7 @@ async def arrive(serving: Serving, arrival: str, n: int, spread: float, inside: 
     if inside:
         await asyncio.sleep(POOL_REFILL)                # the pages taken by those inside are built again
     cpu0, t0 = serving.cpu(), time.perf_counter()
-    students = [Student(stay_until=hold) for _ in range(n)]
+    students = [Student(stay_until=hold, open_timeout=CLASS_OPEN_TIMEOUT) for _ in range(n)]
     tasks += [asyncio.ensure_future(s.run(base, spread * k / n, 0.0, 1.0)) for k, s in enumerate(students)]
     while any(s.open_time is None and s.error is None for s in students):
         await asyncio.sleep(0.1)
@@ -701,13 +687,14 @@ def class_report(rows: list[Arrival]) -> None:
     print(f"{'serving':<22} | {'arrival':<13} | {'page open [s]':^20} | lost | {'server CPU':^10} | "
           f"{'in-class update [ms]':^20}")
     print(f"{'':<22} | {'':<13} | {'p50':>6} {'p95':>6} {'max':>6} |      | {'per page':>10} | "
-          f"{'p50':>6} {'p95':>6} {'n':>6}")
+          f"{'p50':>6} {'p95':>6} {'n':>6} {'t/o':>4}")
     for r in rows:
         opens, lat = r.opens(), [1000 * x for x in r.in_class()]
         lost = sum(s.open_time is None for s in r.students)
         print(f"{r.serving:<22} | {r.arrival:<13} | {quantile(opens, 0.5):>6.2f} {quantile(opens, 0.95):>6.2f} "
               f"{max(opens, default=float('nan')):>6.2f} | {lost:>4} | {r.cpu / len(r.students):>9.2f}s | "
-              f"{quantile(lat, 0.5):>6.0f} {quantile(lat, 0.95):>6.0f} {len(lat):>6}")
+              f"{quantile(lat, 0.5):>6.0f} {quantile(lat, 0.95):>6.0f} {len(lat):>6} "
+              f"{sum(c.timeouts for c in r.inside):>4}")
     for r in rows:
         errors = collections.Counter(c.error for c in r.students + r.inside if c.error)
         for error, count in errors.items():

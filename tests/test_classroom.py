@@ -1,13 +1,15 @@
 """``make classroom`` (app/serve.py): the ``panel serve`` options, the LAN address, the secret.
 
 Headless: the options are parsed by the installed Panel's own ``serve``
-parser, so a renamed or removed option fails here. The running server is
+parser, so a renamed or removed option fails here, and HAProxy's configuration by
+the installed HAProxy (``haproxy -c``; skipped where it is not installed). The running server is
 tested in ``tests/browser/test_classroom_server.py``.
 """
 from __future__ import annotations
 
 import argparse
 import ipaddress
+import shutil
 import subprocess
 
 import pytest
@@ -124,3 +126,77 @@ def test_main_rejects_a_bad_port(bad, monkeypatch):
     monkeypatch.setattr(serve.os, "execve", lambda *a: pytest.fail("served"))
     with pytest.raises(SystemExit):
         serve.main(["--port", bad])
+
+
+# -- several processes behind HAProxy (make classroom PROCS=N) --------------------------------------
+
+def test_backend_listens_on_loopback_and_accepts_the_students_origin():
+    ns = parse_serve(serve.backend_args("10.1.2.3", 5006, 40001))
+    assert ns.address == "127.0.0.1" and ns.port == 40001
+    assert ns.allow_websocket_origin == ["10.1.2.3:5006", "localhost:5006"]   # pages come through the proxy
+    assert ns.session_ids == "signed" and ns.warm
+
+
+def test_proxy_config_sends_a_page_and_its_websocket_to_one_process():
+    config = serve.proxy_config(5006, [40001, 40002])
+    assert "bind 0.0.0.0:5006" in config
+    assert f"cookie {serve.PROCESS_COOKIE} insert indirect nocache" in config
+    servers = [line.split() for line in config.splitlines() if line.strip().startswith("server ")]
+    assert servers == [["server", "p1", "127.0.0.1:40001", "cookie", "p1"],
+                       ["server", "p2", "127.0.0.1:40002", "cookie", "p2"]]
+    assert "balance leastconn" in config and "timeout tunnel" in config
+
+
+def test_haproxy_accepts_the_config(tmp_path):
+    haproxy = shutil.which("haproxy")
+    if haproxy is None:
+        pytest.skip("haproxy is not installed (tools/install-proxy.sh installs it as root)")
+    cfg = tmp_path / "haproxy.cfg"
+    cfg.write_text(serve.proxy_config(5006, [40001, 40002], "127.0.0.1"))
+    check = subprocess.run([haproxy, "-c", "-f", str(cfg)], capture_output=True, text=True, timeout=30)
+    assert check.returncode == 0, check.stdout + check.stderr
+
+
+def test_pool_env_is_read_by_the_serving_process(monkeypatch):
+    env = serve.pool_env({"PATH": "/bin"}, 40001, 4)
+    assert env["PATH"] == "/bin" and env["FTC_POOL"] == "4"
+    assert env["FTC_POOL_URL"] == "http://127.0.0.1:40001/main"
+    calls = []
+    monkeypatch.setattr("app.compat.serve_pages_in_order", lambda **kw: calls.append(kw))
+    serve.arrange_pages(env)
+    serve.arrange_pages({})
+    assert calls == [{"pool": 4, "url": "http://127.0.0.1:40001/main"}, {"pool": 0, "url": ""}]
+
+
+def test_main_with_procs_serves_behind_the_proxy(monkeypatch, capsys):
+    calls = []
+    monkeypatch.setattr(serve, "serve_behind_proxy", lambda *a: calls.append(a) or 0)
+    monkeypatch.setattr(serve.os, "execve", lambda *a: pytest.fail("exec'd one process"))
+    with pytest.raises(SystemExit) as done:
+        serve.main(["--port", "5010", "--procs", "2", "--pool", "1", "--address", "127.0.0.1"])
+    assert done.value.code == 0
+    assert calls == [("127.0.0.1", 5010, 2, 1, "127.0.0.1")]
+    assert "http://127.0.0.1:5010/main" in capsys.readouterr().out
+
+
+def test_one_process_keeps_a_pool(monkeypatch):
+    calls = []
+    monkeypatch.setattr(serve, "classroom_host", lambda: "10.1.2.3")
+    monkeypatch.setattr(serve.os, "execve", lambda exe, argv, env: calls.append(env))
+    serve.main(["--port", "5010", "--pool", "2"])
+    (env,), = [calls]
+    assert env["FTC_POOL"] == "2" and env["FTC_POOL_URL"] == "http://127.0.0.1:5010/main"
+
+
+@pytest.mark.parametrize("bad", [["--procs", "0"], ["--procs", "x"], ["--pool", "-1"]])
+def test_main_rejects_bad_counts(bad, monkeypatch, capsys):
+    monkeypatch.setattr(serve.os, "execve", lambda *a: pytest.fail("served"))
+    with pytest.raises(SystemExit):
+        serve.main(bad)
+    assert bad[0] in capsys.readouterr().err
+
+
+def test_serve_behind_proxy_without_haproxy_says_how_to_install(monkeypatch):
+    monkeypatch.setattr(serve.shutil, "which", lambda name: None)
+    with pytest.raises(SystemExit, match="tools/install-proxy.sh"):
+        serve.serve_behind_proxy("127.0.0.1", 5010, 2)

@@ -2,7 +2,8 @@
 
 The server runs ``app/main.py`` on a free localhost port with ``--warm`` (numba
 compiled before the first page); ``classroom_server`` runs it with the options
-of ``make classroom``. Chromium is Debian's ``/usr/bin/chromium``
+of ``make classroom``, and ``classroom_behind_proxy`` runs ``make classroom PROCS=2``
+(two processes behind HAProxy; skipped where HAProxy is not installed). Chromium is Debian's ``/usr/bin/chromium``
 when present, else Playwright's own. Each test gets a fresh browser context
 (separate session); console errors and page errors are collected and checked.
 """
@@ -10,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shutil
 import socket
 import subprocess
 import sys
@@ -95,6 +97,31 @@ def classroom_server(tmp_path_factory):
     log = tmp_path_factory.mktemp("classroom") / "panel.log"
     with panel_serve(classroom_args("127.0.0.1", port, address="127.0.0.1"), port, log, env) as url:
         yield url, env["BOKEH_SECRET_KEY"]
+
+
+@pytest.fixture(scope="session")
+def classroom_behind_proxy(tmp_path_factory):
+    """Base URL of ``python -m app.serve --procs 2`` on 127.0.0.1: two processes behind HAProxy, no
+    pages built ahead (each page is built when asked for). Skipped without HAProxy."""
+    if shutil.which("haproxy") is None:
+        pytest.skip("haproxy is not installed: tools/install-proxy.sh installs Debian's package (as root, "
+                    "with apt-get; `make test` runs it); elsewhere install it with the package manager")
+    port = free_port()
+    log = tmp_path_factory.mktemp("proxy") / "serve.log"
+    cmd = [sys.executable, "-m", "app.serve", "--port", str(port), "--address", "127.0.0.1", "--procs", "2",
+           "--pool", "0"]
+    with open(log, "w") as out:
+        proc = subprocess.Popen(cmd, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT, text=True,
+                                env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    try:
+        wait_http(f"http://127.0.0.1:{port}/static/js/bokeh.min.js", proc, log, 2 * STARTUP_TIMEOUT)
+        yield f"http://127.0.0.1:{port}"
+    finally:
+        proc.terminate()                  # app.serve stops its processes and HAProxy
+        try:
+            proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
 
 
 @pytest.fixture(scope="session")
