@@ -25,8 +25,10 @@ log = logging.getLogger(__name__)
 # * a document is built in a thread of its own (BUILDER), awaited from Panel's session-created
 #   hook, which Bokeh awaits just before it would build on the loop; the loop meanwhile answers
 #   websockets, pulls and slider moves (the build shares the interpreter with them, but holds it
-#   for 5 ms at a time instead of a whole second). The document belongs to the loop's thread
-#   afterwards, as if built there (Panel keys its thread checks on state._thread_id_);
+#   for 5 ms at a time instead of a whole second). The build thread sees the server's loop as
+#   its current one (app.post.SessionPost keeps IOLoop.current() of the build), and the document
+#   belongs to the loop's thread afterwards, as if built there (Panel keys its thread checks on
+#   state._thread_id_);
 # * the GETs are built one at a time, in arrival order, and a build waits (at most PULL_GRACE s)
 #   until the page before it has pulled its document;
 # * optionally a few pages are built ahead while no page has been asked for in POOL_IDLE s, and
@@ -114,7 +116,8 @@ def _build_off_the_loop(application_class) -> None:
     created, initialize = application_class.on_session_created, application_class.initialize_document
     loop_thread = threading.get_ident()
 
-    def build(app, doc) -> None:
+    def build(app, doc, loop) -> None:
+        asyncio.set_event_loop(loop)        # IOLoop.current() is the server's, as for a build on the loop
         try:
             initialize(app, doc)
         finally:
@@ -122,8 +125,8 @@ def _build_off_the_loop(application_class) -> None:
 
     async def on_session_created(self, session_context):
         await created(self, session_context)
-        doc = session_context._document
-        await asyncio.get_running_loop().run_in_executor(BUILDER, build, self, doc)
+        doc, loop = session_context._document, asyncio.get_running_loop()
+        await loop.run_in_executor(BUILDER, build, self, doc, loop)
         _built_in_thread.add(doc)
 
     def initialize_document(self, doc):

@@ -168,7 +168,8 @@ defaults
     mode http
     timeout connect 5s
     timeout client 60s
-    timeout server 60s
+    timeout server 10m
+    timeout queue 10m
     timeout tunnel 4h
 frontend class
     bind {address}:{port}

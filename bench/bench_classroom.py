@@ -571,6 +571,7 @@ ARRIVALS = (("1 student", 1, 0.0), ("30 over 30 s", 30, 30.0), ("30 at once", 30
 IN_CLASS = 5                     # students already in, moving their sliders while the others arrive
 IN_CLASS_PERIOD = 1.0            # s between an in-class student's slider moves
 POOL_REFILL = 10.0               # s between the in-class students' arrival and the class's
+QUIET_AFTER = 3.0                # s before the server's idleness is checked
 QUIET_CPU = 0.05                 # server CPU [s] per second below which the server is idle
 CLASS_OPEN_TIMEOUT = 600.0       # one page open while a class arrives (a busy shared machine)
 
@@ -625,7 +626,9 @@ def start_serving(label: str, tree: Path, procs: int, tmp: Path) -> Serving:
 
 
 async def wait_quiet(serving: Serving, limit: float = 60.0) -> None:
-    """Wait (at most ``limit`` s) until the server uses less than QUIET_CPU s of CPU per second."""
+    """Wait (at most ``limit`` s) until the server uses less than QUIET_CPU s of CPU per second, from
+    QUIET_AFTER s on (a pool of pages built ahead starts building after 2 s without a page request)."""
+    await asyncio.sleep(QUIET_AFTER)
     end = time.monotonic() + limit
     before = serving.cpu()
     while time.monotonic() < end:

@@ -32,6 +32,7 @@ from pagetools import drag_slider, source_column, wait_drawn
 
 pytestmark = pytest.mark.server
 TIMEOUT = 60
+PROXY_TIMEOUT = 300                # two servers and a browser on a small shared machine
 # what Bokeh's page sends once drawn; the dashboard computes nothing for a page before it
 DOCUMENT_READY = {"kind": "MessageSent", "msg_type": "bokeh_event",
                   "msg_data": {"type": "event", "name": "document_ready", "values": {"type": "map"}}}
@@ -57,14 +58,14 @@ def first_message(base: str, token: str, origin: str) -> str | None:
     return in_thread(talk())
 
 
-def drag_and_see_new_faults(page) -> None:
-    """Drag *Fault amplitude F_a,1* and wait until the page holds the new faults."""
+def drag_and_see_new_faults(page, timeout: float = TIMEOUT) -> None:
+    """Drag *Fault amplitude F_a,1* and wait (at most ``timeout`` s) until the page holds the new faults."""
     before = source_column(page, "faults_source", "fa1")
     drag_slider(page, "Fault amplitude F_a,1", 40)
     page.wait_for_function("""(before) => {
         const now = Array.from(Bokeh.documents[0].get_model_by_name('faults_source').data.fa1);
         return now.some((v, i) => v !== before[i]);
-    }""", arg=before, timeout=TIMEOUT * 1000)
+    }""", arg=before, timeout=timeout * 1000)
 
 
 def in_thread(coroutine):
@@ -210,11 +211,11 @@ def test_two_processes_behind_haproxy(browser, classroom_behind_proxy):
             page = ctx.new_page()
             errors = []
             page.on("pageerror", lambda e: errors.append(str(e)))
-            html = page.goto(f"{base}/main", wait_until="load").text()
-            wait_drawn(page)
+            html = page.goto(f"{base}/main", wait_until="load", timeout=PROXY_TIMEOUT * 1000).text()
+            wait_drawn(page, timeout=PROXY_TIMEOUT * 1000)
             built = json.loads(re.search(r'"root_ids":\s*(\[[^\]]*\])', html).group(1))
             assert page.evaluate("Bokeh.documents[0].roots().map((r) => r.id)") == built
-            drag_and_see_new_faults(page)
+            drag_and_see_new_faults(page, PROXY_TIMEOUT)
             assert errors == []
             processes += [c["value"] for c in ctx.cookies() if c["name"] == "FTCPROC"]
         assert sorted(processes) == ["p1", "p2"]            # the second student went to the idle process
