@@ -1,14 +1,17 @@
 # Set-up and everyday commands. Everything installs into ./.venv on first use.
 #   make dashboard   start the dashboard on http://localhost:5006/main (this machine only)
 #   make classroom   serve it to a class on the local network; prints the URL to open
+#                    (PROCS=N: N processes behind HAProxy, for N cores; POOL=K pages built ahead each)
 #   make test        run the whole test suite (core, docs build, notebooks, real-browser tests)
 #   make docs        build the docs site into site/ (MkDocs, every warning an error)
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+PROCS  ?= 1
+POOL   ?= 3
 
-.PHONY: dashboard classroom docs test test-core test-browser figures screenshots bench clean-cache browser
+.PHONY: dashboard classroom proxy docs test test-core test-browser figures screenshots bench clean-cache browser
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -22,19 +25,22 @@ browser: $(STAMP)
 dashboard: $(STAMP)
 	$(BIN)/ftc-dashboard --port $${PORT:-5006} --address $${ADDRESS:-localhost} --allow-websocket-origin=$${ORIGIN:-localhost:$${PORT:-5006}}
 
-classroom: $(STAMP)   # every interface, signed session ids, no cookies/headers in tokens (ftc-classroom: app/serve.py)
-	$(BIN)/ftc-classroom --port $${PORT:-5006}
+proxy:
+	sh tools/install-proxy.sh
+
+classroom: $(STAMP) $(if $(filter-out 1,$(PROCS)),proxy)   # every interface, signed session ids, no cookies/headers in tokens (ftc-classroom: app/serve.py)
+	$(BIN)/ftc-classroom --port $${PORT:-5006} --procs $(PROCS) --pool $(POOL)
 
 docs: $(STAMP)
 	$(BIN)/mkdocs build --strict
 
-test: $(STAMP) browser
+test: $(STAMP) browser proxy
 	$(BIN)/python -m pytest
 
 test-core: $(STAMP)
 	$(BIN)/python -m pytest -m "not browser and not server"
 
-test-browser: $(STAMP) browser
+test-browser: $(STAMP) browser proxy
 	$(BIN)/python -m pytest -m "browser or server"
 
 figures: $(STAMP)

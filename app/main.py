@@ -19,10 +19,12 @@ __package__ = _FOLDER.name
 
 from .compat import skip_mathjax
 from .dashboard import Dashboard
+from .serve import arrange_pages
 from .state import DashboardState
 from .warmup import warm_up
 
 warm_up()
+arrange_pages()                                       # arrival order; pages built ahead (app.compat)
 pn.extension()
 skip_mathjax()                                        # the notation is Unicode: no TeX to typeset
 
