@@ -18,8 +18,8 @@ $(STAMP): pyproject.toml
 browser: $(STAMP)
 	PYTHON=$(BIN)/python sh tools/install-browser.sh
 
-dashboard: $(STAMP)
-	$(BIN)/panel serve app/main.py --warm --port $${PORT:-5006} --address $${ADDRESS:-localhost} --allow-websocket-origin=$${ORIGIN:-localhost:$${PORT:-5006}}
+dashboard: $(STAMP)   # this machine's hosts only, sessions bound to their browser, no cookies/headers in tokens
+	$(BIN)/panel serve app/main.py --warm --port $${PORT:-5006} --address $${ADDRESS:-localhost} --allow-websocket-origin=$${ORIGIN:-localhost:$${PORT:-5006}} --auth-module app/guard.py --include-headers=':=' --include-cookies=':='
 
 classroom: $(STAMP)   # every interface, signed session ids, no cookies/headers in tokens (app/serve.py)
 	$(BIN)/python -m app.serve --port $${PORT:-5006}

@@ -8,7 +8,10 @@ import panel as pn
 import param
 from bokeh.models import Range1d
 
+from app.compute import scenario_values
 from app.controls import Controls
+from app.query import kept_link, read_link
+from app.ranges import slider_range
 from app.state import DashboardState
 from app.views.campaign import CampaignView
 from app.views.estimators import EstimatorsView
@@ -119,26 +122,50 @@ class Dashboard(pn.viewable.Viewer):
     def sync_url(self) -> None:
         """Mirror the scenario and the replanning mode in the page's URL (shareable link).
 
-        Values in a shared URL that the scenario rejects are skipped one by one
-        and reported in the page.
+        The link's values are read strictly (:func:`app.query.read_link`); those
+        that are malformed, repeated or that the scenario rejects are skipped one
+        by one and reported in the page, and the URL then shows the values kept.
         """
         location = pn.state.location
         if location is None:
             return
-        names = [p for p in self.state.scenario.param if p not in URL_EXCLUDE]
-        location.sync(self.state.scenario, names, on_error=self.state.apply_each)
-        location.sync(self.state, ["auto_replan"])
+        state, scenario = self.state, self.state.scenario
+        names = [p for p in scenario.param if p not in URL_EXCLUDE]
+        parameters = {**{k: scenario.param[k] for k in names}, "auto_replan": state.param.auto_replan}
+
+        def bounds(name: str) -> tuple[float, float] | None:
+            if name in names and isinstance(parameters[name], param.Number):
+                return slider_range(scenario_values(scenario), name, soft=False)
+            return None
+
+        values, refused = read_link(location.search, parameters, bounds)
+        if "auto_replan" in values:
+            state.auto_replan = values.pop("auto_replan")
+        if values or refused:
+            state.apply_each(values, refused)
+
+        def shown() -> dict[str, str]:
+            """The URL's text of every synced value."""
+            return {k: self._url_text(state if k == "auto_replan" else scenario, k) for k in parameters}
+
+        # before the syncs, which read the query as Panel does (leniently) and would apply it again
+        location.search = kept_link(location.search, shown())
+        location.sync(scenario, names, on_error=state.apply_each)
+        location.sync(state, ["auto_replan"])
         doc = pn.state.curdoc
 
         def kept_values(*_events) -> None:
             """The link shows the values kept, not refused ones (once the location is done with it)."""
-            scenario = self.state.scenario
-            query = {k: scenario.param[k].serialize(getattr(scenario, k))
-                     for k in location.query_params if k in names}
-            location.update_query(**{k: v if isinstance(v, str) else json.dumps(v) for k, v in query.items()})
+            query = {k: v for k, v in shown().items() if k in location.query_params and k in names}
+            location.update_query(**query)
 
-        self.state.param.watch(lambda _e: doc.add_next_tick_callback(kept_values) if doc else kept_values(),
-                               "rejected")
+        state.param.watch(lambda _e: doc.add_next_tick_callback(kept_values) if doc else kept_values(), "rejected")
+
+    @staticmethod
+    def _url_text(owner: param.Parameterized, name: str) -> str:
+        """Parameter ``name`` of ``owner`` as the URL writes it (JSON unless it serializes to text)."""
+        value = owner.param[name].serialize(getattr(owner, name))
+        return value if isinstance(value, str) else json.dumps(value)
 
     def __panel__(self):
         return self.main_area()

@@ -3,9 +3,10 @@
 ``python -m app.serve [--port 5006]`` runs ``panel serve app/main.py`` with
 the options of :func:`classroom_args`: bound to every interface, websocket
 origins limited to this machine's LAN address and localhost, signed session
-ids (a secret is generated unless ``BOKEH_SECRET_KEY`` is set), and neither
-cookies nor headers copied into the session token. It prints the URL that
-students open. The LAN address is read from the local interface table; no
+ids (a secret is generated unless ``BOKEH_SECRET_KEY`` is set), requests
+for other hosts refused and each session bound to the browser that opened it
+(:mod:`app.guard`), and neither cookies nor headers copied into the session
+token. It prints the URL that students open. The LAN address is read from the local interface table; no
 packet is sent to find it.
 """
 from __future__ import annotations
@@ -24,6 +25,7 @@ from pathlib import Path
 from bokeh.util.token import generate_secret_key
 
 APP = Path(__file__).resolve().parent / "main.py"
+GUARD = Path(__file__).resolve().parent / "guard.py"
 DEFAULT_PORT = 5006
 # No request header can have this name (tornado takes only token characters) and no
 # cookie either (its name ends at the first '='): as the only name "included" in the
@@ -95,8 +97,14 @@ def classroom_args(host: str, port: int = DEFAULT_PORT, address: str = "0.0.0.0"
     origins = list(dict.fromkeys([f"{host}:{port}", f"localhost:{port}"]))
     return [str(APP), "--warm", "--address", address, "--port", str(port),
             *(f"--allow-websocket-origin={origin}" for origin in origins),
-            "--session-ids", "signed",
-            "--include-headers", NO_NAME, "--include-cookies", NO_NAME]
+            "--session-ids", "signed", *guard_args()]
+
+
+def guard_args() -> list[str]:
+    """Options of ``panel serve`` that keep a session to the browser that opened it: only the
+    served hosts are answered and sessions are bound to a browser's cookie (:mod:`app.guard`),
+    and neither cookies nor headers are copied into the session token (it is in the page)."""
+    return ["--auth-module", str(GUARD), "--include-headers", NO_NAME, "--include-cookies", NO_NAME]
 
 
 def classroom_env(environ: Mapping[str, str]) -> dict[str, str]:

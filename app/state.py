@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import logging
 import os
+from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from functools import partial
 
@@ -111,15 +112,16 @@ class DashboardState(param.Parameterized):
         self._set_quietly(values)
         return self.recompute()
 
-    def apply_each(self, values: dict) -> None:
+    def apply_each(self, values: dict, refused: Sequence[str] = ()) -> None:
         """Apply the acceptable ones of ``values`` (one run) and report the others.
 
         Used for values from a shared link, which may be out of bounds, malformed or
         contradict one another: the values that fit together are applied (all of
         them if they can be), each of the others is named with the range it
-        allows now.
+        allows now, after the ``refused`` ones (values of the link already refused,
+        with the reason: :func:`app.query.read_link`).
         """
-        good, bad = {}, []
+        good, bad = {}, list(refused)
         probe = Scenario()
         for k, v in values.items():
             try:

@@ -51,6 +51,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import collections
+import json
 import os
 import random
 import re
@@ -336,7 +337,9 @@ class Student(Client):
             http.close()
         self.html_bytes = len(page.body)
         token = re.search(r'"token":\s*"([^"]+)"', page.body.decode()).group(1)
-        request = HTTPRequest(base.replace("http", "ws", 1) + "/main/ws", headers={"Origin": base},
+        # the browser's cookie set with the page: the server binds the session to it (app/guard.py)
+        cookie = "; ".join(c.split(";", 1)[0] for c in page.headers.get_list("Set-Cookie"))
+        request = HTTPRequest(base.replace("http", "ws", 1) + "/main/ws", headers={"Origin": base, "Cookie": cookie},
                               connect_timeout=OPEN_TIMEOUT, request_timeout=OPEN_TIMEOUT)
         connection = await websocket_connect(request, subprotocols=["bokeh", token], max_message_size=MAX_MESSAGE)
         # as browsers do: a message is several frames, and with Nagle's algorithm the frames after the
@@ -556,6 +559,55 @@ def report(phases: list[Phase]) -> None:
         print(f"Chromium: page, scripts and style sheets {page.resource_bytes / 1024:.0f} kB as transferred")
 
 
+# -- a day of class: many sessions, one after another ---------------------------------------------
+
+SOAK_PLUGIN = ["--plugins", "app.diagnostics"]   # GET /ftc-live: the server's live sessions, documents, states
+SOAK_SETTLE = 90.0               # wait at most this long for the server to drop closed pages' sessions
+
+
+def live_objects(base: str) -> dict[str, int]:
+    """What the server holds after a full collection (``app/diagnostics.py``)."""
+    with urllib.request.urlopen(f"{base}/ftc-live", timeout=60) as r:
+        return json.loads(r.read())
+
+
+def settled(base: str) -> dict[str, int]:
+    """:func:`live_objects` once the server holds no session (or after :data:`SOAK_SETTLE` s)."""
+    deadline = time.monotonic() + SOAK_SETTLE
+    while (live := live_objects(base))["sessions"] and time.monotonic() < deadline:
+        time.sleep(2.0)
+    return live
+
+
+def soak(sessions: int, at_once: int, seconds: float, period: float, extra: Sequence[str] = ()) -> None:
+    """``sessions`` protocol students, ``at_once`` at a time, each moving its slider every ``period``
+    s for ``seconds`` s; print the server's RSS and live objects once it has dropped the first 30
+    sessions and at the end (the goal: the end within +150 MB of the first level)."""
+    port = free_port()
+    base = f"http://127.0.0.1:{port}"
+    proc = start_server(port, [*SOAK_PLUGIN, *extra])
+    rows, errors, done = [], collections.Counter(), 0
+    try:
+        rows.append((0, rss_mb(proc.pid), settled(base)))
+        while done < sessions:
+            n = min(at_once, sessions - done)
+            students = asyncio.run(run_students(base, n, seconds, period))
+            errors.update(s.error for s in students if s.error)
+            done += n
+            if done == min(30, sessions) or done == sessions:
+                rows.append((done, rss_mb(proc.pid), settled(base)))
+    finally:
+        stop_server(proc)
+    print(f"soak: {sessions} sessions, {at_once} at a time, a slider move every {period:g} s for {seconds:g} s each")
+    for n, rss, live in rows:
+        print(f"  after {n:>4} sessions: RSS {rss:6.0f} MB; live {live}")
+    first, end = rows[1][1], rows[-1][1]
+    print(f"RSS at the end {end - first:+.0f} MB against the level after the first 30 sessions "
+          f"(goal: within +150 MB); {sum(errors.values())} sessions with errors")
+    for error, count in errors.items():
+        print(f"  {count} x {error}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--students", type=int, nargs="*", default=[1, 10, 30],
@@ -571,8 +623,15 @@ def main() -> None:
                              "sessions of the one before (memory growth across cycles is a leak)")
     parser.add_argument("--server-args", default="",
                         help="more options for panel serve, to compare (e.g. \"--num-procs 2\")")
+    parser.add_argument("--soak", type=int, nargs="?", const=300, default=None, metavar="SESSIONS",
+                        help="instead: a day of class, SESSIONS (300) students --at-once at a time, "
+                             "--seconds each; RSS after the first 30 and at the end")
+    parser.add_argument("--at-once", type=int, default=10, help="--soak: students at a time")
     args = parser.parse_args()
     extra = shlex.split(args.server_args)
+    if args.soak is not None:
+        soak(args.soak, args.at_once, args.seconds, args.period, extra)
+        return
     port = free_port()
     base = f"http://127.0.0.1:{port}"
     t_start = time.perf_counter()

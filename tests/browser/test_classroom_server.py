@@ -8,8 +8,12 @@ dashboard to Chromium.
 from __future__ import annotations
 
 import asyncio
+import contextlib
 from concurrent.futures import ThreadPoolExecutor
+import os
 import re
+import shlex
+import threading
 import urllib.error
 import urllib.request
 
@@ -19,23 +23,32 @@ from bokeh.util.token import (check_session_id_signature, check_token_signature,
 from tornado.httpclient import HTTPClientError, HTTPRequest
 from tornado.websocket import websocket_connect
 
+from app.serve import NO_NAME
+from conftest import ROOT, free_port, panel_serve
 from pagetools import drag_slider, source_column, wait_drawn
 
 pytestmark = pytest.mark.server
 TIMEOUT = 60
 
 
-def page_token(url: str, headers: dict[str, str] | None = None) -> str:
-    """The session token embedded in the page at ``url``."""
+def open_page(url: str, headers: dict[str, str] | None = None) -> tuple[str, str]:
+    """The session token embedded in the page at ``url``, and the cookie the page set (as a
+    ``Cookie`` header: what the browser sends back)."""
     request = urllib.request.Request(url, headers=headers or {})
     with urllib.request.urlopen(request, timeout=TIMEOUT) as r:
-        return re.search(r'"token":\s*"([^"]+)"', r.read().decode()).group(1)
+        cookie = "; ".join(c.split(";", 1)[0] for c in r.headers.get_all("Set-Cookie") or [])
+        return re.search(r'"token":\s*"([^"]+)"', r.read().decode()).group(1), cookie
 
 
-def first_message(base: str, token: str, origin: str) -> str | None:
+def page_token(url: str, headers: dict[str, str] | None = None) -> str:
+    """The session token embedded in the page at ``url``."""
+    return open_page(url, headers)[0]
+
+
+def first_message(base: str, token: str, origin: str, headers: dict[str, str] | None = None) -> str | None:
     """The first websocket frame the server sends for ``token`` (None: it closed the socket)."""
     async def talk():
-        request = HTTPRequest(base.replace("http", "ws", 1) + "/main/ws", headers={"Origin": origin},
+        request = HTTPRequest(base.replace("http", "ws", 1) + "/main/ws", headers={"Origin": origin, **(headers or {})},
                               connect_timeout=TIMEOUT, request_timeout=TIMEOUT)
         ws = await websocket_connect(request, subprotocols=["bokeh", token])
         try:
@@ -58,8 +71,8 @@ def test_client_chosen_session_id_is_refused(classroom_server):
 
 def test_sessions_are_signed_and_the_token_carries_no_cookie_or_header(classroom_server):
     base, secret = classroom_server
-    token = page_token(f"{base}/main?fa1=0.4", {"Cookie": "jupyter-token=secret; other=1",
-                                                 "Authorization": "Bearer secret", "X-Student": "alice"})
+    token, cookie = open_page(f"{base}/main?fa1=0.4", {"Cookie": "jupyter-token=secret; other=1",
+                                                        "Authorization": "Bearer secret", "X-Student": "alice"})
     key = secret.encode()
     assert check_token_signature(token, secret_key=key, signed=True)
     assert check_session_id_signature(get_session_id(token), secret_key=key, signed=True)
@@ -67,7 +80,7 @@ def test_sessions_are_signed_and_the_token_carries_no_cookie_or_header(classroom
     assert payload["cookies"] == {} and payload["headers"] == {}
     assert payload["arguments"] == {"fa1": [b"0.4"]}              # the shared-link state still arrives
     assert "secret" not in str(payload)
-    assert "ACK" in first_message(base, token, base)
+    assert "ACK" in first_message(base, token, base, {"Cookie": cookie})
 
 
 def test_foreign_websocket_origin_is_refused(classroom_server):
@@ -97,3 +110,104 @@ def test_dashboard_works_with_the_classroom_options(browser, classroom_server):
         assert errors == []
     finally:
         ctx.close()
+
+
+# -- app/guard.py: the hosts served, a session kept to its browser (issue 22, item 5) --------------
+
+def status_of(url: str, headers: dict[str, str] | None = None) -> tuple[int, str]:
+    """HTTP status and body of a GET of ``url``."""
+    try:
+        with urllib.request.urlopen(urllib.request.Request(url, headers=headers or {}), timeout=TIMEOUT) as r:
+            return r.status, r.read().decode()
+    except urllib.error.HTTPError as refused:
+        return refused.code, refused.read().decode()
+
+
+def test_page_for_a_foreign_host_is_refused(classroom_server):
+    base, _ = classroom_server
+    port = base.rsplit(":", 1)[1]
+    code, body = status_of(f"{base}/main", {"Host": f"rebound.example:{port}"})   # a DNS-rebinding page
+    assert code == 403 and "rebound.example" in body and f"127.0.0.1:{port}" in body
+    for host in (f"localhost:{port}", f"127.0.0.1:{port}"):
+        assert status_of(f"{base}/main", {"Host": host})[0] == 200
+
+
+def test_websocket_for_a_foreign_host_is_refused(classroom_server):
+    base, _ = classroom_server
+    port = base.rsplit(":", 1)[1]
+    token, cookie = open_page(f"{base}/main")
+    rebound = f"rebound.example:{port}"
+    with pytest.raises(HTTPClientError) as refused:         # its Origin equals its Host, as a rebound page's
+        first_message(base, token, f"http://{rebound}", {"Host": rebound, "Cookie": cookie})
+    assert refused.value.code == 403
+
+
+@contextlib.contextmanager
+def connected(base: str, token: str, cookie: str):
+    """The session of ``token`` with its browser's websocket open (so in use: the server drops
+    only unused sessions) until the block ends."""
+    loop = asyncio.new_event_loop()
+    thread = threading.Thread(target=loop.run_forever, daemon=True)
+    thread.start()
+
+    async def connect():
+        request = HTTPRequest(base.replace("http", "ws", 1) + "/main/ws", headers={"Origin": base, "Cookie": cookie},
+                              connect_timeout=TIMEOUT, request_timeout=TIMEOUT)
+        ws = await websocket_connect(request, subprotocols=["bokeh", token])
+        assert "ACK" in await asyncio.wait_for(ws.read_message(), TIMEOUT)
+        return ws
+
+    ws = asyncio.run_coroutine_threadsafe(connect(), loop).result(TIMEOUT)
+    try:
+        yield
+    finally:
+        loop.call_soon_threadsafe(ws.close)
+        loop.call_soon_threadsafe(loop.stop)
+        thread.join(TIMEOUT)
+
+
+def test_another_browser_cannot_join_a_session(classroom_server):
+    base, _ = classroom_server
+    token, cookie = open_page(f"{base}/main")
+    session_id = get_session_id(token)
+    other = open_page(f"{base}/main")[1]                                     # another browser's cookie
+    with connected(base, token, cookie):
+        for headers in ({}, {"Cookie": other}):
+            code, body = status_of(f"{base}/main?bokeh-session-id={session_id}", headers)
+            assert code == 403 and "Not authorized to access this session" in body
+            assert first_message(base, token, base, headers) is None        # closed before any ACK
+        assert status_of(f"{base}/main?bokeh-session-id={session_id}", {"Cookie": cookie})[0] == 200
+        assert "ACK" in first_message(base, token, base, {"Cookie": cookie})   # its own browser still can
+
+
+def dashboard_args(port: int) -> list[str]:
+    """The arguments of ``panel serve`` in the Makefile's dashboard recipe, on ``port``."""
+    recipe = re.search(r"^dashboard:.*\n\t(.*)$", (ROOT / "Makefile").read_text(), re.MULTILINE).group(1)
+    words = shlex.split(recipe.replace("$${PORT:-5006}", str(port)).replace("$${ADDRESS:-localhost}", "localhost")
+                        .replace("$${ORIGIN:-localhost:%d}" % port, f"localhost:{port}"))
+    assert words[:3] == ["$(BIN)/panel", "serve", "app/main.py"], words
+    return words[2:]
+
+
+@pytest.fixture(scope="module")
+def dashboard_server(tmp_path_factory):
+    """Base URL of the Makefile's ``make dashboard`` command on a free port (bound to localhost)."""
+    port = free_port()
+    args = dashboard_args(port)
+    assert {"--auth-module", "app/guard.py", f"--include-headers={NO_NAME}", f"--include-cookies={NO_NAME}",
+            f"--allow-websocket-origin=localhost:{port}"} <= set(args)
+    with panel_serve(args, port, tmp_path_factory.mktemp("dashboard") / "panel.log",
+                     {**os.environ, "PYTHONPATH": str(ROOT)}) as url:
+        yield url.replace("127.0.0.1", "localhost")
+
+
+def test_make_dashboard_copies_no_header_or_cookie_and_keeps_to_its_hosts(dashboard_server):
+    base = dashboard_server
+    token, cookie = open_page(f"{base}/main?fa1=0.4", {"Cookie": "jupyter-token=secret", "Authorization": "Bearer secret"})
+    payload = get_token_payload(token)
+    assert payload["headers"] == {} and payload["cookies"] == {} and "secret" not in str(payload)
+    assert payload["arguments"] == {"fa1": [b"0.4"]}
+    assert "ACK" in first_message(base, token, base, {"Cookie": cookie})
+    assert first_message(base, token, base) is None                         # not another browser
+    port = base.rsplit(":", 1)[1]
+    assert status_of(f"{base}/main", {"Host": f"rebound.example:{port}"})[0] == 403

@@ -1,0 +1,80 @@
+"""Who may open and drive a session: Bokeh's ``--auth-module`` of ``make classroom`` and ``make dashboard``.
+
+Two checks, on every request of a page, its websocket and its other
+per-application routes, before the request is handled:
+
+* **Host.** A request is served only if its ``Host`` header names an address
+  this server serves: one of its websocket origins (``--allow-websocket-origin``)
+  or, for a server that serves ``localhost:PORT``, ``127.0.0.1:PORT`` and
+  ``[::1]:PORT``. Other hosts get a 403 that says which addresses are served.
+  A page of another site whose name was made to resolve to this machine (DNS
+  rebinding) sends its own name as ``Host``, so it can neither load the
+  dashboard nor open a websocket to it (a browser sends that page's name as
+  ``Origin`` too, which Bokeh would otherwise take as the server's own).
+* **Browser.** The first page a browser opens sets the cookie
+  :data:`COOKIE` (random, HttpOnly, SameSite=Strict); the request's user is
+  a digest of it. Panel binds a session to the user whose request created it,
+  and refuses a page (``?bokeh-session-id=...``) or a websocket of that
+  session from any other user: another browser that copied a session id or
+  token from a page's source has another cookie, or none.
+
+The cookie is neither in the page nor in the session token (the servers copy
+no cookie into it), and its digest is kept on the server only.
+"""
+from __future__ import annotations
+
+import hashlib
+import re
+import secrets
+from collections.abc import Iterable
+
+from bokeh.server.util import check_allowlist
+from tornado.web import HTTPError, RequestHandler
+
+COOKIE = "ftc_browser"
+LOOPBACK = ("localhost", "127.0.0.1", "[::1]")
+_COOKIE_VALUE = re.compile(r"^[A-Za-z0-9_-]{43}$")     # what secrets.token_urlsafe(32) gives
+
+
+def served_hosts(origins: Iterable[str]) -> set[str]:
+    """The ``Host`` values a server with the websocket ``origins`` answers: those, and for each
+    loopback name among them the two other loopback names with the same port."""
+    hosts = {o.lower() for o in origins}
+    for host in list(hosts):
+        name, _, port = host.rpartition(":")
+        if name in LOOPBACK:
+            hosts.update(f"{alias}:{port}" for alias in LOOPBACK)
+    return hosts
+
+
+def host_refusal(host: str, origins: Iterable[str]) -> str | None:
+    """Why a request with the ``Host`` header ``host`` is refused (None: it is served)."""
+    served = served_hosts(origins)
+    if host and check_allowlist(host.lower(), sorted(served)):
+        return None
+    return (f"Forbidden: this server does not answer to the host {ascii(host)}; it serves "
+            f"{', '.join(sorted(served))} (open the address that make classroom or make dashboard printed)")
+
+
+def browser_user(handler: RequestHandler) -> str:
+    """The user of ``handler``'s request: a digest of its browser's cookie, set now if it has none
+    (or a malformed one)."""
+    value = handler.get_cookie(COOKIE)
+    if value is None or not _COOKIE_VALUE.match(value):
+        value = secrets.token_urlsafe(32)
+        handler.set_cookie(COOKIE, value, httponly=True, samesite="Strict")
+    return hashlib.sha256(value.encode()).hexdigest()
+
+
+async def get_user_async(handler: RequestHandler) -> str:
+    """Bokeh's auth hook: refuse a foreign ``Host`` (a 403 whose reason, also its page, says why),
+    else the browser's user."""
+    refusal = host_refusal(handler.request.host, handler.application.websocket_origins)
+    if refusal is not None:
+        raise HTTPError(403, refusal, reason=refusal)
+    return browser_user(handler)
+
+
+def get_login_url(handler: RequestHandler) -> str:
+    """Required by Bokeh beside a user hook; never used, since every served request has a user."""
+    return "/"

@@ -1,0 +1,128 @@
+"""app/guard.py (the hosts served, a session bound to its browser) and app/query.py (a link read
+strictly), headless. The running servers, ``make classroom``'s and ``make dashboard``'s, are tested
+in ``tests/browser/test_classroom_server.py``."""
+from __future__ import annotations
+
+import argparse
+import asyncio
+from pathlib import Path
+
+import pytest
+from tornado.web import HTTPError
+
+import test_classroom
+from app import guard, serve
+from app.query import kept_link, read_link
+from app.state import DashboardState
+from ftc_core import Scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+PARAMETERS = {**{k: Scenario.param[k] for k in Scenario.param if k != "name"},
+              "auto_replan": DashboardState.param.auto_replan}
+
+
+def test_make_classroom_guards_its_sessions():
+    ns = test_classroom.parse_serve(serve.classroom_args("10.1.2.3", 8080))
+    assert Path(ns.auth_module) == serve.GUARD == ROOT / "app" / "guard.py"
+
+
+def test_served_hosts():
+    served = guard.served_hosts(["10.1.2.3:5006", "localhost:5006"])
+    assert served == {"10.1.2.3:5006", "localhost:5006", "127.0.0.1:5006", "[::1]:5006"}
+    assert guard.served_hosts(["10.1.2.3:5006"]) == {"10.1.2.3:5006"}     # no loopback served, none added
+
+
+@pytest.mark.parametrize("host", ["10.1.2.3:5006", "LOCALHOST:5006", "127.0.0.1:5006", "[::1]:5006"])
+def test_served_host_is_answered(host):
+    assert guard.host_refusal(host, ["10.1.2.3:5006", "localhost:5006"]) is None
+
+
+@pytest.mark.parametrize("host", ["evil.example:5006", "10.1.2.3:5007", "localhost", "127.0.0.1", "", "10.1.2.3"])
+def test_other_host_is_refused_and_told_what_is_served(host):
+    text = guard.host_refusal(host, ["10.1.2.3:5006", "localhost:5006"])
+    assert text.startswith("Forbidden") and repr(host) in text and "10.1.2.3:5006" in text and "\n" not in text
+
+
+class FakeHandler:
+    """What the guard uses of a tornado request handler."""
+
+    def __init__(self, host: str, cookies: dict[str, str] | None = None):
+        self.request = argparse.Namespace(host=host)
+        self.application = argparse.Namespace(websocket_origins={"localhost:5006"})
+        self.cookies, self.set = dict(cookies or {}), []
+
+    def get_cookie(self, name):
+        return self.cookies.get(name)
+
+    def set_cookie(self, name, value, **options):
+        self.set.append((name, value, options))
+
+
+def user_of(handler) -> str:
+    return asyncio.run(guard.get_user_async(handler))
+
+
+def test_first_page_sets_a_private_cookie_and_the_user_is_its_digest():
+    first = FakeHandler("localhost:5006")
+    user = user_of(first)
+    (name, value, options), = first.set
+    assert name == guard.COOKIE and options == {"httponly": True, "samesite": "Strict"}
+    assert len(value) >= 43 and value not in user
+    again = FakeHandler("localhost:5006", {guard.COOKIE: value})
+    assert user_of(again) == user and again.set == []                  # the same browser, the same user
+    other = FakeHandler("127.0.0.1:5006")
+    assert user_of(other) != user                                      # another browser, another user
+
+
+@pytest.mark.parametrize("cookie", ["", "short", "x" * 42 + "!", "x" * 44])
+def test_malformed_cookie_is_replaced(cookie):
+    handler = FakeHandler("localhost:5006", {guard.COOKIE: cookie})
+    user_of(handler)
+    assert len(handler.set) == 1 and handler.set[0][1] != cookie
+
+
+def test_foreign_host_gets_a_403_that_says_why():
+    handler = FakeHandler("rebound.example:5006")
+    with pytest.raises(HTTPError) as refused:
+        user_of(handler)
+    assert refused.value.status_code == 403 and "rebound.example:5006" in refused.value.reason
+    assert handler.set == []
+
+
+def no_range(_name):
+    return None
+
+
+def test_link_values_are_parsed_by_their_kind():
+    values, refused = read_link("?Tf=5&seed=3&estimator=savgol&auto_replan=true&ftc=False&theme=dark&Tf=5",
+                                PARAMETERS, no_range)
+    assert values == {"Tf": 5.0, "seed": 3, "estimator": "savgol", "auto_replan": True, "ftc": False}
+    assert refused == []
+
+
+@pytest.mark.parametrize("query, words", [
+    ("?Tf=true", ["Desired transfer time T_f [s] = 'true'", "a number in [0.1, 15]"]),
+    ("?Tf=5&Tf=7", ["Desired transfer time T_f [s] is given 2 times ('5', '7')", "once", "[0.1, 15]"]),
+    ("?auto_replan=yes", ["Replan automatically = 'yes'", "true or false"]),
+    ("?ftc=1", ["= '1'", "true or false"]),
+    ("?estimator=foo", ["= 'foo'", "one of kernel, literal, jacobi1, savgol, ekf"]),
+    ("?seed=1.5", ["= '1.5'", "a whole number in [0, 9]"]),
+    ("?fa1=nan", ["= 'nan'", "a number"]),
+    ("?fa1=", ["= ''", "a number"]),
+])
+def test_link_refusals_name_the_label_and_what_is_accepted(query, words):
+    values, refused = read_link(query, PARAMETERS, lambda name: (0, 9) if name == "seed" else (0.1, 15))
+    assert values == {}
+    (text,) = refused
+    assert all(w in text for w in words), text
+
+
+def test_the_rest_of_the_link_is_kept():
+    values, refused = read_link("?Tf=true&fa1=0.4&auto_replan=yes", PARAMETERS, no_range)
+    assert values == {"fa1": 0.4} and len(refused) == 2
+
+
+def test_kept_link_gives_each_value_once_and_keeps_other_names():
+    shown = {"Tf": "6.0", "auto_replan": "false"}
+    assert kept_link("?Tf=5&theme=dark&Tf=7&auto_replan=yes", shown) == "?Tf=6.0&theme=dark&auto_replan=false"
+    assert kept_link("", shown) == ""
