@@ -1,13 +1,15 @@
 """A loopback-only count of what the server's sessions hold: ``panel serve --plugins app.diagnostics``.
 
-``GET /ftc-live`` (from this machine only, to a loopback ``Host``) collects
-garbage, then answers with JSON: the number of live Bokeh sessions and documents, and of
+``GET /ftc-live`` (from this machine only, to a loopback ``Host``) answers
+with JSON: the number of Bokeh sessions and documents, and of
 :class:`app.state.DashboardState` and :class:`app.dashboard.Dashboard`
-objects. Once the sessions of
-closed pages have been destroyed, the counts come back to those of a server
-that never had them; one that keeps growing is a leak. A full collection
+objects that the server holds, garbage not yet collected included (it holds
+that memory until it is), and its resident memory. Once the sessions of
+closed pages have been destroyed and their garbage collected
+(:mod:`app.memory`), the counts come back to those of the server before
+them; counts that stay up are memory the server keeps. Walking every object
 stops the event loop for a moment, so it runs only when asked, and only a
-local user may ask (``tests/test_serve_memory.py``, ``bench/bench_classroom.py --soak``).
+local user may ask (``tests/browser/test_classroom_server.py``, ``bench/bench_classroom.py --soak``).
 """
 from __future__ import annotations
 
@@ -27,14 +29,16 @@ PATH = "/ftc-live"
 COUNTED = {"sessions": ServerSession, "documents": Document, "states": DashboardState, "dashboards": Dashboard}
 
 
-def live_counts() -> dict[str, int]:
-    """Live objects of each kind of :data:`COUNTED`, after a full collection."""
-    gc.collect()
+def live_counts() -> dict[str, float]:
+    """Objects of each kind of :data:`COUNTED` that the server holds (garbage not collected yet
+    included: what it costs in memory until then), and its resident memory [MB]."""
     counts = dict.fromkeys(COUNTED, 0)
     for obj in gc.get_objects():
         for name, kind in COUNTED.items():
             if isinstance(obj, kind):
                 counts[name] += 1
+    with open("/proc/self/status") as f:
+        counts["rss_mb"] = next(int(line.split()[1]) / 1024 for line in f if line.startswith("VmRSS:"))
     return counts
 
 

@@ -8,6 +8,7 @@ import panel as pn
 import panel.io.resources
 
 from app.dashboard import Dashboard
+from app.memory import collect_after_session
 from app.state import DashboardState
 from app.warmup import warm_up
 
@@ -27,3 +28,4 @@ with doc.models.freeze() if doc is not None else contextlib.nullcontext():
     dashboard.sync_url()
     state.settle_first()                              # a small first run is sent with the page
     dashboard.template().servable()
+pn.state.on_session_destroyed(collect_after_session)   # its garbage is collected soon after (app/memory.py)

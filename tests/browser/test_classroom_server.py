@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import json
 from concurrent.futures import ThreadPoolExecutor
 import os
 import re
 import shlex
 import threading
+import time
 import urllib.error
 import urllib.request
 
@@ -23,7 +25,8 @@ from bokeh.util.token import (check_session_id_signature, check_token_signature,
 from tornado.httpclient import HTTPClientError, HTTPRequest
 from tornado.websocket import websocket_connect
 
-from app.serve import NO_NAME
+from app.diagnostics import COUNTED
+from app.serve import NO_NAME, classroom_args, classroom_env
 from conftest import ROOT, free_port, panel_serve
 from pagetools import drag_slider, source_column, wait_drawn
 
@@ -211,3 +214,56 @@ def test_make_dashboard_copies_no_header_or_cookie_and_keeps_to_its_hosts(dashbo
     assert first_message(base, token, base) is None                         # not another browser
     port = base.rsplit(":", 1)[1]
     assert status_of(f"{base}/main", {"Host": f"rebound.example:{port}"})[0] == 403
+
+
+# -- app/memory.py: a closed page's session leaves nothing behind (issue 22, item 6) -----------------
+
+SETTLE_S = 150           # bound on the wait for the server to drop and collect closed sessions
+
+
+@pytest.fixture(scope="module")
+def counted_server(tmp_path_factory):
+    """``make classroom``'s server with the loopback count of what it holds (app/diagnostics.py),
+    dropping a session 1 s after its page closed (Bokeh's default: 15 s, checked every 17 s)."""
+    port = free_port()
+    args = [*classroom_args("127.0.0.1", port, address="127.0.0.1"), "--plugins", "app.diagnostics",
+            "--check-unused-sessions", "1000", "--unused-session-lifetime", "1000"]
+    env = {**classroom_env(os.environ), "PYTHONPATH": str(ROOT)}
+    with panel_serve(args, port, tmp_path_factory.mktemp("counted") / "panel.log", env) as url:
+        yield url
+
+
+def held(base: str) -> dict[str, float]:
+    with urllib.request.urlopen(f"{base}/ftc-live", timeout=TIMEOUT) as r:
+        return json.loads(r.read())
+
+
+def visit(base: str, n: int) -> None:
+    """``n`` pages opened one after the other, each with its websocket, then closed."""
+    for k in range(n):
+        token, cookie = open_page(f"{base}/main?fa1={0.1 + 0.01 * k:.2f}")
+        with connected(base, token, cookie):
+            pass
+
+
+def settled(base: str, floor: dict[str, float]) -> dict[str, float]:
+    """What the server holds once back to the counts ``floor`` (or after :data:`SETTLE_S` s)."""
+    deadline = time.monotonic() + SETTLE_S
+    while any((now := held(base))[k] > floor[k] for k in COUNTED) and time.monotonic() < deadline:
+        time.sleep(2)
+    return now
+
+
+def test_diagnostics_answer_this_machine_only(counted_server):
+    port = counted_server.rsplit(":", 1)[1]
+    assert status_of(f"{counted_server}/ftc-live", {"Host": f"rebound.example:{port}"})[0] == 403
+    assert set(held(counted_server)) == {*COUNTED, "rss_mb"}
+
+
+def test_closed_sessions_leave_no_document_behind(counted_server):
+    base = counted_server
+    visit(base, 3)                        # the first pages fill what every page shares (caches, compiled code)
+    floor = settled(base, {k: 1 for k in COUNTED})
+    visit(base, 20)
+    after = settled(base, floor)
+    assert {k: after[k] for k in COUNTED} == {k: floor[k] for k in COUNTED}, (floor, after)
