@@ -43,8 +43,13 @@ puts one student beside another who asks for the heaviest run the page allows (t
 longest simulated time and estimator window): the first's update latency, against its
 median alone.
 
+``--soak [300]`` runs a day of class instead: 300 protocol students, ``--at-once``
+(10) at a time, each moving its slider for ``--seconds``; it prints the server's
+RSS and what it holds (sessions, documents, states, from the loopback count of
+``app/diagnostics.py``) once the first 30 are gone and at the end.
+
 Usage: ``python bench/bench_classroom.py [--students 1 10 30] [--seconds 20]
-[--period 3] [--chromium-pages 1 5] [--heavy 1] [--cycles 1] [--server-args "--num-procs 2"]``.
+[--period 3] [--chromium-pages 1 5] [--heavy 1] [--cycles 1] [--server-args "--num-procs 2"]``, or ``--soak [300] [--at-once 10]``.
 """
 from __future__ import annotations
 
@@ -565,16 +570,17 @@ SOAK_PLUGIN = ["--plugins", "app.diagnostics"]   # GET /ftc-live: the server's l
 SOAK_SETTLE = 90.0               # wait at most this long for the server to drop closed pages' sessions
 
 
-def live_objects(base: str) -> dict[str, int]:
-    """What the server holds after a full collection (``app/diagnostics.py``)."""
+def live_objects(base: str) -> dict[str, float]:
+    """What the server holds, garbage not yet collected included, and its RSS (``app/diagnostics.py``)."""
     with urllib.request.urlopen(f"{base}/ftc-live", timeout=60) as r:
         return json.loads(r.read())
 
 
-def settled(base: str) -> dict[str, int]:
-    """:func:`live_objects` once the server holds no session (or after :data:`SOAK_SETTLE` s)."""
+def settled(base: str, sessions: float) -> dict[str, float]:
+    """:func:`live_objects` once the server holds at most ``sessions`` sessions (those of before the
+    students), or after :data:`SOAK_SETTLE` s."""
     deadline = time.monotonic() + SOAK_SETTLE
-    while (live := live_objects(base))["sessions"] and time.monotonic() < deadline:
+    while (live := live_objects(base))["sessions"] > sessions and time.monotonic() < deadline:
         time.sleep(2.0)
     return live
 
@@ -588,19 +594,21 @@ def soak(sessions: int, at_once: int, seconds: float, period: float, extra: Sequ
     proc = start_server(port, [*SOAK_PLUGIN, *extra])
     rows, errors, done = [], collections.Counter(), 0
     try:
-        rows.append((0, rss_mb(proc.pid), settled(base)))
+        start = live_objects(base)
+        rows.append((0, rss_mb(proc.pid), start))
         while done < sessions:
             n = min(at_once, sessions - done)
             students = asyncio.run(run_students(base, n, seconds, period))
             errors.update(s.error for s in students if s.error)
             done += n
             if done == min(30, sessions) or done == sessions:
-                rows.append((done, rss_mb(proc.pid), settled(base)))
+                live = settled(base, start["sessions"])
+                rows.append((done, rss_mb(proc.pid), live))
     finally:
         stop_server(proc)
     print(f"soak: {sessions} sessions, {at_once} at a time, a slider move every {period:g} s for {seconds:g} s each")
     for n, rss, live in rows:
-        print(f"  after {n:>4} sessions: RSS {rss:6.0f} MB; live {live}")
+        print(f"  after {n:>4} sessions: RSS {rss:6.0f} MB; held {live}")
     first, end = rows[1][1], rows[-1][1]
     print(f"RSS at the end {end - first:+.0f} MB against the level after the first 30 sessions "
           f"(goal: within +150 MB); {sum(errors.values())} sessions with errors")
