@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import html
 import json
 from concurrent.futures import ThreadPoolExecutor
 import os
@@ -20,6 +21,9 @@ import urllib.error
 import urllib.request
 
 import pytest
+from bokeh.client.websocket import WebSocketClientConnectionWrapper
+from bokeh.protocol import Protocol
+from bokeh.protocol.receiver import Receiver
 from bokeh.util.token import (check_session_id_signature, check_token_signature, generate_jwt_token,
                               get_session_id, get_token_payload)
 from tornado.httpclient import HTTPClientError, HTTPRequest
@@ -267,3 +271,41 @@ def test_closed_sessions_leave_no_document_behind(counted_server):
     visit(base, 20)
     after = settled(base, floor)
     assert {k: after[k] for k in COUNTED} == {k: floor[k] for k in COUNTED}, (floor, after)
+
+
+# -- app/query.py: a link's values read strictly, each refusal named in the page (issue 22, item 5) --
+
+def pulled_document(base: str, query: str) -> str:
+    """The JSON of the document the server sends for ``/main{query}`` (as Bokeh's client pulls it)."""
+    async def pull():
+        token, cookie = open_page(f"{base}/main{query}")
+        request = HTTPRequest(base.replace("http", "ws", 1) + "/main/ws", headers={"Origin": base, "Cookie": cookie},
+                              connect_timeout=TIMEOUT, request_timeout=TIMEOUT)
+        connection = await websocket_connect(request, subprotocols=["bokeh", token], max_message_size=2 ** 27)
+        ws, receiver = WebSocketClientConnectionWrapper(connection), Receiver(Protocol())
+
+        async def message():
+            while (done := await receiver.consume(await asyncio.wait_for(ws.read_message(), TIMEOUT))) is None:
+                pass
+            return done
+        try:
+            while (await message()).msgtype != "ACK":
+                pass
+            await Protocol().create("PULL-DOC-REQ").send(ws)
+            while (reply := await message()).msgtype != "PULL-DOC-REPLY":
+                pass
+            return html.unescape(json.dumps(reply.content["doc"]))
+        finally:
+            connection.close()
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        return pool.submit(asyncio.run, pull()).result()
+
+
+@pytest.mark.parametrize("query, words", [
+    ("?Tf=true", "Desired transfer time T_f [s] = 'true' is not allowed: it must be a number in [0.1, 15]"),
+    ("?Tf=5&Tf=7", "Desired transfer time T_f [s] is given 2 times ('5', '7'): give it once"),
+    ("?auto_replan=yes&fa1=0.4", "Replan automatically = 'yes' is not allowed: it must be true or false"),
+])
+def test_link_values_that_do_not_fit_are_named(classroom_server, query, words):
+    doc = pulled_document(classroom_server[0], query)
+    assert "Some values of the link were ignored: " + words in doc
