@@ -224,8 +224,8 @@ def test_make_dashboard_copies_no_header_or_cookie_and_keeps_to_its_hosts(dashbo
 # -- app/memory.py: a closed page's session leaves nothing behind (issue 22, item 6) -----------------
 
 IDLE_S = 45.0            # a server left idle this long has dropped closed sessions (1 s) and collected them
-#                          (app.memory: at most 21 s later); one that waits for its collector's own schedule
-#                          does not, since an idle server allocates next to nothing (checked before the fix)
+#                          (app.memory: at most 21 s later). A guard against sessions kept alive: the server
+#                          before app.memory passed it too (its collector happened to run in these 30 sessions)
 
 
 @pytest.fixture(scope="module")
