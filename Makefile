@@ -22,8 +22,8 @@ $(STAMP): pyproject.toml
 browser: $(STAMP)
 	PYTHON=$(BIN)/python sh tools/install-browser.sh
 
-dashboard: $(STAMP)
-	$(BIN)/ftc-dashboard --port $${PORT:-5006} --address $${ADDRESS:-localhost} --allow-websocket-origin=$${ORIGIN:-localhost:$${PORT:-5006}}
+dashboard: $(STAMP)   # this machine's hosts only, sessions bound to their browser, no cookies/headers in tokens
+	$(BIN)/ftc-dashboard --port $${PORT:-5006} --address $${ADDRESS:-localhost} --allow-websocket-origin=$${ORIGIN:-localhost:$${PORT:-5006}} --auth-module app/guard.py --include-headers=':=' --include-cookies=':='
 
 proxy:
 	sh tools/install-proxy.sh

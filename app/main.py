@@ -19,6 +19,7 @@ __package__ = _FOLDER.name
 
 from .compat import skip_mathjax
 from .dashboard import Dashboard
+from .memory import collect_after_session
 from .serve import arrange_pages
 from .state import DashboardState
 from .warmup import warm_up
@@ -37,3 +38,4 @@ with doc.models.freeze() if doc is not None else contextlib.nullcontext():
     dashboard.sync_url()
     state.settle_first()                              # a small first run is sent with the page
     dashboard.template().servable()
+pn.state.on_session_destroyed(collect_after_session)   # its garbage is collected soon after (app/memory.py)

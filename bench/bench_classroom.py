@@ -43,14 +43,20 @@ puts one student beside another who asks for the heaviest run the page allows (t
 longest simulated time and estimator window): the first's update latency, against its
 median alone.
 
+``--soak [300]`` runs a day of class instead: 300 protocol students, ``--at-once``
+(10) at a time, each moving its slider for ``--seconds``; it prints the server's
+RSS and what it holds (sessions, documents, states, from the loopback count of
+``app/diagnostics.py``) once the first 30 are gone and at the end.
+
 Usage: ``python bench/bench_classroom.py [--students 1 10 30] [--seconds 20]
-[--period 3] [--chromium-pages 1 5] [--heavy 1] [--cycles 1] [--server-args "--num-procs 2"]``.
+[--period 3] [--chromium-pages 1 5] [--heavy 1] [--cycles 1] [--server-args "--num-procs 2"]``, or ``--soak [300] [--at-once 10]``.
 """
 from __future__ import annotations
 
 import argparse
 import asyncio
 import collections
+import json
 import os
 import random
 import re
@@ -345,7 +351,8 @@ class Student(Client):
             http.close()
         self.html_bytes = len(page.body)
         token = re.search(r'"token":\s*"([^"]+)"', page.body.decode()).group(1)
-        # as a browser does: the cookies of the page go with its websocket (HAProxy's names the process)
+        # as a browser does: the page's cookies go with its websocket (HAProxy's names the process; app/guard.py
+        # binds the session to the browser's)
         cookies = "; ".join(c.split(";", 1)[0] for c in page.headers.get_list("Set-Cookie"))
         request = HTTPRequest(base.replace("http", "ws", 1) + "/main/ws",
                               headers={"Origin": base, **({"Cookie": cookies} if cookies else {})},
@@ -737,6 +744,58 @@ def run_class(before: Path | None, procs: Sequence[int]) -> None:
     class_report(rows)
 
 
+# -- a day of class: many sessions, one after another ---------------------------------------------
+
+SOAK_PLUGIN = ["--plugins", "app.diagnostics"]   # GET /ftc-live: the server's live sessions, documents, states
+SOAK_SETTLE = 90.0               # wait at most this long for the server to drop closed pages' sessions
+
+
+def live_objects(base: str) -> dict[str, float]:
+    """What the server holds, garbage not yet collected included, and its RSS (``app/diagnostics.py``)."""
+    with urllib.request.urlopen(f"{base}/ftc-live", timeout=60) as r:
+        return json.loads(r.read())
+
+
+def settled(base: str, sessions: float) -> dict[str, float]:
+    """:func:`live_objects` once the server holds at most ``sessions`` sessions (those of before the
+    students), or after :data:`SOAK_SETTLE` s."""
+    deadline = time.monotonic() + SOAK_SETTLE
+    while (live := live_objects(base))["sessions"] > sessions and time.monotonic() < deadline:
+        time.sleep(2.0)
+    return live
+
+
+def soak(sessions: int, at_once: int, seconds: float, period: float, extra: Sequence[str] = ()) -> None:
+    """``sessions`` protocol students, ``at_once`` at a time, each moving its slider every ``period``
+    s for ``seconds`` s; print the server's RSS and live objects once it has dropped the first 30
+    sessions and at the end (the goal: the end within +150 MB of the first level)."""
+    port = free_port()
+    base = f"http://127.0.0.1:{port}"
+    proc = start_server(port, [*SOAK_PLUGIN, *extra])
+    rows, errors, done = [], collections.Counter(), 0
+    try:
+        start = live_objects(base)
+        rows.append((0, rss_mb(proc.pid), start))
+        while done < sessions:
+            n = min(at_once, sessions - done)
+            students = asyncio.run(run_students(base, n, seconds, period))
+            errors.update(s.error for s in students if s.error)
+            done += n
+            if done == min(30, sessions) or done == sessions:
+                live = settled(base, start["sessions"])
+                rows.append((done, rss_mb(proc.pid), live))
+    finally:
+        stop_server(proc)
+    print(f"soak: {sessions} sessions, {at_once} at a time, a slider move every {period:g} s for {seconds:g} s each")
+    for n, rss, live in rows:
+        print(f"  after {n:>4} sessions: RSS {rss:6.0f} MB; held {live}")
+    first, end = rows[1][1], rows[-1][1]
+    print(f"RSS at the end {end - first:+.0f} MB against the level after the first 30 sessions "
+          f"(goal: within +150 MB); {sum(errors.values())} sessions with errors")
+    for error, count in errors.items():
+        print(f"  {count} x {error}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--students", type=int, nargs="*", default=[1, 10, 30],
@@ -759,11 +818,18 @@ def main() -> None:
     parser.add_argument("--before", type=Path, default=None,
                         help="arrivals: a checkout of the code before (git worktree add /tmp/class-old main), "
                              "measured side by side")
+    parser.add_argument("--soak", type=int, nargs="?", const=300, default=None, metavar="SESSIONS",
+                        help="instead: a day of class, SESSIONS (300) students --at-once at a time, "
+                             "--seconds each; RSS after the first 30 and at the end")
+    parser.add_argument("--at-once", type=int, default=10, help="--soak: students at a time")
     args = parser.parse_args()
+    extra = shlex.split(args.server_args)
+    if args.soak is not None:
+        soak(args.soak, args.at_once, args.seconds, args.period, extra)
+        return
     if not args.phases:
         run_class(args.before, args.procs)
         return
-    extra = shlex.split(args.server_args)
     port = free_port()
     base = f"http://127.0.0.1:{port}"
     t_start = time.perf_counter()

@@ -1,0 +1,57 @@
+"""A loopback-only count of what the server's sessions hold: ``panel serve --plugins app.diagnostics``.
+
+``GET /ftc-live`` (from this machine only, to a loopback ``Host``) answers
+with JSON: the number of Bokeh sessions and documents, and of
+:class:`app.state.DashboardState` and :class:`app.dashboard.Dashboard`
+objects that the server holds, garbage not yet collected included (it holds
+that memory until it is), and its resident memory. Once the sessions of
+closed pages have been destroyed and their garbage collected
+(:mod:`app.memory`), the counts come back to those of the server before
+them; counts that stay up are memory the server keeps. Walking every object
+stops the event loop for a moment, so it runs only when asked, and only a
+local user may ask (``tests/browser/test_classroom_server.py``, ``bench/bench_classroom.py --soak``).
+"""
+from __future__ import annotations
+
+import gc
+import ipaddress
+import json
+
+from bokeh.document import Document
+from bokeh.server.session import ServerSession
+from tornado.web import HTTPError, RequestHandler
+
+from .dashboard import Dashboard
+from .guard import LOOPBACK
+from .state import DashboardState
+
+PATH = "/ftc-live"
+COUNTED = {"sessions": ServerSession, "documents": Document, "states": DashboardState, "dashboards": Dashboard}
+
+
+def live_counts() -> dict[str, float]:
+    """Objects of each kind of :data:`COUNTED` that the server holds (garbage not collected yet
+    included: what it costs in memory until then), and its resident memory [MB]."""
+    counts = dict.fromkeys(COUNTED, 0)
+    for obj in gc.get_objects():
+        for name, kind in COUNTED.items():
+            if isinstance(obj, kind):
+                counts[name] += 1
+    with open("/proc/self/status") as f:
+        counts["rss_mb"] = next(int(line.split()[1]) / 1024 for line in f if line.startswith("VmRSS:"))
+    return counts
+
+
+class LiveHandler(RequestHandler):
+    """``GET /ftc-live``: :func:`live_counts` as JSON, to a client on this machine only."""
+
+    def get(self) -> None:
+        remote = ipaddress.ip_address(self.request.remote_ip.removeprefix("::ffff:"))
+        if not remote.is_loopback or self.request.host_name.lower().strip("[]") not in {h.strip("[]") for h in LOOPBACK}:
+            raise HTTPError(403, reason="Forbidden: diagnostics are answered to this machine only")
+        self.set_header("Content-Type", "application/json")
+        self.set_header("Cache-Control", "no-store")
+        self.finish(json.dumps(live_counts()))
+
+
+ROUTES = [(PATH, LiveHandler)]
