@@ -3,8 +3,8 @@
 :func:`compute_run` (the first phase: what a slider visibly changes) and
 :func:`complete` (the second: the region and fault-tolerance maps) are pure
 functions of a :class:`ftc_core.Scenario`; :class:`app.state.DashboardState`
-runs them, in the background on a server. :func:`check_budget` keeps a page's
-work bounded.
+runs them, in the background on a server. :data:`PAGE_RULES` (the library's rules and
+the page's work budget) keep a page's work bounded.
 """
 from __future__ import annotations
 
@@ -18,6 +18,7 @@ import numpy as np
 from ftc_core import (FAMILIES, FaultToleranceMap, FaultToleranceMargins, Outcome, Scenario, Simulation, classify,
                       fault_tolerance_map, fault_tolerance_margins, jacobi_estimator, min_transfer_time,
                       nominal_limits, outcome, simulate)
+from ftc_core.rules import ratio_rule
 from ftc_core.scenario import MAX_SAMPLES
 
 PAGE_MAX_SAMPLES = 200_000   # samples of one run on the page: T_end / Ts (60 s at 0.3 ms)
@@ -117,11 +118,6 @@ class Result:
         return self.unadapted is not None
 
 
-def scenario_values(scenario: Scenario) -> dict:
-    """The parameter values of ``scenario`` without its name."""
-    return {k: v for k, v in scenario.param.values().items() if k != "name"}
-
-
 def region_axes(values: dict) -> tuple[np.ndarray, np.ndarray]:
     """Target grid of the reachable-region map.
 
@@ -161,7 +157,7 @@ def _fault_free_T_min(start: tuple, lo: tuple, hi: tuple, axes_key: tuple, famil
 
 def compute_region(scenario: Scenario, Fa_hat) -> RegionMap:
     """:class:`RegionMap` of ``scenario`` (in its reference family) with the limits shifted by ``Fa_hat``."""
-    v = scenario_values(scenario)
+    v = scenario.values()
     F1, F2 = region_axes(v)
     G1, G2 = np.meshgrid(F1, F2)
     Fa_hat = np.asarray(Fa_hat, dtype=float)
@@ -196,7 +192,7 @@ def _tolerance(key: tuple) -> tuple[FaultToleranceMap, FaultToleranceMargins]:
 def compute_tolerance(scenario: Scenario) -> tuple[FaultToleranceMap, FaultToleranceMargins]:
     """Fault-tolerance map and margins of ``scenario``, cached on the parameters they depend on
     (start, target, limits, margins, transfer times)."""
-    return _tolerance(_key(scenario_values(scenario), TOLERANCE_IGNORES))
+    return _tolerance(_key(scenario.values(), TOLERANCE_IGNORES))
 
 
 @lru_cache(maxsize=64)
@@ -210,24 +206,28 @@ def estimator_figures(name: str, T_win: float, Ts: float) -> tuple[float, float]
     return est.delay, est.cutoff
 
 
-def check_budget(scenario: Scenario) -> None:
-    """Refuse a run beyond the page's work budget, naming the sliders that set it.
+def _budget_message(what: str, num: str, limit: int, tail: str = ""):
+    """The words of a page-budget rule: the ratio ``num / Ts`` that exceeds ``limit`` samples."""
+    label = Scenario.label_of
+    return lambda v: (f"{label(num)} / {label('Ts')} = {v[num] / v['Ts']:.0f} samples{what} exceeds the page's budget "
+                      f"of {limit} ({num} = {v[num]:g} s, Ts = {v['Ts']:g} s){tail}")
 
-    A page serves a whole class from one machine: at most :data:`PAGE_MAX_SAMPLES`
-    samples (``T_end / Ts``) and :data:`PAGE_MAX_WINDOW` samples per estimator window
-    (``T_win / Ts``), which keeps one run within about a second and ~100 MB. The
-    library's own limit (``ftc_core.scenario.MAX_SAMPLES``) is larger: such runs
-    belong in a script or a campaign.
-    """
-    s = scenario
-    samples, window = s.T_end / s.Ts, s.T_win / s.Ts
-    if samples > PAGE_MAX_SAMPLES * (1 + 1e-9):
-        raise ValueError(f"{label_of('T_end')} / {label_of('Ts')} = {samples:.0f} samples exceeds the page's "
-                         f"budget of {PAGE_MAX_SAMPLES} (T_end = {s.T_end:g} s, Ts = {s.Ts:g} s); "
-                         f"longer runs belong in a script: ftc_core allows {MAX_SAMPLES}")
-    if window > PAGE_MAX_WINDOW * (1 + 1e-9):
-        raise ValueError(f"{label_of('T_win')} / {label_of('Ts')} = {window:.0f} samples per window exceeds the "
-                         f"page's budget of {PAGE_MAX_WINDOW} (T_win = {s.T_win:g} s, Ts = {s.Ts:g} s)")
+
+PAGE_RULES = Scenario.rules + (
+    # a page serves a whole class from one machine: one run within about a second and ~100 MB; the
+    # library's own limit (ftc_core.scenario.MAX_SAMPLES) is larger: such runs belong in a script
+    ratio_rule("T_end", "Ts", PAGE_MAX_SAMPLES, slack=1e-9, message=_budget_message(
+        "", "T_end", PAGE_MAX_SAMPLES, f"; longer runs belong in a script: ftc_core allows {MAX_SAMPLES}")),
+    ratio_rule("T_win", "Ts", PAGE_MAX_WINDOW, slack=1e-9, message=_budget_message(
+        " per window", "T_win", PAGE_MAX_WINDOW)),
+)
+"""The library's combination rules (:attr:`Scenario.rules`) and the page's work budget: they refuse a
+page's request and give its sliders' ranges (:func:`app.ranges.slider_range`)."""
+
+
+def check_page(scenario: Scenario) -> None:
+    """Refuse ``scenario`` if :data:`PAGE_RULES` do, naming the parameters by their labels."""
+    Scenario.check(scenario.values(), PAGE_RULES)
 
 
 def compute_run(scenario: Scenario) -> Result:
@@ -243,15 +243,14 @@ def compute_run(scenario: Scenario) -> Result:
         If :mod:`ftc_core` or the page's budget rejects the parameters (the message names them).
     """
     t0 = time.perf_counter()
-    scenario.validate()
-    check_budget(scenario)
+    check_page(scenario)
     sim = simulate(scenario)
     classification = classify(scenario, sim)          # a replanned run carries its own
     unadapted = None
     if scenario.replan:                               # the run without adaptation (itself if none was needed)
         unadapted = sim if sim.unadapted is None else sim.unadapted
     delay, cutoff = estimator_figures(scenario.estimator, scenario.T_win, scenario.Ts)
-    return Result(values=scenario_values(scenario), sim=sim, unadapted=unadapted,
+    return Result(values=scenario.values(), sim=sim, unadapted=unadapted,
                   classification=classification, outcome=outcome(sim), delay=delay, cutoff=cutoff,
                   run_time=time.perf_counter() - t0)
 
@@ -269,13 +268,3 @@ def complete(result: Result, scenario: Scenario) -> Result:
 def compute(scenario: Scenario) -> Result:
     """Both phases: everything the views need for ``scenario``, once."""
     return complete(compute_run(scenario), scenario)
-
-
-def scenario_defaults() -> dict:
-    """The default values of every scenario parameter."""
-    return {k: p.default for k, p in Scenario.param.objects("existing").items() if k != "name"}
-
-
-def label_of(name: str) -> str:
-    """The page's label of scenario parameter ``name``."""
-    return Scenario.param[name].label or name

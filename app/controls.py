@@ -14,9 +14,9 @@ from __future__ import annotations
 import panel as pn
 import param
 
+from .compute import PAGE_RULES
 from .export import run_csv
 from .presets import PRESETS
-from .compute import scenario_defaults, scenario_values
 from .ranges import decimals_of, on_step, slider_range
 from .state import DashboardState
 from .widgets import Markdown, ReleaseSlider, WholeNumberInput
@@ -74,7 +74,7 @@ class ScenarioWidgets:
     def __init__(self, state: DashboardState, names: list[str]):
         self.state = state
         self._syncing = False
-        values = scenario_values(state.scenario)
+        values = state.scenario.values()
         self.widgets = {n: make_widget(n, values) for n in names}
         for n, w in self.widgets.items():
             event = "value_throttled" if isinstance(w, ReleaseSlider) else "value"
@@ -98,7 +98,7 @@ class ScenarioWidgets:
 
     def sync(self) -> None:
         """Show the scenario's values, and the ranges they leave each slider."""
-        values = scenario_values(self.state.scenario)
+        values = self.state.scenario.values()
         self._syncing = True
         try:
             for n, w in self.widgets.items():
@@ -118,8 +118,8 @@ class ScenarioWidgets:
         return pn.Column(*self.widgets.values(), sizing_mode="stretch_width")
 
 
-# every parameter another slider's range depends on (see app.state.slider_range)
-_RANGE_DEPENDS = ("T_end", "t_start", "Tf", "Tf_max", "T_win", "Ts", "S1", "S2", "eps1", "eps2")
+# every parameter another slider's range depends on (see app.ranges.slider_range)
+_RANGE_DEPENDS = Scenario.range_dependencies(rules=PAGE_RULES)
 
 
 class Controls(pn.viewable.Viewer):
@@ -185,7 +185,7 @@ class Controls(pn.viewable.Viewer):
 
     def _on_preset(self, values: dict) -> bool:
         """Whether ``values`` are still those of the loaded preset (replanning aside)."""
-        want = {**scenario_defaults(), **self._preset.values}
+        want = {**Scenario.defaults(), **self._preset.values}
         return all(values[k] == v for k, v in want.items() if k != "replan")
 
     def __panel__(self):

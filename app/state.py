@@ -23,8 +23,7 @@ import numpy as np
 import panel as pn
 import param
 
-from .compute import (Result, check_budget, complete, compute_run, label_of, scenario_defaults,
-                      scenario_values)
+from .compute import Result, check_page, complete, compute_run
 from .hold import held
 from .jobs import WORKERS, LatestJob, run_cost
 from .ranges import on_step, slider_range
@@ -139,7 +138,7 @@ class DashboardState(param.Parameterized):
 
     def load(self, values: dict) -> bool:
         """Reset the scenario to its defaults, then apply ``values`` (one run)."""
-        return self.update(**{**scenario_defaults(), **values})
+        return self.update(**{**Scenario.defaults(), **values})
 
     def set_target(self, F1: float, F2: float) -> bool:
         """Move the target, rounded to the sliders' step and clipped to their ranges.
@@ -148,7 +147,7 @@ class DashboardState(param.Parameterized):
         :attr:`message` says why (a run that diverges is shown, not refused). A target where the
         scenario already is (the second click of a double click) runs nothing.
         """
-        new, values = {}, scenario_values(self.scenario)
+        new, values = {}, self.scenario.values()
         for name, v in (("F1_target", F1), ("F2_target", F2)):
             step = self.scenario.param[name].step or 0.01
             new[name] = on_step(np.clip(round(v / step) * step, *slider_range(values, name)), step)
@@ -175,7 +174,7 @@ class DashboardState(param.Parameterized):
             asked = {e.name: e.new for e in events if e.name != "replan"}
             before = {e.name: e.old for e in events if e.name != "replan"}
             if len(asked) <= 1:
-                self._reject(self._refusal(asked, exc, now={**scenario_values(self.scenario), **before}),
+                self._reject(self._refusal(asked, exc, now={**self.scenario.values(), **before}),
                              back_to=self._accepted)
             else:                       # several at once (a link): keep those that fit together
                 self._set_quietly(before)
@@ -191,7 +190,7 @@ class DashboardState(param.Parameterized):
         computed next, and a superseded result is never published.
         """
         self._generation += 1
-        self._accepted = scenario_values(self.scenario)
+        self._accepted = self.scenario.values()
         if self._jobs is None:
             return self._compute_here()
         self._jobs.request(partial(self._work, self._generation, self.scenario.copy()), run_cost(self.scenario))
@@ -252,8 +251,8 @@ class DashboardState(param.Parameterized):
     def _mark_busy(self, gen: int) -> None:
         if gen == self._generation and self._jobs.busy:
             with held(self._doc), param.edit_constant(self):
-                self.param.update(updating_run=self.result is None or self.result.values != scenario_values(
-                    self.scenario), updating_regions=True)
+                self.param.update(updating_run=self.result is None or self.result.values != (
+                    self.scenario.values()), updating_regions=True)
 
     def _first_ready(self, gen: int, result: Result) -> None:
         """The run of request ``gen`` is computed: show it in :data:`FIRST_WAIT_MS`, unless its
@@ -293,8 +292,8 @@ class DashboardState(param.Parameterized):
             log.error("computation failed", exc_info=exc)
             text = f"The computation failed ({type(exc).__name__}: {exc})"
         shown = self.result is not None
-        self._reject(text, back_to=self.result.values if shown else scenario_defaults(), recompute=not shown)
-        self._accepted = scenario_values(self.scenario)
+        self._reject(text, back_to=self.result.values if shown else Scenario.defaults(), recompute=not shown)
+        self._accepted = self.scenario.values()
         with param.edit_constant(self):
             self.param.update(updating_run=False, updating_regions=False)
 
@@ -303,8 +302,7 @@ class DashboardState(param.Parameterized):
         parameter's range, a combination of :meth:`Scenario.validate`, the page's budget)."""
         probe = self.scenario.copy()
         probe.param.update(**values)
-        probe.validate()
-        check_budget(probe)
+        check_page(probe)
 
     def _fitting(self, values: dict) -> tuple[dict, dict]:
         """The values that the scenario accepts together (all of them if it can; else grown one
@@ -345,12 +343,12 @@ class DashboardState(param.Parameterized):
             p = Scenario.param[name]
             if isinstance(p, param.Integer) and isinstance(value, (int, float)) and not isinstance(value, bool):
                 try:
-                    whole_number(value, label_of(name), *p.bounds)
+                    whole_number(value, Scenario.label_of(name), *p.bounds)
                 except ValueError as refusal:
                     return str(refusal)
             elif isinstance(p, param.Number) and isinstance(value, (int, float)):
-                lo, hi = slider_range(now if now is not None else scenario_values(self.scenario), name, soft=False)
-                return f"{label_of(name)} = {value:g} is not allowed: it must be in [{lo:g}, {hi:g}] now ({exc})"
+                lo, hi = slider_range(now if now is not None else self.scenario.values(), name, soft=False)
+                return f"{Scenario.label_of(name)} = {value:g} is not allowed: it must be in [{lo:g}, {hi:g}] now ({exc})"
         return str(exc)
 
     def _reject(self, text: str, back_to: dict | None = None, recompute: bool = False) -> None:
@@ -367,7 +365,7 @@ class DashboardState(param.Parameterized):
             self.recompute()
         back = ""
         if changed:
-            labels = ", ".join(f"{label_of(k)} = {v:g}" if isinstance(v, float) else f"{label_of(k)} = {v}"
+            labels = ", ".join(f"{Scenario.label_of(k)} = {v:g}" if isinstance(v, float) else f"{Scenario.label_of(k)} = {v}"
                                for k, v in changed)
             back = f" Back to {labels}."
         self._rejected_at = self._generation
@@ -377,7 +375,7 @@ class DashboardState(param.Parameterized):
 
     def _roll_back(self, good: dict) -> list[tuple[str, object]]:
         """Put the scenario back to the values ``good``; return what changed."""
-        now = scenario_values(self.scenario)
+        now = self.scenario.values()
         changed = {k: v for k, v in good.items() if now.get(k) != v}
         if changed:
             self._set_quietly(changed)

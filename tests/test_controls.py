@@ -127,3 +127,22 @@ def test_preset_note_clears_when_the_scenario_leaves_the_preset():
     assert controls.note.object.startswith("**Severe:**")
     release(controls.widgets["fa2"], 0.25)
     assert controls.note.object == ""
+
+
+def test_the_page_rules_are_the_librarys_and_its_budget():
+    """One table (app.compute.PAGE_RULES) refuses a page's request and gives the sliders' ranges."""
+    from app.compute import PAGE_MAX_SAMPLES, PAGE_MAX_WINDOW, PAGE_RULES, check_page
+    from app.controls import _RANGE_DEPENDS
+    from app.ranges import slider_range
+
+    v = {**Scenario.defaults(), "T_end": 20.0, "Ts": 1e-3, "T_win": 0.1}
+    assert Scenario.allowed_range("T_end", v, PAGE_RULES).hi == pytest.approx(PAGE_MAX_SAMPLES * 1e-3)
+    assert Scenario.allowed_range("Ts", v, PAGE_RULES).lo == pytest.approx(max(20.0 / PAGE_MAX_SAMPLES,
+                                                                               0.1 / PAGE_MAX_WINDOW))
+    assert slider_range(v, "T_win", soft=False)[1] <= PAGE_MAX_WINDOW * 1e-3 + 1e-12
+    assert set(_RANGE_DEPENDS) == set(Scenario.range_dependencies(rules=PAGE_RULES))
+    check_page(Scenario(**v))                                   # within the budget: accepted
+    with pytest.raises(ValueError, match=r"Simulated time .* samples exceeds the page's budget of 200000"):
+        check_page(Scenario(**{**v, "T_end": 300.0}))           # 300 000 samples
+    with pytest.raises(ValueError, match=r"per window exceeds the page's budget of 2000"):
+        check_page(Scenario(**{**v, "Ts": 1e-5, "T_end": 1.0, "T_win": 0.1, "Tf": 0.5, "t_start": 0.0}))

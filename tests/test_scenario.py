@@ -9,7 +9,6 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from ftc_core import Scenario
-from ftc_core.scenario import MAX_SAMPLES
 
 NAMES = [n for n in Scenario.param if n != "name"]
 REAL = [n for n in NAMES if isinstance(Scenario.param[n], param.Number)
@@ -165,76 +164,23 @@ def test_values_defaults_and_labels_are_the_scenarios():
     assert Scenario.label_of("Tf") == "Desired transfer time T_f [s]" and Scenario.label_of("name") == "Name"
 
 
-# --- the rules table (ftc_core.rules) against the dashboard's copies of the rules -------------------------
+# --- the rules table (ftc_core.rules) ----------------------------------------------------------------------
 
-def _page_rules():
-    """The page's budget as rules, as app/compute.py is to declare them beside PAGE_MAX_SAMPLES."""
-    from app.compute import PAGE_MAX_SAMPLES, PAGE_MAX_WINDOW
-    from ftc_core.rules import ratio_rule
-
-    lab = Scenario.label_of
-    return Scenario.rules + (
-        ratio_rule("T_end", "Ts", PAGE_MAX_SAMPLES, slack=1e-9, message=lambda v: (
-            f"{lab('T_end')} / {lab('Ts')} = {v['T_end'] / v['Ts']:.0f} samples exceeds the page's budget of "
-            f"{PAGE_MAX_SAMPLES} (T_end = {v['T_end']:g} s, Ts = {v['Ts']:g} s); longer runs belong in a "
-            f"script: ftc_core allows {MAX_SAMPLES}")),
-        ratio_rule("T_win", "Ts", PAGE_MAX_WINDOW, slack=1e-9, message=lambda v: (
-            f"{lab('T_win')} / {lab('Ts')} = {v['T_win'] / v['Ts']:.0f} samples per window exceeds the page's "
-            f"budget of {PAGE_MAX_WINDOW} (T_win = {v['T_win']:g} s, Ts = {v['Ts']:g} s)")))
-
-
-GRID = [{**Scenario.defaults(), "T_end": T_end, "Ts": Ts, "T_win": T_win, "t_start": t_start, "Tf": Tf,
-         "Tf_max": Tf_max, "S1": S, "eps1": eps, "S2": S / 2, "eps2": eps}
-        for T_end in (2.0, 20.0, 60.0, 300.0) for Ts in (1e-5, 1e-4, 1e-3, 0.01) for T_win in (0.01, 0.1, 0.5, 2.0)
-        for t_start in (0.0, 5.0) for Tf in (0.5, 6.0, 12.0) for Tf_max in (6.0, 15.0)
-        for S in (0.1, 1.0) for eps in (0.05, 0.5)]
-
-
-def test_the_rules_give_the_sliders_ranges_of_app_ranges():
-    from app.ranges import _dynamic_limits
-
-    rules = _page_rules()
-    for v in GRID:
-        for name in Scenario.defaults():
-            assert tuple(Scenario.allowed_range(name, v, rules)) == _dynamic_limits(v, name), (name, v)
-
-
-def test_the_rules_depend_on_what_app_controls_lists():
-    from app.controls import _RANGE_DEPENDS
-
-    assert set(Scenario.range_dependencies(rules=_page_rules())) == set(_RANGE_DEPENDS)
-    assert set(Scenario.range_dependencies()) == set(_RANGE_DEPENDS)
+def test_the_rules_bound_each_parameter_by_the_others():
+    v = {**Scenario.defaults(), "T_end": 20.0, "t_start": 1.0, "Tf": 6.0, "Tf_max": 15.0, "Ts": 1e-3, "T_win": 0.1,
+         "S1": 1.0, "eps1": 0.05}
+    assert Scenario.allowed_range("Tf", v) == (-math.inf, 15.0, True, True)        # Tf <= min(T_end - t_start, Tf_max)
+    assert Scenario.allowed_range("Tf", {**v, "T_end": 10.0}) == (-math.inf, 9.0, True, True)
+    assert Scenario.allowed_range("T_end", v) == (7.0, 2000.0, True, True)  # t_start + Tf <= T_end <= MAX_SAMPLES Ts
+    assert Scenario.allowed_range("T_win", v) == (2e-3, math.inf, True, True)       # T_win >= 2 Ts
+    assert Scenario.allowed_range("Ts", v) == (1e-5, 0.05, True, True)              # T_end / MAX_SAMPLES <= Ts <= T_win / 2
+    assert Scenario.allowed_range("eps1", v) == (-math.inf, 1.0, True, False)       # eps1 < S1
+    assert Scenario.allowed_range("S1", v) == (0.05, math.inf, False, True)
+    assert set(Scenario.range_dependencies()) == {"T_end", "t_start", "Tf", "Tf_max", "T_win", "Ts", "S1", "S2",
+                                                  "eps1", "eps2"}
     assert set(Scenario.range_dependencies("Tf")) == {"t_start", "T_end", "Tf_max"}
-    assert Scenario.range_dependencies("K1") == () and Scenario.allowed_range("K1", GRID[0]) == (-math.inf, math.inf,
-                                                                                                 True, True)
-
-
-def test_the_rules_refuse_what_validate_and_check_budget_refused():
-    from app.compute import check_budget
-
-    rules, lib_only = _page_rules(), len(Scenario.rules)
-    refused = {False: 0, True: 0}
-    for v in GRID[::7]:
-        s = Scenario(**v)
-        try:
-            s.validate()
-        except ValueError:
-            with pytest.raises(ValueError):
-                Scenario.check(v, rules)
-            continue
-        try:
-            check_budget(s)
-            budget = None
-        except ValueError as e:
-            budget = str(e)
-        try:
-            Scenario.check(v, rules[lib_only:])
-            page = None
-        except ValueError as e:
-            page = str(e)
-        assert (budget is None) == (page is None) and (page is None or page.startswith(budget)), v
-        refused[budget is not None] += 1
-    assert refused[False] and refused[True]                      # the grid has both kinds
+    assert Scenario.range_dependencies("K1") == () and Scenario.allowed_range("K1", v) == (-math.inf, math.inf,
+                                                                                            True, True)
 
 
 @pytest.mark.parametrize("changes, names", [

@@ -27,7 +27,6 @@ import param
 from bokeh.models import CustomJSHover
 from holoviews.plotting.util import process_cmap
 
-from ..compute import scenario_values
 from ..jobs import LatestJob, OwnThread
 from ..ranges import slider_range
 from ..state import DashboardState
@@ -265,7 +264,7 @@ class CampaignView(pn.viewable.Viewer):
     def _reset_span(self, select: pn.widgets.Select, span: pn.widgets.RangeSlider) -> None:
         """The span of ``select``'s parameter: the range its slider offers now."""
         p = Scenario.param[select.value]
-        lo, hi = slider_range(scenario_values(self.state.scenario), select.value)
+        lo, hi = slider_range(self.state.scenario.values(), select.value)
         span.param.update(start=lo, end=hi, value=(lo, hi), step=p.step or 0.01)
 
     # -- exploring the result -------------------------------------------------------

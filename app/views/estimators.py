@@ -16,7 +16,6 @@ import panel as pn
 import param
 from bokeh.models import ColumnDataSource, Range1d
 
-from ..compute import scenario_values
 from ..downsample import minmax_decimate
 from ..hold import held
 from ..jobs import LatestJob, run_cost
@@ -80,7 +79,7 @@ def error_series(runs: dict) -> tuple[np.ndarray, dict[str, np.ndarray]]:
 
 def compared_values(scenario: Scenario) -> dict:
     """The values a comparison depends on: all but the estimator and replanning, which it sets itself."""
-    return {k: v for k, v in scenario_values(scenario).items() if k not in ("estimator", "replan")}
+    return {k: v for k, v in scenario.values().items() if k not in ("estimator", "replan")}
 
 
 def table_html(table) -> str:
