@@ -8,7 +8,6 @@ import panel as pn
 import param
 from bokeh.models import Range1d
 
-from .compute import scenario_values
 from .controls import Controls
 from .query import kept_link, read_link
 from .ranges import slider_range
@@ -135,7 +134,7 @@ class Dashboard(pn.viewable.Viewer):
 
         def bounds(name: str) -> tuple[float, float] | None:
             if name in names and isinstance(parameters[name], param.Number):
-                return slider_range(scenario_values(scenario), name, soft=False)
+                return slider_range(scenario.values(), name, soft=False)
             return None
 
         values, refused = read_link(location.search, parameters, bounds)
