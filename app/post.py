@@ -1,22 +1,9 @@
 """Handing a worker thread's result to a session: only the event loop touches a document.
 
-Bokeh's ``Document.add_next_tick_callback`` is documented as the way for
-threads to update a served document, but it pushes the document on Bokeh's
-process-wide ``curdoc`` stack, in the calling thread, while the session is told
-of the new callback. A callback of another session running meanwhile on the
-event loop then takes that document for its own wherever Panel asks for
-``pn.state.curdoc`` (Panel falls back to that stack when it has set none
-itself). Panel's style-sheet caches are kept per ``curdoc``: such a callback
-hands its session's models a style sheet of the other document, and the next
-change of either page whose style sheets change raises "Models must be owned by
-only a single document" and is not drawn. Measured with 30 protocol students
-changing a slider every 0.5 s: 3 lost changes in some 40 runs of 700-850
-changes; with that window widened to 3 ms, lost changes in 3 of 6 runs, and in
-none of 6 once the workers hand over through the loop.
-
-:class:`SessionPost` therefore crosses over to the event loop first (Tornado's
-``IOLoop.add_callback`` is safe from any thread) and adds the next-tick callback
-there, under the session's lock as before.
+Bokeh's ``Document.add_next_tick_callback``, called from a worker, pushes the document on Bokeh's
+process-wide ``curdoc`` stack in that thread, where another session's callback can take it for its
+own (docs/design.md: the lost change); :class:`SessionPost` crosses over to the event loop first
+(``IOLoop.add_callback`` is thread-safe) and adds the next-tick callback there.
 """
 from __future__ import annotations
 

@@ -16,23 +16,13 @@ FULL_COLLECTION_AFTER = 100   # collections of the middle generation before a fu
 
 
 def warm_up() -> float:
-    """Run short scenarios of every fault class through :func:`app.state.compute`.
+    """Run short scenarios of every fault class through :func:`app.compute.compute`, with and
+    without replanning (every branch of the closed loop, the classification and the maps); later
+    calls return at once. Returns the seconds spent.
 
-    With and without replanning, that touches the closed loop, detection,
-    every branch of the classification (kept plan, postponed arrival, new
-    target, no continuation), the region map and the fault-tolerance map.
-    Later calls return at once. Returns the seconds spent.
-
-    Then the cyclic garbage collector is set for a server. A full collection
-    stops the event loop while it scans every object: 0.1-0.6 s once 5-20
-    pages are open (a page is some 32 000 objects), and by Python's
-    defaults one came every second to seventh page built. The objects alive
-    after the warm-up (the libraries, the compiled kernels: some 280 000)
-    live as long as the process and are frozen (:func:`gc.freeze`), out of
-    every scan; a full collection waits for :data:`FULL_COLLECTION_AFTER`
-    collections of the middle generation, about 20 pages built (measured:
-    one full collection in 21 page builds instead of five, 0.55 s of pauses
-    instead of 1.3 s).
+    Then the cyclic garbage collector is set for a server: what the warm-up loaded is frozen
+    (:func:`gc.freeze`) and a full collection waits for :data:`FULL_COLLECTION_AFTER` collections
+    of the middle generation, so the event loop pauses less often (docs/design.md).
     """
     global _warm
     if _warm:

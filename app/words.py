@@ -1,4 +1,4 @@
-"""What the page says about a run, as plain functions of a :class:`app.state.Result`.
+"""What the page says about a run, as plain functions of a :class:`app.compute.Result`.
 
 The badge, the observed outcome, the disagreement sentence, the event
 timeline and the status line's transfer words are derived here, so that the
