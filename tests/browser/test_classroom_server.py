@@ -115,6 +115,7 @@ class ProtocolPage:
         self.base, self.name, self.events = base, name, events
         self.ws = self.receiver = None
         self.models: dict = {}
+        self.cookie = ""                  # the page's cookies: its session is bound to them (app/guard.py)
 
     async def get(self) -> str:
         http = AsyncHTTPClient(force_instance=True)
@@ -122,12 +123,13 @@ class ProtocolPage:
             page = await http.fetch(f"{self.base}/main", request_timeout=10 * TIMEOUT)
         finally:
             http.close()
+        self.cookie = "; ".join(c.split(";", 1)[0] for c in page.headers.get_list("Set-Cookie"))
         self.events.append(("page", self.name))
         return re.search(r'"token":\s*"([^"]+)"', page.body.decode()).group(1)
 
     async def pull(self, token: str) -> None:
-        request = HTTPRequest(self.base.replace("http", "ws", 1) + "/main/ws", headers={"Origin": self.base},
-                              request_timeout=10 * TIMEOUT)
+        request = HTTPRequest(self.base.replace("http", "ws", 1) + "/main/ws",
+                              headers={"Origin": self.base, "Cookie": self.cookie}, request_timeout=10 * TIMEOUT)
         self.ws = WebSocketClientConnectionWrapper(
             await websocket_connect(request, subprotocols=["bokeh", token], max_message_size=1 << 27))
         self.receiver = Receiver(Protocol())
