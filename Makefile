@@ -23,7 +23,7 @@ browser: $(STAMP)
 	PYTHON=$(BIN)/python sh tools/install-browser.sh
 
 dashboard: $(STAMP)   # this machine's hosts only, sessions bound to their browser, no cookies/headers in tokens
-	$(BIN)/ftc-dashboard --port $${PORT:-5006} --address $${ADDRESS:-localhost} --allow-websocket-origin=$${ORIGIN:-localhost:$${PORT:-5006}} --auth-module app/guard.py --include-headers=':=' --include-cookies=':='
+	$(BIN)/ftc-dashboard --port $${PORT:-5006} --address $${ADDRESS:-localhost} --allow-websocket-origin=$${ORIGIN:-localhost:$${PORT:-5006}}
 
 proxy:
 	sh tools/install-proxy.sh

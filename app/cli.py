@@ -1,7 +1,9 @@
 """``ftc-dashboard`` (``make dashboard``): the dashboard for the person at this machine.
 
 Runs ``panel serve app/main.py --warm`` (numba compiled before the first visitor) on
-``localhost:5006``, accepting websockets from that page only; ``make classroom``
+``localhost:5006``, accepting websockets from that page only, answering only the hosts it serves,
+with each session bound to its browser and no header or cookie in the session token
+(:func:`.serve.guard_args`); ``make classroom``
 (``ftc-classroom``, :mod:`.serve`) is the one for a class on the network. Options that this
 command does not know are passed to ``panel serve``.
 """
@@ -12,7 +14,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from .serve import APP, DEFAULT_PORT, port_number
+from .serve import APP, DEFAULT_PORT, guard_args, port_number
 
 
 def dashboard_args(port: int = DEFAULT_PORT, address: str = "localhost",
@@ -29,7 +31,7 @@ def dashboard_args(port: int = DEFAULT_PORT, address: str = "localhost",
         Hosts (``host:port``) whose pages may open a websocket; default ``localhost:<port>``.
     """
     return [str(APP), "--warm", "--port", str(port), "--address", address,
-            *(f"--allow-websocket-origin={origin}" for origin in (origins or [f"localhost:{port}"]))]
+            *(f"--allow-websocket-origin={origin}" for origin in (origins or [f"localhost:{port}"])), *guard_args()]
 
 
 def parser() -> argparse.ArgumentParser:

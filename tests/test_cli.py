@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from app import cli
-from app.serve import APP
+from app.serve import APP, guard_args
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -25,7 +25,7 @@ def served(monkeypatch, argv: list[str]) -> list[str]:
 
 def test_defaults_are_this_machine_only(monkeypatch):
     assert served(monkeypatch, []) == [str(APP), "--warm", "--port", "5006", "--address", "localhost",
-                                       "--allow-websocket-origin=localhost:5006"]
+                                       "--allow-websocket-origin=localhost:5006", *guard_args()]
 
 
 def test_the_makefile_options_and_unknown_ones_are_passed_on(monkeypatch):
@@ -34,7 +34,7 @@ def test_the_makefile_options_and_unknown_ones_are_passed_on(monkeypatch):
     args = served(monkeypatch, ["--port", "8080", "--address", "127.0.0.1",
                                 "--allow-websocket-origin=lab:8080", "--num-threads", "2"])
     assert args == [str(APP), "--warm", "--port", "8080", "--address", "127.0.0.1",
-                    "--allow-websocket-origin=lab:8080", "--num-threads", "2"]
+                    "--allow-websocket-origin=lab:8080", *guard_args(), "--num-threads", "2"]
 
 
 def test_a_bad_port_is_refused_by_name(capsys):

@@ -39,7 +39,7 @@ from tornado.httpclient import AsyncHTTPClient, HTTPClientError, HTTPRequest
 from tornado.websocket import websocket_connect
 
 from app.diagnostics import COUNTED
-from app.serve import NO_NAME, classroom_args, classroom_env
+from app.serve import classroom_args, classroom_env, guard_args
 from conftest import ROOT, free_port, panel_serve
 from pagetools import drag_slider, source_column, wait_drawn
 
@@ -362,12 +362,16 @@ def test_another_browser_cannot_join_a_session(classroom_server):
 
 
 def dashboard_args(port: int) -> list[str]:
-    """The arguments of ``panel serve`` in the Makefile's dashboard recipe, on ``port``."""
+    """The arguments of ``panel serve`` that the Makefile's dashboard recipe (``ftc-dashboard``) runs,
+    on ``port``."""
+    from app import cli
+
     recipe = re.search(r"^dashboard:.*\n\t(.*)$", (ROOT / "Makefile").read_text(), re.MULTILINE).group(1)
     words = shlex.split(recipe.replace("$${PORT:-5006}", str(port)).replace("$${ADDRESS:-localhost}", "localhost")
                         .replace("$${ORIGIN:-localhost:%d}" % port, f"localhost:{port}"))
-    assert words[:3] == ["$(BIN)/panel", "serve", "app/main.py"], words
-    return words[2:]
+    assert words[0] == "$(BIN)/ftc-dashboard", words
+    args, extra = cli.parser().parse_known_args(words[1:])
+    return [*cli.dashboard_args(args.port, args.address, args.allow_websocket_origin), *extra]
 
 
 @pytest.fixture(scope="module")
@@ -375,8 +379,9 @@ def dashboard_server(tmp_path_factory):
     """Base URL of the Makefile's ``make dashboard`` command on a free port (bound to localhost)."""
     port = free_port()
     args = dashboard_args(port)
-    assert {"--auth-module", "app/guard.py", f"--include-headers={NO_NAME}", f"--include-cookies={NO_NAME}",
-            f"--allow-websocket-origin=localhost:{port}"} <= set(args)
+    guard = guard_args()
+    assert f"--allow-websocket-origin=localhost:{port}" in args and any(
+        args[k:k + len(guard)] == guard for k in range(len(args))), args     # the hosts, the cookie, no headers
     with panel_serve(args, port, tmp_path_factory.mktemp("dashboard") / "panel.log",
                      {**os.environ, "PYTHONPATH": str(ROOT)}) as url:
         yield url.replace("127.0.0.1", "localhost")
