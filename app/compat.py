@@ -7,6 +7,7 @@ name is there, with the signature and the behaviour that the workaround assumes.
 from __future__ import annotations
 
 import asyncio
+import contextvars
 import logging
 import secrets
 import threading
@@ -199,8 +200,8 @@ def _build_off_the_loop(application_class) -> None:
 
     def build(app, doc, loop) -> None:
         asyncio.set_event_loop(loop)        # IOLoop.current() is the server's, as for a build on the loop
-        try:
-            initialize(app, doc)
+        try:                                # in a context of its own: Panel's curdoc set by the build does not
+            contextvars.copy_context().run(initialize, app, doc)   # keep the document alive in this thread
         finally:
             state._thread_id_[doc] = loop_thread
 
