@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import weakref
+from concurrent.futures import ThreadPoolExecutor
 
 from bokeh.document import Document
 from bokeh.models import ColumnDataSource, Range1d
@@ -44,8 +45,10 @@ def served_session(clients: int = 2):
 
 
 def locked(session: ServerSession, fn) -> None:
-    """Run ``fn`` as a session callback runs: holding the document lock; then its writes go out."""
-    asyncio.run(session.with_document_locked(fn))
+    """Run ``fn`` as a session callback runs: holding the document lock; then its writes go out (on an
+    event loop in a thread of its own: the browser tests leave one running in the main thread)."""
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        pool.submit(asyncio.run, session.with_document_locked(fn)).result()
 
 
 def events_of(msg) -> list[dict]:

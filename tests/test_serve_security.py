@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -59,7 +60,10 @@ class FakeHandler:
 
 
 def user_of(handler) -> str:
-    return asyncio.run(guard.get_user_async(handler))
+    """The guard's user for ``handler``, on an event loop in a thread of its own (the browser tests
+    leave one running in the main thread)."""
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        return pool.submit(asyncio.run, guard.get_user_async(handler)).result()
 
 
 def test_first_page_sets_a_private_cookie_and_the_user_is_its_digest():
