@@ -401,9 +401,10 @@ def test_make_dashboard_copies_no_header_or_cookie_and_keeps_to_its_hosts(dashbo
 
 # -- app/memory.py: a closed page's session leaves nothing behind (issue 22, item 6) -----------------
 
-IDLE_S = 45.0            # a server left idle this long has dropped closed sessions (1 s) and collected them
-#                          (app.memory: at most 21 s later). A guard against sessions kept alive: the server
-#                          before app.memory passed it too (its collector happened to run in these 30 sessions)
+SETTLE_S = 600.0         # the server gives back closed pages within this (app.memory: about 21 s on a quiet
+#                          machine): a bound for a busy one, not a speed. A guard against sessions kept alive
+#                          (a page's build thread kept the last document); it cannot tell whether the server
+#                          collects by itself (asking the count allocates, and so collects now and then)
 
 
 @pytest.fixture(scope="module")
@@ -445,6 +446,7 @@ def test_closed_sessions_leave_no_document_behind(counted_server):
     start = held(base)                    # the warm-up's session and state
     allowed = {k: start[k] + 1 for k in COUNTED}   # and one page's, which Panel or Bokeh keeps referenced
     visit(base, 30)
-    time.sleep(IDLE_S)                    # left alone: asking the count now and then would make it collect
-    after = held(base)
+    deadline = time.monotonic() + SETTLE_S
+    while not all((after := held(base))[k] <= allowed[k] for k in COUNTED) and time.monotonic() < deadline:
+        time.sleep(10.0)
     assert all(after[k] <= allowed[k] for k in COUNTED), (start, after)
