@@ -431,7 +431,7 @@ def visit(base: str, n: int, at_once: int = 5) -> None:
     from bench_classroom import run_students
 
     for _ in range(0, n, at_once):
-        students = asyncio.run(run_students(base, at_once, seconds=2.0, period=0.5))
+        students = in_thread(run_students(base, at_once, seconds=2.0, period=0.5))   # not asyncio.run: see in_thread
         assert not [s.error for s in students if s.error]
 
 
