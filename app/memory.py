@@ -46,7 +46,7 @@ def release() -> None:
         _TRIM(0)
 
 
-def collect_after_session(_session_context=None) -> None:
+def collect_after_session(session_context) -> None:
     """Schedule :func:`release` on the event loop (once, however many sessions end meanwhile)."""
     global _pending
     if _pending:

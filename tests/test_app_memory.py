@@ -66,3 +66,10 @@ def test_a_closed_cycle_is_freed_by_the_release():
         assert ref() is None
     finally:
         gc.enable()
+
+
+def test_bokeh_takes_it_as_a_session_destroyed_callback():
+    """A served page registers it (app/main.py): Bokeh checks the callback's signature."""
+    from bokeh.document import Document
+
+    Document().on_session_destroyed(memory.collect_after_session)

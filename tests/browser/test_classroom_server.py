@@ -246,6 +246,24 @@ def test_two_processes_behind_haproxy(browser, classroom_behind_proxy):
             ctx.close()
 
 
+def test_a_page_is_built_and_closed_without_an_error_in_the_server(tmp_path):
+    """The script's every line runs on a served page (a hook Bokeh refused once raised after the page
+    was sent: the page worked, its session-destroyed hook was never registered)."""
+    port, log = free_port(), tmp_path / "panel.log"
+    with panel_serve(classroom_args("127.0.0.1", port, address="127.0.0.1"), port, log,
+                     classroom_env(os.environ)) as base:
+        async def visit_once():
+            page = ProtocolPage(base, "one", [])
+            try:
+                await page.open()
+            finally:
+                page.close()
+
+        in_thread(visit_once())
+    text = log.read_text()
+    assert "Error running application handler" not in text and "Traceback" not in text, text[-3000:]
+
+
 def test_client_chosen_session_id_is_refused(classroom_server):
     base, _ = classroom_server
     with pytest.raises(urllib.error.HTTPError) as refused:
