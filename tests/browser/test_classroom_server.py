@@ -43,6 +43,9 @@ from app.serve import classroom_args, classroom_env, guard_args
 from conftest import ROOT, free_port, panel_serve
 from pagetools import drag_slider, source_column, wait_drawn
 
+sys.path.insert(0, str(ROOT / "bench"))
+from bench_classroom import run_students, walk_models  # noqa: E402  (the benchmark's protocol client)
+
 pytestmark = pytest.mark.server
 TIMEOUT = 60
 PROXY_TIMEOUT = 300                # two servers and a browser on a small shared machine
@@ -94,19 +97,6 @@ def in_thread(coroutine):
         return pool.submit(asyncio.run, coroutine).result()
 
 
-def models_of(node, found: dict) -> dict:
-    """Every serialized model under ``node``, by id."""
-    if isinstance(node, dict):
-        if node.get("type") == "object" and "id" in node:
-            found[node["id"]] = node
-        for value in node.values():
-            models_of(value, found)
-    elif isinstance(node, list):
-        for value in node:
-            models_of(value, found)
-    return found
-
-
 class ProtocolPage:
     """A page as Bokeh's client opens it (GET, websocket, PULL-DOC), writing what reaches it into
     ``events``, a list shared by several pages, in the order it happens."""
@@ -138,7 +128,7 @@ class ProtocolPage:
         await Protocol().create("PULL-DOC-REQ").send(self.ws)
         while (reply := await self.next()).msgtype != "PULL-DOC-REPLY":
             pass
-        models_of(reply.content["doc"], self.models)
+        walk_models(reply.content["doc"], self.models)
         self.events.append(("document", self.name))
         await self.send_events([DOCUMENT_READY])             # the page is drawn
 
@@ -445,9 +435,6 @@ def held(base: str) -> dict[str, float]:
 def visit(base: str, n: int, at_once: int = 5) -> None:
     """``n`` students (bench/bench_classroom.py's protocol client), ``at_once`` at a time, each opening
     its page and moving its slider for 2 s, then closing it."""
-    sys.path.insert(0, str(ROOT / "bench"))
-    from bench_classroom import run_students
-
     for _ in range(0, n, at_once):
         students = in_thread(run_students(base, at_once, seconds=2.0, period=0.5))   # not asyncio.run: see in_thread
         assert not [s.error for s in students if s.error]
