@@ -378,13 +378,9 @@ def follow(scenario: Scenario, ref: Reference, faults: FaultModel | None = None,
 
 
 def scenario_values(scenario: Scenario) -> dict:
-    """The scenario's parameter values by name, as ``scenario.param.values()`` (a third of its cost)."""
-    return {name: getattr(scenario, name) for name in _parameter_names(type(scenario))}
-
-
-@lru_cache(maxsize=8)
-def _parameter_names(cls: type) -> tuple[str, ...]:
-    return tuple(sorted(cls.param))
+    """The scenario's parameter values by name, as ``scenario.param.values()`` (from
+    :meth:`Scenario.values`, a third of its cost)."""
+    return dict(sorted({"name": scenario.name, **scenario.values()}.items()))
 
 
 def measurement_noise(scenario: Scenario, n: int) -> np.ndarray:
