@@ -2,7 +2,8 @@
 from __future__ import annotations
 
 
-def require(name: str, value, kind: type) -> None:
-    """Raise ``TypeError`` naming the argument ``name`` unless ``value`` is a ``kind``."""
+def require(name: str, value, kind: type | tuple[type, ...]) -> None:
+    """Raise ``TypeError`` naming the argument ``name`` unless ``value`` is a ``kind`` (or one of them)."""
     if not isinstance(value, kind):
-        raise TypeError(f"{name} must be a {kind.__name__}, got {type(value).__name__} {value!r:.80}")
+        kinds = " or ".join(k.__name__ for k in (kind if isinstance(kind, tuple) else (kind,)))
+        raise TypeError(f"{name} must be a {kinds}, got {type(value).__name__} {value!r:.80}")

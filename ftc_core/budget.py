@@ -10,9 +10,8 @@ none of the run.
 """
 from __future__ import annotations
 
-from .ekf import KalmanFaultEstimator
-from .fault_estimation import fault_estimator
-from .scenario import ParameterError, Scenario
+from .fault_estimation import EstimatorForm, FaultEstimator, fault_estimator
+from .scenario import FrozenScenario, ParameterError, Scenario
 from .simulation import channel_kernels
 
 MAX_WORK = 10_000_000_000
@@ -26,24 +25,27 @@ PASSES_REPLANNED = 3
 """Loop passes of a replanned run: the first, and one more per adapted actuator."""
 
 
-def direct_taps(scenario: Scenario) -> int:
-    """FIR taps per sample that the loop filters directly (its O(window) channels) for ``scenario``'s estimator."""
-    est = fault_estimator(scenario.estimator, scenario.T_win, scenario.Ts)
-    if isinstance(est, KalmanFaultEstimator):          # a fixed cost per sample
+def direct_taps(scenario: Scenario | FrozenScenario, estimator: EstimatorForm | str | None = None) -> int:
+    """FIR taps per sample that the loop filters directly (its O(window) channels) for ``estimator``
+    (default the scenario's)."""
+    est = fault_estimator(scenario.estimator if estimator is None else estimator, scenario.T_win, scenario.Ts)
+    if not isinstance(est, FaultEstimator):            # recursive: a fixed cost per sample
         return 0
     taps, _, _, poly = channel_kernels(est)
     return int(taps[~poly].sum())
 
 
-def estimated_work(scenario: Scenario) -> int:
-    """Estimated work of ``simulate(scenario)`` [FIR multiply-adds]; see the module's docstring."""
+def estimated_work(scenario: Scenario | FrozenScenario, estimator: EstimatorForm | str | None = None) -> int:
+    """Estimated work of ``simulate(scenario, estimator=estimator)`` [FIR multiply-adds]; see the
+    module's docstring."""
     s = scenario
     samples = int(round(s.T_end / s.Ts)) + 1
     passes = PASSES_REPLANNED if s.replan else 1
-    return passes * samples * (SAMPLE_WORK + direct_taps(s))
+    return passes * samples * (SAMPLE_WORK + direct_taps(s, estimator))
 
 
-def check_work(scenario: Scenario, max_work: int | float | None = None) -> None:
+def check_work(scenario: Scenario | FrozenScenario, max_work: int | float | None = None,
+               estimator: EstimatorForm | str | None = None) -> None:
     """Raise :class:`~ftc_core.scenario.ParameterError` if :func:`estimated_work` exceeds ``max_work``
     (default :data:`MAX_WORK`).
 
@@ -53,13 +55,14 @@ def check_work(scenario: Scenario, max_work: int | float | None = None) -> None:
     limit = MAX_WORK if max_work is None else max_work
     if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not limit > 0:
         raise ValueError(f"max_work must be a positive number, got {max_work!r}")
-    work = estimated_work(scenario)
+    work = estimated_work(scenario, estimator)
     if work > limit:
         s = scenario
-        taps = direct_taps(s)
+        taps = direct_taps(s, estimator)
+        name = s.estimator if estimator is None else getattr(estimator, "name", estimator)
         raise ParameterError(
             f"the run's estimated work {work:.3g} exceeds max_work = {limit:.3g} multiply-adds "
-            f"(T_end/Ts = {s.T_end / s.Ts:.0f} samples x ({SAMPLE_WORK} + {taps} taps of the {s.estimator!r} "
+            f"(T_end/Ts = {s.T_end / s.Ts:.0f} samples x ({SAMPLE_WORK} + {taps} taps of the {name!r} "
             f"estimator's direct FIR channels, T_win/Ts = {s.T_win / s.Ts:.0f})"
             f"{' x 3 passes (replan)' if s.replan else ''}): shorten T_end or T_win, raise Ts, choose "
             f"estimator='kernel', or raise the limit (simulate(..., max_work=...), "

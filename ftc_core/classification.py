@@ -243,8 +243,10 @@ def _no_target_note(st, u_min, u_max, body: RigidBody) -> str:
     return "no target is reachable within the allowed time"
 
 
-def online_events(scenario, sim, adapt: bool, metric=(1.0, 1.0), rerun=None, body: RigidBody = PAPER_BODY):
-    """Detect faults in ``sim`` and classify each detection event in turn.
+def online_events(scenario, sim, adapt: bool, metric=(1.0, 1.0), rerun=None, body: RigidBody = PAPER_BODY,
+                  estimator=None):
+    """Detect faults in ``sim`` (whose fault estimates came from ``estimator``, an object or a name,
+    default the scenario's) and classify each detection event in turn.
 
     At each event all faults detected so far (settled by ``t_r``) are used. With
     ``adapt`` the reference is switched at ``t_r`` and ``rerun(ref)`` gives the
@@ -252,10 +254,11 @@ def online_events(scenario, sim, adapt: bool, metric=(1.0, 1.0), rerun=None, bod
     ``(events, sim, ref)`` with the final simulation and reference.
     """
     s = scenario
+    estimator = s.estimator if estimator is None else estimator
     ref = sim.ref_original
     events, Fa_hat, done = [], np.zeros(2), set()
     while True:
-        dets = [d for d in detect_faults(sim.t, sim.fault_estimate, s.noise, s.T_win, s.Ts, s.estimator, body)
+        dets = [d for d in detect_faults(sim.t, sim.fault_estimate, s.noise, s.T_win, s.Ts, estimator, body)
                 if d.actuator not in done]
         if not dets:
             return events, sim, ref

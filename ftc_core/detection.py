@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fault_estimation import fault_estimator
+from .fault_estimation import EstimatorForm, fault_estimator
 from .model import M1, M2, PAPER_BODY, RigidBody
 
 DETECT_SIGMAS = 6.0
@@ -39,7 +39,7 @@ class Detection:
     amplitude: float
 
 
-def thresholds(noise: float, T_win: float, Ts: float, estimator: str = "kernel",
+def thresholds(noise: float, T_win: float, Ts: float, estimator: EstimatorForm | str = "kernel",
                body: RigidBody = PAPER_BODY) -> np.ndarray:
     """Detection thresholds on ``|f_hat_1|, |f_hat_2|``."""
     sigma = noise / np.sqrt(3.0)
@@ -48,7 +48,7 @@ def thresholds(noise: float, T_win: float, Ts: float, estimator: str = "kernel",
 
 
 def detect_faults(t: np.ndarray, fault_estimate: np.ndarray, noise: float, T_win: float, Ts: float,
-                  estimator: str = "kernel", body: RigidBody = PAPER_BODY) -> list[Detection]:
+                  estimator: EstimatorForm | str = "kernel", body: RigidBody = PAPER_BODY) -> list[Detection]:
     """Detect a step fault on each actuator in a record of fault estimates.
 
     Parameters
@@ -56,7 +56,8 @@ def detect_faults(t: np.ndarray, fault_estimate: np.ndarray, noise: float, T_win
     t : (n,) sample times; fault_estimate : (n, 2) ``f_hat``
     noise : half-width of the uniform measurement noise
     T_win, Ts : window and sampling period [s]
-    estimator : the fault estimator that produced ``fault_estimate`` (its noise gain)
+    estimator : the fault estimator that produced ``fault_estimate`` (its noise gain): an
+        :class:`~ftc_core.fault_estimation.EstimatorForm` or its name
     body : the plant model (its ``M1, M2``)
 
     Returns

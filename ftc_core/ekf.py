@@ -102,6 +102,11 @@ class KalmanFaultEstimator:
         P = _steady_covariance(body, tuple(float(v) for v in x[:3]), self.Ts, Q[3, 3], Q[4, 4], R[0, 0])
         return np.array([x[0], x[1], x[2], 0.0, 0.0]), P.copy(), Q, R
 
+    def loop_state(self, x: np.ndarray, noise: float, body: RigidBody = PAPER_BODY) -> np.ndarray:
+        """:meth:`start` and the :func:`filter_workspace` packed into one array (:func:`pack_filter`), the
+        state that :func:`ekf_packed_step` and the loop's seam (:mod:`ftc_core.recursive`) run on."""
+        return pack_filter(*self.start(x, noise, body))
+
 
 @lru_cache(maxsize=64)
 def _steady_covariance(body: RigidBody, x: tuple, Ts: float, q1: float, q2: float, r: float) -> np.ndarray:
@@ -160,6 +165,27 @@ def jacobian(mc, x1: float, x2: float, x3: float) -> np.ndarray:
 def filter_workspace() -> np.ndarray:
     """Scratch array of :func:`ekf_step`: (3, 5, 5), zeros off the Jacobian's pattern."""
     return np.zeros((3, N_STATES, N_STATES))
+
+
+_PACKED = np.cumsum([0, N_STATES, N_STATES**2, N_STATES**2, N_MEASURED**2, 3 * N_STATES**2])
+"""Where ``x_hat``, ``P``, ``Q``, ``R`` and the workspace lie in a packed filter state."""
+
+
+def pack_filter(xh: np.ndarray, P: np.ndarray, Q: np.ndarray, R: np.ndarray,
+                work: np.ndarray | None = None) -> np.ndarray:
+    """``x_hat, P, Q, R`` and ``work`` (default a fresh :func:`filter_workspace`) in one float array
+    (:func:`unpack_filter`)."""
+    work = filter_workspace() if work is None else work
+    return np.concatenate([np.ravel(a) for a in (xh, P, Q, R, work)]).astype(float)
+
+
+@njit(cache=True, error_model="numpy")
+def unpack_filter(state) -> tuple:
+    """Views ``(x_hat, P, Q, R, work)`` of a packed filter state (:func:`pack_filter`)."""
+    o = _PACKED
+    return (state[o[0]: o[1]], state[o[1]: o[2]].reshape((N_STATES, N_STATES)),
+            state[o[2]: o[3]].reshape((N_STATES, N_STATES)), state[o[3]: o[4]].reshape((N_MEASURED, N_MEASURED)),
+            state[o[4]: o[5]].reshape((3, N_STATES, N_STATES)))
 
 
 @njit(cache=True, error_model="numpy")
@@ -237,15 +263,24 @@ def model_derivatives(mc, xh, u1: float, u2: float) -> tuple:
 
 
 @njit(cache=True, error_model="numpy")
+def ekf_packed_step(mc, state, y1: float, y2: float, y3: float, u1: float, u2: float, Ts: float) -> tuple:
+    """:func:`ekf_step` on a packed filter state (:func:`pack_filter`), then what the loop reads:
+    ``(f_hat_1, f_hat_2, F1', F2')``, the derivatives from the model at the new estimate."""
+    xh, P, Q, R, work = unpack_filter(state)
+    ekf_step(mc, xh, P, Q, R, work, y1, y2, y3, u1, u2, Ts)
+    dF1, dF2 = model_derivatives(mc, xh, u1, u2)
+    return xh[3], xh[4], dF1, dF2
+
+
 def ekf_record(mc, y, u_prev, xh, P, Q, R, work, Ts: float, rest: int) -> np.ndarray:
     """Run the filter over a record, ``(n, 2)`` fault estimates: ``rest`` samples of
     ``(y[0], u_prev[0])`` first (the record taken at rest before it starts), then ``y[k]`` with
-    the input ``u_prev[k]`` held before it. ``work``: :func:`filter_workspace`."""
-    n = y.shape[0]
-    fh = np.empty((n, 2))
-    for k in range(-rest, n):
-        i = max(k, 0)
-        ekf_step(mc, xh, P, Q, R, work, y[i, 0], y[i, 1], y[i, 2], u_prev[i, 0], u_prev[i, 1], Ts)
-        if k >= 0:
-            fh[k, 0], fh[k, 1] = xh[3], xh[4]
+    the input ``u_prev[k]`` held before it; ``xh`` and ``P`` end at the last sample's.
+    ``work``: :func:`filter_workspace`."""
+    from .recursive import Kind, recursive_record   # the seam imports this module
+
+    state = pack_filter(xh, P, Q, R, work)
+    fh = recursive_record(Kind.EKF, mc, state, np.asarray(y, dtype=float), np.asarray(u_prev, dtype=float),
+                          Ts, rest)
+    xh[:], P[:] = state[_PACKED[0]: _PACKED[1]], state[_PACKED[1]: _PACKED[2]].reshape(P.shape)
     return fh

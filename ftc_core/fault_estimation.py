@@ -43,6 +43,7 @@ two measured states, the applied input). The closed loop and
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -50,8 +51,9 @@ import numpy as np
 from numba import njit
 
 from .derivative import causal_fir, derivative_weights, window_samples
-from .ekf import KalmanFaultEstimator, ekf_record, filter_workspace, kalman_estimator
+from .ekf import KalmanFaultEstimator, kalman_estimator
 from .model import C1, C2, M1, M2, PAPER_BODY, RigidBody
+from .recursive import LinearEstimator, kind_of, recursive_record
 
 SAVGOL_ORDER = 2
 """Polynomial order of the ``"savgol"`` differentiator (2: the lowest whose slope at the newest
@@ -163,21 +165,70 @@ def _savgol(T_win: float, Ts: float) -> tuple:
     return (w, *dual_kernels(w, Ts))
 
 
-ESTIMATORS = {"kernel": _kernel, "literal": _literal, "jacobi1": _jacobi1, "savgol": _savgol,
-              "ekf": kalman_estimator}
-"""Fault estimators by name: ``(T_win, Ts) ->`` the ``(derivative, state, input)`` weights of a
-discrete form of (10), (11), or, for a recursive estimator (``"ekf"``), the estimator itself."""
+Estimator = FaultEstimator | KalmanFaultEstimator | LinearEstimator
+"""What the closed loop runs: a FIR form, or a recursive estimator (:mod:`ftc_core.recursive`)."""
 
-Estimator = FaultEstimator | KalmanFaultEstimator
+
+@dataclass(frozen=True, eq=False)
+class EstimatorForm:
+    """A fault estimator by name, built for a window and a sampling period: ``form(T_win, Ts)``.
+
+    Passed to :func:`ftc_core.simulate` and :func:`ftc_core.classify` as ``estimator=`` (or by its
+    name in :data:`ESTIMATORS`, the values of ``Scenario.estimator``), the way a
+    :class:`~ftc_core.reference.ReferenceFamily` is passed as ``family=``.
+
+    Attributes
+    ----------
+    name : str
+        Key in :data:`ESTIMATORS`; what a run's ``scenario.estimator`` records.
+    build : callable
+        ``build(T_win, Ts)``: the ``(derivative, state, input)`` weights of a discrete form of
+        (10), (11), or a recursive estimator (:mod:`ftc_core.recursive`) itself.
+    description : str
+    """
+
+    name: str
+    build: Callable[[float, float], "tuple | Estimator"]
+    description: str = ""
+
+    def __call__(self, T_win: float, Ts: float) -> Estimator:
+        """The estimator for ``T_win`` and ``Ts`` (cached): a :class:`FaultEstimator` of the weights
+        ``build`` gives, with read-only copies of them, or the recursive estimator it builds."""
+        return fault_estimator(self, T_win, Ts)
+
+
+ESTIMATORS = {form.name: form for form in (
+    EstimatorForm("kernel", _kernel, "one kernel for every term: eq. (1) and its integral g"),
+    EstimatorForm("literal", _literal, "(10), (11) as written: eq. (1) and the last input (chatters)"),
+    EstimatorForm("jacobi1", _jacobi1, "the Jacobi N = 1 differentiator and its dual kernels"),
+    EstimatorForm("savgol", _savgol, "the Savitzky-Golay slope at the newest sample and its dual kernels"),
+    EstimatorForm("ekf", kalman_estimator, "an extended Kalman filter on the state and the faults"))}
+"""Fault estimators by name (the values of ``Scenario.estimator``): :class:`EstimatorForm` objects."""
+
+
+def estimator_of(estimator: EstimatorForm | str) -> EstimatorForm:
+    """``estimator`` itself, or the form of that name in :data:`ESTIMATORS`; else an error naming
+    ``estimator``. A plain ``(T_win, Ts) -> weights`` registered there is taken as a form of that name."""
+    if isinstance(estimator, EstimatorForm):
+        return estimator
+    if isinstance(estimator, str) and estimator in ESTIMATORS:
+        form = ESTIMATORS[estimator]
+        return form if isinstance(form, EstimatorForm) else _form(estimator, form)
+    raise ValueError(f"estimator must be an EstimatorForm or one of {tuple(ESTIMATORS)}, got {estimator!r:.80}")
+
+
+@lru_cache(maxsize=16)
+def _form(name: str, build: Callable) -> EstimatorForm:
+    return EstimatorForm(name, build)
 
 
 @lru_cache(maxsize=64)
-def fault_estimator(name: str, T_win: float, Ts: float) -> Estimator:
-    """The estimator ``name`` (one of :data:`ESTIMATORS`) for a window and sampling period: a
-    :class:`FaultEstimator` for a FIR form, a :class:`~ftc_core.ekf.KalmanFaultEstimator` for ``"ekf"``."""
-    if name not in ESTIMATORS:
-        raise ValueError(f"estimator must be one of {tuple(ESTIMATORS)}, got {name!r}")
-    built = ESTIMATORS[name](T_win, Ts)
+def fault_estimator(name: EstimatorForm | str, T_win: float, Ts: float) -> Estimator:
+    """The estimator ``name`` (an :class:`EstimatorForm` or its name in :data:`ESTIMATORS`) for a
+    window and sampling period: a :class:`FaultEstimator` for a FIR form, the recursive estimator
+    (a :class:`~ftc_core.ekf.KalmanFaultEstimator` for ``"ekf"``) otherwise."""
+    form = estimator_of(name)
+    built = form.build(T_win, Ts)
     if not isinstance(built, tuple):
         return built
     weights = []
@@ -185,11 +236,11 @@ def fault_estimator(name: str, T_win: float, Ts: float) -> Estimator:
         w = np.array(w, dtype=float)
         w.setflags(write=False)
         weights.append(w)
-    return FaultEstimator(name, *weights)
+    return FaultEstimator(form.name, *weights)
 
 
 def estimate_faults(y: np.ndarray, u: np.ndarray, T_win: float, Ts: float,
-                    estimator: str = "kernel", body: RigidBody = PAPER_BODY) -> np.ndarray:
+                    estimator: EstimatorForm | str = "kernel", body: RigidBody = PAPER_BODY) -> np.ndarray:
     """Estimate the faults offline from recorded measurements and applied inputs.
 
     Parameters
@@ -200,7 +251,8 @@ def estimate_faults(y: np.ndarray, u: np.ndarray, T_win: float, Ts: float,
         Applied inputs; ``u[k]`` is held over ``[t_k, t_{k+1})``.
     T_win, Ts : float
         Window and sampling period [s].
-    estimator : one of :data:`ESTIMATORS`
+    estimator : EstimatorForm or str
+        The estimator, or its name in :data:`ESTIMATORS`.
     body : RigidBody
         The plant model whose (10), (11) are used.
 
@@ -237,10 +289,9 @@ def estimate_faults(y: np.ndarray, u: np.ndarray, T_win: float, Ts: float,
                              f"({bad.size} of {len(a)} samples non-finite)")
     mc = body.coef
     u_prev = np.concatenate([u[:1], u[:-1]])              # input applied during the last sample
-    if isinstance(est, KalmanFaultEstimator):             # its estimates do not depend on the noise level
-        xh, P, Q, R = est.start(y[0], 0.0, body)
-        return ekf_record(mc, y, u_prev, xh, P, Q, R, filter_workspace(), est.Ts,
-                          window_samples(T_win, Ts) + 1)
+    if not isinstance(est, FaultEstimator):               # recursive; the EKF does not depend on the noise level
+        return recursive_record(kind_of(est), mc, est.loop_state(y[0], 0.0, body), y, u_prev, Ts,
+                                window_samples(T_win, Ts) + 1)
     d = causal_fir(y[:, :2], est.derivative)
     p = causal_fir(np.column_stack([y[:, 1] * y[:, 2], y[:, 0] * y[:, 2]]), est.state)
     v = causal_fir(u_prev, est.input)

@@ -13,14 +13,16 @@ from dataclasses import replace
 from .arguments import require
 from .budget import check_work
 from .classification import Classification, classify_offline, online_events, summarize
+from .fault_estimation import EstimatorForm, estimator_of
 from .model import PAPER_BODY, RigidBody
 from .reference import ReferenceFamily, family_of
-from .scenario import FrozenScenario, Scenario
+from .scenario import FrozenScenario, ParameterError, Scenario
 from .simulation import Simulation, follow, scenario_reference
 
 
-def simulate(scenario: Scenario, body: RigidBody = PAPER_BODY, max_work: float | None = None,
-             family: ReferenceFamily | str | None = None) -> Simulation:
+def simulate(scenario: Scenario | FrozenScenario, body: RigidBody = PAPER_BODY, max_work: float | None = None,
+             family: ReferenceFamily | str | None = None,
+             estimator: EstimatorForm | str | None = None) -> Simulation:
     """Simulate the closed loop of ``scenario``.
 
     The plant (2) is integrated by RK4 under zero-order hold (split at the
@@ -37,7 +39,9 @@ def simulate(scenario: Scenario, body: RigidBody = PAPER_BODY, max_work: float |
 
     Parameters
     ----------
-    scenario : Scenario
+    scenario : Scenario or FrozenScenario
+        A ``Scenario`` is checked once (:meth:`Scenario.frozen`); a ``FrozenScenario`` was checked
+        when it was built and is not checked again.
     body : RigidBody
         The plant model; the paper's by default.
     max_work : float, optional
@@ -47,11 +51,15 @@ def simulate(scenario: Scenario, body: RigidBody = PAPER_BODY, max_work: float |
     family : ReferenceFamily or str, optional
         The reference family (an object, or its name in :data:`~ftc_core.reference.FAMILIES`);
         default the scenario's ``family``. The result's ``scenario.family`` is its name.
+    estimator : EstimatorForm or str, optional
+        The fault estimator (an object, or its name in :data:`~ftc_core.fault_estimation.ESTIMATORS`);
+        default the scenario's ``estimator``. The result's ``scenario.estimator`` is its name.
 
     Raises
     ------
     TypeError
-        If ``scenario`` is not a :class:`Scenario` or ``body`` not a :class:`RigidBody`.
+        If ``scenario`` is not a :class:`Scenario` or :class:`FrozenScenario`, or ``body`` not a
+        :class:`RigidBody`.
     ValueError
         If the parameters are inconsistent (see :meth:`Scenario.validate`) or the
         run's estimated work exceeds ``max_work``.
@@ -62,26 +70,36 @@ def simulate(scenario: Scenario, body: RigidBody = PAPER_BODY, max_work: float |
         With ``status="diverged"`` and arrays cut before ``diverged_at`` if ``F1``
         reached 0 or a state blew up; never NaN-filled.
     """
-    require("scenario", scenario, Scenario)
-    require("body", body, RigidBody)
-    scenario.validate()
-    check_work(scenario, max_work)
-    family = family_of(scenario.family if family is None else family)
-    ref = scenario_reference(scenario, family)
-    sim = _named(follow(scenario, ref, body=body), family)
-    if not scenario.replan:
+    s, family, form = _checked(scenario, body, family, estimator)
+    check_work(s, max_work, form)
+    ref = scenario_reference(s, family)
+    sim = _named(follow(s, ref, body=body, estimator=form), family)
+    if not s.replan:
         return sim
-    events, final, _ = online_events(scenario, sim, adapt=True, body=body,
-                                     rerun=lambda r: _named(follow(scenario, r, body=body), family))
+    events, final, _ = online_events(s, sim, adapt=True, body=body, estimator=form,
+                                     rerun=lambda r: _named(follow(s, r, body=body, estimator=form), family))
     return replace(final, ref_original=ref, unadapted=None if final is sim else sim,
-                   classification=summarize(scenario, events, ref, body, family))
+                   classification=summarize(s, events, ref, body, family))
+
+
+def _checked(scenario, body, family, estimator) -> tuple[FrozenScenario, ReferenceFamily, EstimatorForm]:
+    """The checked ``scenario`` (checked once here if a :class:`Scenario`; complete), and the family and
+    estimator objects (default the scenario's)."""
+    require("scenario", scenario, (Scenario, FrozenScenario))
+    require("body", body, RigidBody)
+    s = scenario.frozen()
+    if s.lacking():
+        raise ParameterError(f"scenario must hold every parameter of Scenario, lacks {', '.join(s.lacking())}",
+                             s.lacking())
+    return (s, family_of(s.family if family is None else family),
+            estimator_of(s.estimator if estimator is None else estimator))
 
 
 def _named(sim: Simulation, family: ReferenceFamily) -> Simulation:
     """``sim`` recording the name of the ``family`` it followed (if another than the scenario's)."""
     if sim.scenario.family == family.name:
         return sim
-    return replace(sim, scenario=FrozenScenario({**sim.scenario, "family": family.name}))
+    return replace(sim, scenario=FrozenScenario._of_checked({**sim.scenario, "family": family.name}))
 
 
 def _check_metric(metric) -> None:
@@ -95,13 +113,15 @@ def _check_metric(metric) -> None:
         raise ValueError(f"metric must be a pair (w1, w2) of finite weights > 0, got {metric!r}")
 
 
-def classify(scenario: Scenario, sim: Simulation | None = None, mode: str = "online", metric=(1.0, 1.0),
-             body: RigidBody = PAPER_BODY, family: ReferenceFamily | str | None = None) -> Classification:
+def classify(scenario: Scenario | FrozenScenario, sim: Simulation | None = None, mode: str = "online",
+             metric=(1.0, 1.0), body: RigidBody = PAPER_BODY, family: ReferenceFamily | str | None = None,
+             estimator: EstimatorForm | str | None = None) -> Classification:
     """Classify the scenario's actuator faults.
 
     Parameters
     ----------
-    scenario : Scenario
+    scenario : Scenario or FrozenScenario
+        A ``Scenario`` is checked once; a ``FrozenScenario`` is not checked again.
     sim : Simulation, optional
         Online mode: the run whose fault estimates are used (simulated if omitted).
     mode : {"online", "offline"}
@@ -114,6 +134,9 @@ def classify(scenario: Scenario, sim: Simulation | None = None, mode: str = "onl
         The plant model; the paper's by default.
     family : ReferenceFamily or str, optional
         The reference family (an object or its name); default the scenario's ``family``.
+    estimator : EstimatorForm or str, optional
+        Online: the fault estimator (an object or its name) of the run and of its detection
+        thresholds; default the scenario's ``estimator``.
 
     Returns
     -------
@@ -130,20 +153,17 @@ def classify(scenario: Scenario, sim: Simulation | None = None, mode: str = "onl
     ValueError
         If ``mode`` or ``metric`` is not one allowed, or the parameters are inconsistent.
     """
-    require("scenario", scenario, Scenario)
     if sim is not None:
         require("sim", sim, Simulation)
-    require("body", body, RigidBody)
     if mode not in ("online", "offline"):
         raise ValueError(f"mode must be 'online' or 'offline', got {mode!r}")
     _check_metric(metric)
-    scenario.validate()
-    family = family_of(scenario.family if family is None else family)
+    s, family, form = _checked(scenario, body, family, estimator)
     if mode == "offline":
-        return classify_offline(scenario, metric=metric, body=body, family=family)
+        return classify_offline(s, metric=metric, body=body, family=family)
     if sim is None:
-        sim = follow(scenario, scenario_reference(scenario, family), body=body)
+        sim = follow(s, scenario_reference(s, family), body=body, estimator=form)
     if sim.classification is not None:                 # a replanned run carries its own
         return sim.classification
-    events, _, _ = online_events(scenario, sim, adapt=False, metric=metric, body=body)
-    return summarize(scenario, events, sim.ref_original, body, family)
+    events, _, _ = online_events(s, sim, adapt=False, metric=metric, body=body, estimator=form)
+    return summarize(s, events, sim.ref_original, body, family)

@@ -180,9 +180,13 @@ class Scenario(param.Parameterized):
         """The label of parameter ``name`` (as the page shows it), or ``name`` if it has none."""
         return cls.param[name].label or name
 
-    def frozen(self) -> "FrozenScenario":
-        """A frozen copy of the values (what a result was computed from)."""
-        return FrozenScenario(self.values())
+    def frozen(self, rules: tuple[Rule, ...] | None = None) -> "FrozenScenario":
+        """The values, checked against ``rules`` (default :attr:`rules`, as :meth:`validate`) and frozen:
+        what :func:`ftc_core.simulate` computes from without checking again. Raise
+        :class:`ParameterError` as :meth:`check` does; the bounds of each value were checked on assignment."""
+        values = self.values()
+        self.check(values, rules)
+        return FrozenScenario._of_checked(values)
 
     def copy(self, **changes) -> "Scenario":
         """A new scenario with the same values, except ``changes``."""
@@ -223,20 +227,52 @@ def _names(cls: type) -> tuple[str, ...]:
     return tuple(n for n in cls.param.values() if n != "name")
 
 
+@lru_cache(maxsize=8)
+def _parameters(cls: type) -> dict:
+    """The parameters of ``cls`` by name, but ``name``."""
+    return {n: cls.param[n] for n in _names(cls)}
+
+
+def _checked_value(name: str, value):
+    """``value`` as ``Scenario.<name> = value`` would store it; the same error if it would refuse it."""
+    p = _parameters(Scenario).get(name)
+    if p is None:
+        raise ParameterError(f"{name!r} is not a parameter of Scenario", (name,))
+    if isinstance(p, Bounded):
+        p._validate_value(value, False)
+        try:
+            value = p._cast(value)
+        except OverflowError:
+            raise p._range_error(value) from None
+    p._validate(value)
+    return value
+
+
 class FrozenScenario(Mapping):
-    """The values of a :class:`Scenario`, frozen: read by name (``fs["Tf"]``) or as attributes
+    """The checked values of a :class:`Scenario`, frozen: read by name (``fs["Tf"]``) or as attributes
     (``fs.Tf``); :meth:`scenario` builds a :class:`Scenario` of them.
 
-    A mapping, not a ``Scenario``: a ``Scenario`` costs about a millisecond to build
-    (``param``'s constructor), a few percent of a run; this costs a dict copy.
+    :func:`ftc_core.simulate` and :func:`ftc_core.classify` compute from one without checking again,
+    so building one checks what a ``Scenario`` would: each value's type and bounds, then
+    :attr:`Scenario.rules` (the same :class:`ParameterError`); a rule is checked when all of its
+    parameters are given (a record may hold some values only). :meth:`Scenario.frozen` checks the
+    rules only. A mapping, not a ``Scenario``: a ``Scenario`` costs about a millisecond to build
+    (``param``'s constructor), a few percent of a run; this costs a few microseconds per value.
     """
 
     __slots__ = ("_values",)
 
     def __init__(self, values: Mapping):
-        values = dict(values)
-        values.pop("name", None)
+        values = {k: _checked_value(k, v) for k, v in values.items() if k != "name"}
+        Scenario.check(values, tuple(r for r in Scenario.rules if all(n in values for n in r.names)))
         object.__setattr__(self, "_values", values)
+
+    @classmethod
+    def _of_checked(cls, values: dict) -> "FrozenScenario":
+        """A frozen scenario of ``values`` that passed the checks already (not copied: not to be changed)."""
+        frozen = object.__new__(cls)
+        object.__setattr__(frozen, "_values", values)
+        return frozen
 
     def __getitem__(self, name: str):
         return self._values[name]
@@ -266,8 +302,21 @@ class FrozenScenario(Mapping):
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self._values!r})"
 
-    def __reduce__(self):                     # pickle and copy by the values (setattr refuses)
-        return type(self), (self._values,)
+    def __reduce__(self):                     # pickle and copy by the values (setattr refuses), checked once
+        return type(self)._of_checked, (self._values,)
+
+    def frozen(self) -> "FrozenScenario":
+        """Itself (as :meth:`Scenario.frozen`, without checking again)."""
+        return self
+
+    def lacking(self) -> tuple[str, ...]:
+        """The parameters of :class:`Scenario` it does not hold (a record may hold some only)."""
+        names = _names(Scenario)
+        return () if len(self._values) == len(names) else tuple(n for n in names if n not in self._values)
+
+    def copy(self, **changes) -> "FrozenScenario":
+        """A frozen scenario with the same values, except ``changes`` (checked as the constructor does)."""
+        return FrozenScenario({**self._values, **changes})
 
     def scenario(self, **changes) -> Scenario:
         """A new (mutable) :class:`Scenario` with these values, except ``changes``."""

@@ -8,7 +8,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import IntEnum
 from functools import lru_cache
-from types import SimpleNamespace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -17,12 +16,12 @@ from numba import njit
 from . import display
 from .control import tracking_law
 from .derivative import window_samples
-from .ekf import KalmanFaultEstimator, ekf_step, filter_workspace, model_derivatives
-from .fault_estimation import Estimator, FaultEstimator, eq10, eq11, fault_estimator
+from .fault_estimation import Estimator, EstimatorForm, FaultEstimator, eq10, eq11, estimator_of
 from .faults import TIME, FaultModel, latch_stuck
 from .flatness import u1_nominal, u2_nominal, x2_from_flat
 from .model import PAPER_BODY, RigidBody
 from .plant import rk4_sample
+from .recursive import Kind, kind_of, recursive_step
 from .reference import Reference, ReferenceFamily, evaluate_at, family_of
 from .saturation import sat
 from .scenario import FrozenScenario, Scenario
@@ -184,14 +183,14 @@ def channel_kernels(est: FaultEstimator) -> tuple[np.ndarray, np.ndarray, np.nda
 
 
 def estimator_arguments(est: Estimator, x0: np.ndarray, noise: float, body: RigidBody) -> tuple[tuple, tuple]:
-    """The loop's arguments for ``est``: its FIR channels (:func:`channel_kernels`) and the EKF's
-    ``(x_hat, P, Q, R, work)``; the kind not used gets placeholders of the right types."""
-    if isinstance(est, KalmanFaultEstimator):
-        channels = (np.ones(N_CHANNELS, dtype=np.int64), np.zeros((N_CHANNELS, 1)), np.zeros((N_CHANNELS, 5)),
-                    np.ones(N_CHANNELS, dtype=np.bool_))
-        return channels, (*est.start(x0, noise, body), filter_workspace())
-    xh, P = np.zeros(5), np.zeros((5, 5))
-    return channel_kernels(est), (xh, P, P, np.zeros((3, 3)), filter_workspace())
+    """The loop's arguments for ``est``: its FIR channels (:func:`channel_kernels`) and, for a
+    recursive estimator, its :class:`~ftc_core.recursive.Kind` and packed state (the seam of
+    :mod:`ftc_core.recursive`); the part not used gets placeholders of the right types."""
+    if isinstance(est, FaultEstimator):
+        return channel_kernels(est), (int(Kind.FIR), np.zeros(1))
+    channels = (np.ones(N_CHANNELS, dtype=np.int64), np.zeros((N_CHANNELS, 1)), np.zeros((N_CHANNELS, 5)),
+                np.ones(N_CHANNELS, dtype=np.bool_))
+    return channels, (int(kind_of(est)), np.ascontiguousarray(est.loop_state(x0, noise, body), dtype=float))
 
 
 @njit(cache=True, error_model="numpy")
@@ -230,8 +229,9 @@ def _records(n):
 
 @njit(cache=True, nogil=True, error_model="numpy")      # nogil: sessions' runs proceed in parallel
 def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, W, kern, poly,
-                 recursive, xh, Pk, Q, Rk, work, gains, S, F, ftc):
+                 kind, state, gains, S, F, ftc):
     n = len(t)
+    recursive = kind != Kind.FIR
     X, Y, U, Uf, Fh, D, Ftrue, Un, Rf = _records(n)
     R = 1                                     # ring buffer of the channel histories
     while R < taps.max() + 1:
@@ -245,7 +245,7 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
         y2 = x0[1] + noise_amp * (2.0 * np.float64(noise[P - i, 1]) - 1.0)
         y3 = x0[2] + noise_amp * (2.0 * np.float64(noise[P - i, 2]) - 1.0)
         if recursive:
-            ekf_step(mc, xh, Pk, Q, Rk, work, y1, y2, y3, u_rest[0], u_rest[1], Ts)
+            recursive_step(kind, mc, state, y1, y2, y3, u_rest[0], u_rest[1], Ts)
             continue
         Z[(-i) & mask, _Y1], Z[(-i) & mask, _Y2], Z[(-i) & mask, _Y3] = y1, y2, y3
         Z[(-i) & mask, _P1], Z[(-i) & mask, _P2] = y2 * y3, y1 * y3
@@ -271,10 +271,8 @@ def _closed_loop(mc, t, breaks, coeffs, noise, noise_amp, x0, u_rest, Ts, taps, 
         if x1 <= 0.0 or y1 <= 0.0:
             status, k_end = LoopStatus.SINGULAR, k
             break
-        if recursive:                             # the EKF: faults and F1', F2' from the filtered state
-            ekf_step(mc, xh, Pk, Q, Rk, work, y1, y2, y3, u_prev[0], u_prev[1], Ts)
-            f1, f2 = xh[3], xh[4]
-            dF1, dF2 = model_derivatives(mc, xh, u_prev[0], u_prev[1])
+        if recursive:                             # the seam: faults and F1', F2' from the estimator's state
+            f1, f2, dF1, dF2 = recursive_step(kind, mc, state, y1, y2, y3, u_prev[0], u_prev[1], Ts)
         else:
             z[_Y1], z[_Y2], z[_Y3], z[_P1], z[_P2] = y1, y2, y3, y2 * y3, y1 * y3
             z[_U1], z[_U2] = u_prev[0], u_prev[1]
@@ -339,48 +337,48 @@ REASONS = {LoopStatus.COMPLETED: "",
            LoopStatus.NON_FINITE: "the reference or the control law (15) became non-finite"}
 
 
-def follow(scenario: Scenario, ref: Reference, faults: FaultModel | None = None,
-           body: RigidBody = PAPER_BODY) -> Simulation:
-    """Simulate the closed loop of ``scenario`` following the reference ``ref`` (no validation,
-    no classification, no replanning).
+def follow(scenario: Scenario | FrozenScenario, ref: Reference, faults: FaultModel | None = None,
+           body: RigidBody = PAPER_BODY, estimator: EstimatorForm | str | None = None) -> Simulation:
+    """Simulate the closed loop of ``scenario`` following the reference ``ref`` (no classification,
+    no replanning).
 
     Parameters
     ----------
-    scenario : Scenario
-        Gains, limits, sampling, window, estimator, noise, start.
+    scenario : Scenario or FrozenScenario
+        Gains, limits, sampling, window, estimator, noise, start. A ``Scenario`` is checked
+        (:meth:`Scenario.frozen`), a ``FrozenScenario`` was checked when it was built.
     ref : Reference
         The reference the loop tracks.
     faults : FaultModel, optional
         The actuator faults; default :meth:`FaultModel.from_scenario`.
     body : RigidBody
         The plant model (the same one is used by the plant and the controller).
+    estimator : EstimatorForm or str, optional
+        The fault estimator (an object, or its name in :data:`~ftc_core.fault_estimation.ESTIMATORS`);
+        default the scenario's ``estimator``. The result's ``scenario.estimator`` is its name.
     """
-    params = scenario_values(scenario)
-    s = SimpleNamespace(**params)                 # plain attributes: reading a Parameter costs microseconds
+    s = scenario.frozen()
+    form = estimator_of(s.estimator if estimator is None else estimator)
+    if form.name != s.estimator:
+        s = FrozenScenario._of_checked({**s, "estimator": form.name})
     faults = FaultModel.from_scenario(s) if faults is None else faults
     mc = body.coef
     t = sample_times(s)
     x0 = np.array([s.F1_start, x2_from_flat(mc, s.F1_start, 0.0), s.F2_start])   # at rest at the start: (3)
     u_rest = np.array([0.0, u2_nominal(mc, s.F1_start, 0.0, s.F2_start, 0.0, 0.0)])
-    est = fault_estimator(s.estimator, s.T_win, s.Ts)
+    est = form(s.T_win, s.Ts)
     channels, filt = estimator_arguments(est, x0, s.noise, body)
     pre_roll = max(window_samples(s.T_win, s.Ts) + 1, int(channels[0].max()))   # same noise for all estimators
     X, Y, U, Uf, Un, Fh, D, Ft, Rf, status = _closed_loop(
         mc, t, ref.breaks, ref.coeffs, measurement_noise(s, len(t) + pre_roll), s.noise, x0, u_rest,
-        s.Ts, *channels, isinstance(est, KalmanFaultEstimator), *filt, np.array([s.K1, s.K2, s.K3]),
+        s.Ts, *channels, *filt, np.array([s.K1, s.K2, s.K3]),
         np.array([s.S1, s.S2]), faults.packed.copy(), s.ftc)       # a copy: the loop latches stuck values
     m, status = len(X), LoopStatus(status)
     return Simulation(t=t[:m], x=X, y=Y, u=U, u_free=Uf, u_nominal=Un, fault=Ft, fault_estimate=Fh,
                       derivative_estimate=D, reference=Rf, ref=ref,
                       status=OK if status == LoopStatus.COMPLETED else DIVERGED,
                       diverged_at=None if status == LoopStatus.COMPLETED else float(t[m]),
-                      reason=REASONS[status], loop_status=status, scenario=FrozenScenario(params))
-
-
-def scenario_values(scenario: Scenario) -> dict:
-    """The scenario's parameter values by name, as ``scenario.param.values()`` (from
-    :meth:`Scenario.values`, a third of its cost)."""
-    return dict(sorted({"name": scenario.name, **scenario.values()}.items()))
+                      reason=REASONS[status], loop_status=status, scenario=s)
 
 
 def measurement_noise(scenario: Scenario, n: int) -> np.ndarray:

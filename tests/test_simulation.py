@@ -250,7 +250,7 @@ def test_quintic_family_is_c2_at_the_start():
 
 
 @pytest.mark.parametrize("call, match", [
-    (lambda: simulate(None), "scenario must be a Scenario, got NoneType"),
+    (lambda: simulate(None), "scenario must be a Scenario or FrozenScenario, got NoneType"),
     (lambda: simulate(Scenario(), body=None), "body must be a RigidBody"),
     (lambda: simulate(Scenario(), PAPER_BODY, max_work=0), "max_work must be a positive"),
 ])
@@ -317,13 +317,6 @@ def test_noise_draws_are_drawn_once_per_seed_and_length_and_read_only():
     assert a is b and not a.flags.writeable
     assert np.array_equal(a, np.random.default_rng(7).random((500, 3), dtype=np.float32))
     assert not np.array_equal(measurement_noise(Scenario(seed=8), 500), a)
-
-
-def test_parameter_values_are_those_of_param():
-    from ftc_core.simulation import scenario_values
-
-    s = Scenario(fa1=0.4, estimator="ekf", replan=True)
-    assert list(scenario_values(s).items()) == list(s.param.values().items())
 
 
 @pytest.mark.parametrize("times", [(4.0, 10.0), (4.0003, 4.0007), (0.0, 4.0005)])
