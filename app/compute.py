@@ -2,7 +2,8 @@
 
 :func:`compute_run` (the first phase: what a slider visibly changes) and
 :func:`complete` (the second: the region and fault-tolerance maps) are pure
-functions of a :class:`ftc_core.Scenario`; :class:`app.state.DashboardState`
+functions of a :class:`ftc_core.Scenario`, or of the :class:`ftc_core.FrozenScenario` that
+:func:`check_page` returns, which they do not check again; :class:`app.state.DashboardState`
 runs them, in the background on a server. :data:`PAGE_RULES` (the library's rules and
 the page's work budget) keep a page's work bounded.
 """
@@ -15,9 +16,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from ftc_core import (FAMILIES, FaultToleranceMap, FaultToleranceMargins, Outcome, Scenario, Simulation, classify,
-                      fault_tolerance_map, fault_tolerance_margins, jacobi_estimator, min_transfer_time,
-                      nominal_limits, outcome, simulate)
+from ftc_core import (FAMILIES, FaultToleranceMap, FaultToleranceMargins, FrozenScenario, Outcome, Scenario,
+                      Simulation, classify, fault_tolerance_map, fault_tolerance_margins, jacobi_estimator,
+                      min_transfer_time, nominal_limits, outcome, simulate)
 from ftc_core.rules import ratio_rule
 from ftc_core.scenario import MAX_SAMPLES
 
@@ -155,9 +156,9 @@ def _fault_free_T_min(start: tuple, lo: tuple, hi: tuple, axes_key: tuple, famil
     return out
 
 
-def compute_region(scenario: Scenario, Fa_hat) -> RegionMap:
+def compute_region(scenario: Scenario | FrozenScenario, Fa_hat) -> RegionMap:
     """:class:`RegionMap` of ``scenario`` (in its reference family) with the limits shifted by ``Fa_hat``."""
-    v = scenario.values()
+    v = _values(scenario)
     F1, F2 = region_axes(v)
     G1, G2 = np.meshgrid(F1, F2)
     Fa_hat = np.asarray(Fa_hat, dtype=float)
@@ -189,10 +190,15 @@ def _tolerance(key: tuple) -> tuple[FaultToleranceMap, FaultToleranceMargins]:
     return fault_tolerance_map(scenario, *tolerance_axes(values)), fault_tolerance_margins(scenario)
 
 
-def compute_tolerance(scenario: Scenario) -> tuple[FaultToleranceMap, FaultToleranceMargins]:
+def compute_tolerance(scenario: Scenario | FrozenScenario) -> tuple[FaultToleranceMap, FaultToleranceMargins]:
     """Fault-tolerance map and margins of ``scenario``, cached on the parameters they depend on
     (start, target, limits, margins, transfer times)."""
-    return _tolerance(_key(scenario.values(), TOLERANCE_IGNORES))
+    return _tolerance(_key(_values(scenario), TOLERANCE_IGNORES))
+
+
+def _values(scenario: Scenario | FrozenScenario) -> dict:
+    """The parameter values of ``scenario`` by name."""
+    return dict(scenario) if isinstance(scenario, FrozenScenario) else scenario.values()
 
 
 @lru_cache(maxsize=64)
@@ -225,17 +231,28 @@ PAGE_RULES = Scenario.rules + (
 page's request and give its sliders' ranges (:func:`app.ranges.slider_range`)."""
 
 
-def check_page(scenario: Scenario) -> None:
-    """Refuse ``scenario`` if :data:`PAGE_RULES` do, naming the parameters by their labels."""
-    Scenario.check(scenario.values(), PAGE_RULES)
+def check_page(scenario: Scenario | FrozenScenario) -> FrozenScenario:
+    """The checked, frozen ``scenario`` that the computation takes without checking again; refuse it
+    if :data:`PAGE_RULES` do, naming the parameters by their labels."""
+    if isinstance(scenario, FrozenScenario):         # checked against the library's rules when built
+        Scenario.check(scenario, PAGE_RULES)
+        return scenario
+    return scenario.frozen(PAGE_RULES)
 
 
-def compute_run(scenario: Scenario) -> Result:
+def _checked(scenario: Scenario | FrozenScenario) -> FrozenScenario:
+    """``scenario`` itself if it is frozen (it was checked when it was built, by :func:`check_page` on
+    the page), else :func:`check_page` of it."""
+    return scenario if isinstance(scenario, FrozenScenario) else check_page(scenario)
+
+
+def compute_run(scenario: Scenario | FrozenScenario) -> Result:
     """First phase: the run, its classification and its outcome (what the time series and the
     badge show); the regions and the tolerance map are left to :func:`complete`.
 
     A run that diverges is a result like any other: its record stops at ``sim.diverged_at``
-    and its outcome says it failed there.
+    and its outcome says it failed there. A ``Scenario`` is checked (:func:`check_page`); a
+    ``FrozenScenario`` (what :func:`check_page` returns) is not checked again.
 
     Raises
     ------
@@ -243,21 +260,22 @@ def compute_run(scenario: Scenario) -> Result:
         If :mod:`ftc_core` or the page's budget rejects the parameters (the message names them).
     """
     t0 = time.perf_counter()
-    check_page(scenario)
-    sim = simulate(scenario)
-    classification = classify(scenario, sim)          # a replanned run carries its own
+    s = _checked(scenario)
+    sim = simulate(s)
+    classification = classify(s, sim)                 # a replanned run carries its own
     unadapted = None
-    if scenario.replan:                               # the run without adaptation (itself if none was needed)
+    if s.replan:                                      # the run without adaptation (itself if none was needed)
         unadapted = sim if sim.unadapted is None else sim.unadapted
-    delay, cutoff = estimator_figures(scenario.estimator, scenario.T_win, scenario.Ts)
-    return Result(values=scenario.values(), sim=sim, unadapted=unadapted,
+    delay, cutoff = estimator_figures(s.estimator, s.T_win, s.Ts)
+    return Result(values=dict(s), sim=sim, unadapted=unadapted,
                   classification=classification, outcome=outcome(sim), delay=delay, cutoff=cutoff,
                   run_time=time.perf_counter() - t0)
 
 
-def complete(result: Result, scenario: Scenario) -> Result:
+def complete(result: Result, scenario: Scenario | FrozenScenario) -> Result:
     """Second phase: ``result`` with the region map (limits shifted by the estimated faults)
-    and the fault-tolerance map and margins."""
+    and the fault-tolerance map and margins (``scenario`` is not checked: ``result`` was computed
+    from it)."""
     t0 = time.perf_counter()
     region = compute_region(scenario, result.classification.Fa_hat)
     tolerance, margins = compute_tolerance(scenario)
@@ -265,6 +283,7 @@ def complete(result: Result, scenario: Scenario) -> Result:
                    run_time=result.run_time + time.perf_counter() - t0)
 
 
-def compute(scenario: Scenario) -> Result:
-    """Both phases: everything the views need for ``scenario``, once."""
-    return complete(compute_run(scenario), scenario)
+def compute(scenario: Scenario | FrozenScenario) -> Result:
+    """Both phases: everything the views need for ``scenario``, checked once."""
+    s = _checked(scenario)
+    return complete(compute_run(s), s)

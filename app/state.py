@@ -29,7 +29,7 @@ from .hold import held
 from .jobs import WORKERS, LatestJob, run_cost
 from .ranges import on_step, slider_range
 from .widgets import whole_number
-from ftc_core import Scenario
+from ftc_core import FrozenScenario, Scenario
 
 log = logging.getLogger(__name__)
 
@@ -106,12 +106,12 @@ class DashboardState(param.Parameterized):
         if self.auto_replan:
             values["replan"] = True
         try:
-            self._probe(values)
+            checked = self._probe(values)
         except (ValueError, TypeError) as exc:
             self._reject(self._refusal(values, exc), back_to=self._accepted)
             return False
         self._set_quietly(values)
-        return self.recompute()
+        return self.recompute(checked)
 
     def apply_each(self, values: dict, refused: Sequence[str] = ()) -> None:
         """Apply the acceptable ones of ``values`` (one run) and report the others.
@@ -184,8 +184,9 @@ class DashboardState(param.Parameterized):
             return
         self.recompute()
 
-    def recompute(self) -> bool:
-        """Compute the current scenario; publish the result, or roll back and say why.
+    def recompute(self, checked: FrozenScenario | None = None) -> bool:
+        """Compute the current scenario (``checked``: it, as :meth:`_probe` checked it, not checked
+        again); publish the result, or roll back and say why.
 
         In the background the computation is queued (``True`` means accepted); a
         request made while one runs replaces any queued one: only the latest is
@@ -194,8 +195,9 @@ class DashboardState(param.Parameterized):
         self._generation += 1
         self._accepted = self.scenario.values()
         if self._jobs is None:
-            return self._compute_here()
-        self._jobs.request(partial(self._work, self._generation, self.scenario.copy()), run_cost(self.scenario))
+            return self._compute_here(checked)
+        request = checked if checked is not None else self.scenario.copy()
+        self._jobs.request(partial(self._work, self._generation, request), run_cost(self.scenario))
         return True
 
     def settle_first(self) -> None:
@@ -222,9 +224,10 @@ class DashboardState(param.Parameterized):
         """
         self._jobs.open()
 
-    def _compute_here(self) -> bool:
+    def _compute_here(self, checked: FrozenScenario | None = None) -> bool:
+        scenario = checked if checked is not None else self.scenario
         try:
-            result = complete(compute_run(self.scenario), self.scenario)
+            result = complete(compute_run(scenario), scenario)
         except Exception as exc:
             self._failed(exc)
             return False
@@ -235,7 +238,7 @@ class DashboardState(param.Parameterized):
         """The latest request went to the pool (on the event loop): its views say so if it is late."""
         self._doc.add_timeout_callback(partial(self._mark_busy, self._generation), BUSY_DELAY_MS)
 
-    def _work(self, gen: int, scenario: Scenario):
+    def _work(self, gen: int, scenario: Scenario | FrozenScenario):
         """In the pool: request ``gen``'s run, then its regions; returns what publishes them."""
         try:
             first = compute_run(scenario)
@@ -299,12 +302,13 @@ class DashboardState(param.Parameterized):
         with param.edit_constant(self):
             self.param.update(updating_run=False, updating_regions=False)
 
-    def _probe(self, values: dict) -> None:
-        """Raise ``ValueError`` or ``TypeError`` if the scenario with ``values`` is refused (a
-        parameter's range, a combination of :meth:`Scenario.validate`, the page's budget)."""
+    def _probe(self, values: dict) -> FrozenScenario:
+        """The scenario with ``values``, checked (:func:`app.compute.check_page`); raise ``ValueError``
+        or ``TypeError`` if it is refused (a parameter's range, a combination of :meth:`Scenario.validate`,
+        the page's budget)."""
         probe = self.scenario.copy()
         probe.param.update(**values)
-        check_page(probe)
+        return check_page(probe)
 
     def _fitting(self, values: dict) -> tuple[dict, dict]:
         """The values that the scenario accepts together (all of them if it can; else grown one

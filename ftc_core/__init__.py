@@ -7,7 +7,8 @@ Bezier (9)), algebraic derivative estimation (1), fault estimation (10)-(11),
 the tracking law (15) under saturation (4)-(5), reachable regions, the three
 fault classes and online replanning (Sections 5-6); :mod:`.run` orchestrates.
 Beyond the paper: the standard alternatives to algebraic derivative estimation
-(:mod:`.ekf`, :data:`.fault_estimation.ESTIMATORS`) side by side (:mod:`.compare`).
+(:mod:`.ekf`, :data:`.fault_estimation.ESTIMATORS`) side by side (:mod:`.compare`); a recursive
+estimator enters the compiled loop through one seam (:mod:`.recursive`).
 """
 from .campaign import Campaign, CampaignMap, CampaignResult
 from .classification import ACCOMMODABLE, DYNAMICALLY_SEVERE, FAULT_CLASSES, NO_FAULT, SEVERE, Classification
@@ -16,10 +17,11 @@ from .derivative import DerivativeEstimator, derivative_weights, jacobi_estimato
 from .detection import Detection, detect_faults
 from .display import plot
 from .ekf import KalmanFaultEstimator
-from .fault_estimation import ESTIMATORS, FaultEstimator, estimate_faults, fault_estimator
+from .fault_estimation import ESTIMATORS, EstimatorForm, FaultEstimator, estimate_faults, estimator_of, fault_estimator
 from .faults import KINDS, ActuatorFault, FaultModel
 from .model import PAPER_BODY, RigidBody
 from .outcome import FAILED, SATURATED, TRACKED, VERDICTS, Outcome, outcome
+from .recursive import LinearEstimator
 from .reference import BEZIER, FAMILIES, QUINTIC, Reference, ReferenceFamily, bezier_reference, quintic_reference
 from .regions import min_transfer_time, nominal_limits, scenario_min_transfer_time
 from .run import classify, simulate
@@ -30,8 +32,8 @@ from .tolerance import FaultToleranceMap, FaultToleranceMargins, fault_tolerance
 __all__ = [
     "ACCOMMODABLE", "DYNAMICALLY_SEVERE", "SEVERE", "NO_FAULT", "FAULT_CLASSES", "Classification", "classify",
     "DerivativeEstimator", "derivative_weights", "jacobi_estimator",
-    "Detection", "detect_faults", "ESTIMATORS", "FaultEstimator", "KalmanFaultEstimator", "estimate_faults",
-    "fault_estimator", "compare_estimators",
+    "Detection", "detect_faults", "ESTIMATORS", "EstimatorForm", "FaultEstimator", "KalmanFaultEstimator",
+    "LinearEstimator", "estimate_faults", "estimator_of", "fault_estimator", "compare_estimators",
     "TRACKED", "SATURATED", "FAILED", "VERDICTS", "Outcome", "outcome",
     "KINDS", "ActuatorFault", "FaultModel", "PAPER_BODY", "RigidBody",
     "BEZIER", "QUINTIC", "FAMILIES", "Reference", "ReferenceFamily", "bezier_reference", "quintic_reference",

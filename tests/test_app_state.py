@@ -33,7 +33,7 @@ def count_computes(monkeypatch):
     real = state_module.compute_run
 
     def counting(scenario):
-        calls.append(scenario.param.values())
+        calls.append(scenario.values() if isinstance(scenario, ftc_core.Scenario) else dict(scenario))
         return real(scenario)
 
     monkeypatch.setattr(state_module, "compute_run", counting)

@@ -9,6 +9,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from ftc_core import Scenario
+from ftc_core.scenario import ParameterError
 
 NAMES = [n for n in Scenario.param if n != "name"]
 REAL = [n for n in NAMES if isinstance(Scenario.param[n], param.Number)
@@ -201,3 +202,55 @@ def test_each_rule_refuses_naming_its_parameters_and_bounds_them(changes, names)
     for name in names:                                 # and not the value that broke the rule
         lo, hi, lo_in, hi_in = Scenario.allowed_range(name, v)
         assert not ((lo <= v[name] if lo_in else lo < v[name]) and (v[name] <= hi if hi_in else v[name] < hi)), name
+
+
+# --- a FrozenScenario holds checked values only ---------------------------------------------------------
+
+@pytest.mark.parametrize("changes", [dict(eps1=1.5), dict(T_win=1e-3), dict(Tf=19.5), dict(Tf_max=5.0),
+                                     dict(Ts=1e-5, T_end=100.0)])
+def test_a_frozen_scenario_of_values_that_break_a_rule_raises_what_validate_raises(changes):
+    from ftc_core import FrozenScenario
+
+    s = Scenario()
+    s.param.update(**changes)                   # combinations are not checked on assignment
+    with pytest.raises(ParameterError) as expected:
+        s.validate()
+    for build in (lambda: FrozenScenario(s.values()), s.frozen, lambda: Scenario().frozen().copy(**changes)):
+        with pytest.raises(ParameterError) as got:
+            build()
+        assert str(got.value) == str(expected.value) and got.value.names == expected.value.names
+
+
+@pytest.mark.parametrize("name, value", [("Ts", 0.5), ("S1", 0.0), ("seed", 1.5), ("noise", "0.01"),
+                                         ("estimator", "kalman"), ("replan", 1), ("Tff", 1.0)])
+def test_a_frozen_scenario_of_a_bad_value_raises_what_assignment_raises(name, value):
+    from ftc_core import FrozenScenario
+
+    with pytest.raises((ValueError, TypeError)) as got:
+        FrozenScenario({**Scenario.defaults(), name: value})
+    if name in Scenario.param:
+        with pytest.raises((ValueError, TypeError)) as expected:
+            setattr(Scenario(), name, value)
+        assert type(got.value) is type(expected.value) and str(got.value) == str(expected.value)
+    else:
+        assert isinstance(got.value, ParameterError) and got.value.names == (name,)
+
+
+def test_a_frozen_scenario_stores_values_as_a_scenario_does():
+    import pickle
+
+    from ftc_core import FrozenScenario
+
+    fs = FrozenScenario({"Tf": 7, "seed": np.uint32(3), "fa1": np.float64(0.25)})    # a record may be partial
+    assert (type(fs.Tf), type(fs.seed), type(fs.fa1)) == (float, int, float)
+    assert set(fs.lacking()) == set(Scenario.defaults()) - {"Tf", "seed", "fa1"}
+    record = simulate_named_family()
+    assert pickle.loads(pickle.dumps(record)) == record        # an unregistered family's name survives a pickle
+
+
+def simulate_named_family():
+    from ftc_core import QUINTIC, ReferenceFamily, simulate
+
+    sim = simulate(Scenario(T_end=2.0, t_start=0.0, Tf=1.0), family=ReferenceFamily("mine", QUINTIC.shape))
+    assert sim.scenario.family == "mine"
+    return sim.scenario

@@ -1,0 +1,46 @@
+"""What a page computes (app.compute): one page change is checked once, then computed from its FrozenScenario."""
+import pytest
+
+import app.compute as compute_module
+from app.compute import PAGE_MAX_SAMPLES, check_page, compute, compute_run
+from app.state import DashboardState
+from ftc_core import FrozenScenario, Scenario
+
+
+@pytest.fixture
+def checks(monkeypatch):
+    """The rule checks made so far (calls of :meth:`Scenario.check`, which every check of the page's or the
+    library's rules goes through)."""
+    calls = []
+    real = Scenario.check.__func__
+
+    def counting(cls, values, rules=None):
+        calls.append(rules)
+        return real(cls, values, rules)
+
+    monkeypatch.setattr(Scenario, "check", classmethod(counting))
+    return calls
+
+
+@pytest.mark.parametrize("change", [dict(fa1=-0.7, ta1=1.5), dict(replan=True, fa1=-0.7, ta1=1.5),
+                                    dict(estimator="ekf")])
+def test_one_page_change_is_checked_once(checks, change):
+    state = DashboardState()                                        # in the foreground
+    checks.clear()
+    assert state.update(**change) and state.message == ""
+    assert checks == [compute_module.PAGE_RULES]                    # the page's rules, once
+    assert all(state.result.values[k] == v for k, v in change.items())
+
+
+def test_check_page_returns_the_frozen_scenario_the_computation_takes(checks):
+    s = Scenario(fa1=-0.7, ta1=1.5)
+    frozen = check_page(s)
+    assert isinstance(frozen, FrozenScenario) and dict(frozen) == s.values() and len(checks) == 1
+    result = compute(frozen)
+    assert len(checks) == 1 and result.sim.scenario is frozen and result.complete
+    assert result.values == s.values()
+    compute_run(s)                                                  # a Scenario is checked, once
+    assert len(checks) == 2
+    assert check_page(frozen) is frozen and len(checks) == 3        # the page's rules on top of the library's
+    with pytest.raises(ValueError, match="page's budget"):
+        check_page(frozen.copy(T_end=PAGE_MAX_SAMPLES * 2e-3))

@@ -1,0 +1,49 @@
+"""Orchestration (ftc_core.run): a request is checked once, then computed from its FrozenScenario."""
+import pytest
+
+from ftc_core import FrozenScenario, Scenario, classify, simulate
+from ftc_core.scenario import ParameterError
+
+
+@pytest.fixture
+def checks(monkeypatch):
+    """The rule checks made so far (calls of :meth:`Scenario.check`)."""
+    calls = []
+    real = Scenario.check.__func__
+
+    def counting(cls, values, rules=None):
+        calls.append(dict(values))
+        return real(cls, values, rules)
+
+    monkeypatch.setattr(Scenario, "check", classmethod(counting))
+    return calls
+
+
+def test_a_scenario_is_checked_once_per_call_a_frozen_one_not_again(checks):
+    s = Scenario(T_end=8.0, replan=True, fa1=-0.8, ta1=3.0)
+    sim = simulate(s)                            # replanned: several loop passes, one check
+    assert len(checks) == 1
+    classify(s, sim)
+    assert len(checks) == 2
+    frozen = s.frozen()
+    assert len(checks) == 3
+    again = simulate(frozen)
+    c = classify(frozen, again)
+    classify(frozen, mode="offline")
+    assert len(checks) == 3                      # none for a FrozenScenario
+    assert again.scenario is frozen and c.fault_class == sim.classification.fault_class
+
+
+def test_a_frozen_scenario_gives_the_numbers_of_its_scenario():
+    s = Scenario(T_end=8.0, replan=True, fa1=-0.8, ta1=3.0, estimator="ekf")
+    a, b = simulate(s), simulate(s.frozen())
+    assert (a.x == b.x).all() and (a.fault_estimate == b.fault_estimate).all() and a.scenario == b.scenario
+    assert classify(s, a).T_min == classify(s.frozen(), b).T_min
+
+
+def test_a_frozen_scenario_must_hold_every_parameter():
+    partial = FrozenScenario({k: v for k, v in Scenario().values().items() if k not in ("K3", "noise")})
+    with pytest.raises(ParameterError, match="scenario must hold every parameter of Scenario, lacks K3, noise"):
+        simulate(partial)
+    with pytest.raises(TypeError, match="scenario must be a Scenario or FrozenScenario, got dict"):
+        classify(dict(Scenario().values()))
