@@ -1,12 +1,13 @@
 """Observed outcome of a run: tracked, saturated or failed."""
 from dataclasses import replace
 from math import exp, log, sqrt
+from types import MappingProxyType
 
 import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from ftc_core import (FAILED, SATURATED, TRACKED, VERDICTS, FrozenScenario, Scenario, Simulation, bezier_reference,
+from ftc_core import (FAILED, SATURATED, TRACKED, VERDICTS, Scenario, Simulation, bezier_reference,
                       outcome, simulate)
 from ftc_core.outcome import settling_time
 
@@ -65,7 +66,8 @@ def record(F_offset=None, u_free=None, Tf=2.0, status="ok", **params):
     z = np.zeros((n, 2))
     return Simulation(t=t, x=x, y=x, u=np.clip(u_free, -S, S), u_free=u_free, u_nominal=z, fault=z,
                       fault_estimate=z, derivative_estimate=z, reference=reference, ref=ref, status=status,
-                      diverged_at=None if status == "ok" else 10.5, scenario=FrozenScenario(p))
+                      diverged_at=None if status == "ok" else 10.5,
+                      scenario=MappingProxyType(p))    # Ts = 0.5 s: beyond a FrozenScenario's bounds
 
 
 def offsets(*entries):
@@ -168,7 +170,7 @@ def test_bad_records_raise():
     with pytest.raises(ValueError, match="sim.x holds non-finite values"):
         outcome(sim)
     sim = record()
-    sim = replace(sim, scenario=FrozenScenario({k: v for k, v in sim.params.items() if k not in ("K3", "noise")}))
+    sim = replace(sim, scenario=MappingProxyType({k: v for k, v in sim.params.items() if k not in ("K3", "noise")}))
     with pytest.raises(ValueError, match="lacks K3, noise"):
         outcome(sim)
 
