@@ -110,23 +110,23 @@ def linear_step(state, y1: float, y2: float, y3: float, u1: float, u2: float) ->
     D = state[i: i + N_OUTPUTS * N_INPUTS].reshape((N_OUTPUTS, N_INPUTS))
     scratch = state[i + N_OUTPUTS * N_INPUTS:]
     z = np.array([y1, y2, y3, u1, u2])
-    for r in range(n):
-        acc = 0.0
-        for c in range(n):
-            acc += A[r, c] * s[c]
-        for c in range(N_INPUTS):
-            acc += B[r, c] * z[c]
-        scratch[r] = acc
+    _affine(A, s, B, z, scratch)
     s[:] = scratch
     out = np.empty(N_OUTPUTS)
-    for r in range(N_OUTPUTS):
-        acc = 0.0
-        for c in range(n):
-            acc += C[r, c] * s[c]
-        for c in range(N_INPUTS):
-            acc += D[r, c] * z[c]
-        out[r] = acc
+    _affine(C, s, D, z, out)
     return out[0], out[1], out[2], out[3]
+
+
+@njit(cache=True, error_model="numpy")
+def _affine(M, s, N, z, out) -> None:
+    """``out = M s + N z``, in place."""
+    for r in range(out.shape[0]):
+        acc = 0.0
+        for c in range(s.shape[0]):
+            acc += M[r, c] * s[c]
+        for c in range(z.shape[0]):
+            acc += N[r, c] * z[c]
+        out[r] = acc
 
 
 @njit(cache=True, error_model="numpy")
