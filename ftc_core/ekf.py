@@ -103,7 +103,7 @@ class KalmanFaultEstimator:
         return np.array([x[0], x[1], x[2], 0.0, 0.0]), P.copy(), Q, R
 
     def loop_state(self, x: np.ndarray, noise: float, body: RigidBody = PAPER_BODY) -> np.ndarray:
-        """:meth:`start` and the :func:`filter_workspace` packed into one array (:func:`pack_filter`), the
+        """:meth:`start` and a :func:`filter_workspace` packed into one array (:func:`pack_filter`), the
         state that :func:`ekf_packed_step` and the loop's seam (:mod:`ftc_core.recursive`) run on."""
         return pack_filter(*self.start(x, noise, body))
 
@@ -144,11 +144,12 @@ def kalman_estimator(T_win: float, Ts: float) -> KalmanFaultEstimator:
 
 
 @njit(cache=True, error_model="numpy")
-def _fill_jacobian(A, mc, x1: float, x2: float, x3: float) -> None:
-    """The nonzero entries of the Jacobian of the augmented model into ``A`` (zeros elsewhere kept)."""
-    A[0, 1], A[0, 2], A[0, 3] = mc[C1] * x3 * mc[IM1], mc[C1] * x2 * mc[IM1], mc[IM1]
-    A[1, 0], A[1, 2], A[1, 4] = mc[C2] * x3 * mc[IM2], mc[C2] * x1 * mc[IM2], mc[IM2]
-    A[2, 0], A[2, 1] = mc[C3] * x2 * mc[IM3], mc[C3] * x1 * mc[IM3]
+def _fill_jacobian(s, o: int, mc, x1: float, x2: float, x3: float) -> None:
+    """The nonzero entries of the Jacobian of the augmented model into the 5 x 5 block of ``s`` at
+    ``o`` (row by row; zeros elsewhere kept)."""
+    s[o + 1], s[o + 2], s[o + 3] = mc[C1] * x3 * mc[IM1], mc[C1] * x2 * mc[IM1], mc[IM1]
+    s[o + 5], s[o + 7], s[o + 9] = mc[C2] * x3 * mc[IM2], mc[C2] * x1 * mc[IM2], mc[IM2]
+    s[o + 10], s[o + 11] = mc[C3] * x2 * mc[IM3], mc[C3] * x1 * mc[IM3]
 
 
 @njit(cache=True, error_model="numpy")
@@ -157,9 +158,9 @@ def jacobian(mc, x1: float, x2: float, x3: float) -> np.ndarray:
 
     It does not depend on the inputs or the faults (they enter (2) additively).
     """
-    A = np.zeros((N_STATES, N_STATES))
-    _fill_jacobian(A, mc, x1, x2, x3)
-    return A
+    A = np.zeros(N_STATES * N_STATES)
+    _fill_jacobian(A, 0, mc, x1, x2, x3)
+    return A.reshape((N_STATES, N_STATES))
 
 
 def filter_workspace() -> np.ndarray:
@@ -167,31 +168,31 @@ def filter_workspace() -> np.ndarray:
     return np.zeros((3, N_STATES, N_STATES))
 
 
-_PACKED = np.cumsum([0, N_STATES, N_STATES**2, N_STATES**2, N_MEASURED**2, 3 * N_STATES**2])
-"""Where ``x_hat``, ``P``, ``Q``, ``R`` and the workspace lie in a packed filter state."""
+_X, _P, _Q, _R, _A, _B, _HP = 0, 5, 30, 55, 64, 89, 114
+"""Where ``x_hat`` (5), ``P``, ``Q`` (5 x 5), ``R`` (3 x 3) and the workspace ``A``, ``B``, ``HP`` (5 x 5)
+start in a packed filter state, each row by row (:func:`pack_filter`)."""
+N = N_STATES
 
 
 def pack_filter(xh: np.ndarray, P: np.ndarray, Q: np.ndarray, R: np.ndarray,
                 work: np.ndarray | None = None) -> np.ndarray:
-    """``x_hat, P, Q, R`` and ``work`` (default a fresh :func:`filter_workspace`) in one float array
-    (:func:`unpack_filter`)."""
+    """``x_hat, P, Q, R`` and ``work`` (default a fresh :func:`filter_workspace`) in one float array,
+    the state :func:`ekf_packed_step` runs on (one array: the loop's seam, :mod:`ftc_core.recursive`)."""
     work = filter_workspace() if work is None else work
     return np.concatenate([np.ravel(a) for a in (xh, P, Q, R, work)]).astype(float)
 
 
-@njit(cache=True, error_model="numpy")
-def unpack_filter(state) -> tuple:
-    """Views ``(x_hat, P, Q, R, work)`` of a packed filter state (:func:`pack_filter`)."""
-    o = _PACKED
-    return (state[o[0]: o[1]], state[o[1]: o[2]].reshape((N_STATES, N_STATES)),
-            state[o[2]: o[3]].reshape((N_STATES, N_STATES)), state[o[3]: o[4]].reshape((N_MEASURED, N_MEASURED)),
-            state[o[4]: o[5]].reshape((3, N_STATES, N_STATES)))
+def _unpack_into(state: np.ndarray, xh: np.ndarray, P: np.ndarray, work: np.ndarray) -> None:
+    """Copy ``x_hat``, ``P`` and the workspace of a packed ``state`` back into the arrays."""
+    xh[:] = state[_X: _P]
+    P[:] = state[_P: _Q].reshape(P.shape)
+    work[:] = state[_A: _HP + N * N].reshape(work.shape)
 
 
 @njit(cache=True, error_model="numpy")
 def predict_state(mc, xh, u1: float, u2: float, Ts: float) -> None:
     """``xh`` one sample ahead under the plant (2) with the held input ``u`` and the faults held at
-    ``xh[3:]``, in place: one Heun step (explicit trapezoid, local error ``O(Ts^3)``: ``1e-9`` times
+    ``xh[3:5]``, in place: one Heun step (explicit trapezoid, local error ``O(Ts^3)``: ``1e-9`` times
     the third derivative at 1 kHz, far below the noise; half the latency of RK4)."""
     f1, f2 = xh[3], xh[4]
     a1, a2, a3 = rhs(mc, xh[0], xh[1], xh[2], u1, u2, f1, f2)
@@ -202,57 +203,74 @@ def predict_state(mc, xh, u1: float, u2: float, Ts: float) -> None:
 
 
 @njit(cache=True, error_model="numpy")
-def ekf_step(mc, xh, P, Q, R, work, y1: float, y2: float, y3: float, u1: float, u2: float, Ts: float) -> None:
-    """One sample of the EKF, in place: predict ``xh`` and ``P`` over ``Ts`` with the held input ``u``,
-    then correct them with the measurement ``y``. ``work``: :func:`filter_workspace`."""
-    A, B, HP = work[0], work[1], work[2]
-    _fill_jacobian(A, mc, xh[0], xh[1], xh[2])
-    predict_state(mc, xh, u1, u2, Ts)
+def ekf_packed_step(mc, s, y1: float, y2: float, y3: float, u1: float, u2: float, Ts: float) -> tuple:
+    """One sample of the EKF on a packed filter state ``s`` (:func:`pack_filter`), in place: predict
+    ``x_hat`` and ``P`` over ``Ts`` with the held input ``u``, then correct them with the measurement
+    ``y``. Returns what the loop reads: ``(f_hat_1, f_hat_2, F1', F2')``, the derivatives from the
+    model at the new estimate.
+
+    Indexed in the one array (``P[i, j]`` is ``s[_P + N i + j]``): views of it would cost the loop a
+    reference count each, per sample.
+    """
+    _fill_jacobian(s, _A, mc, s[0], s[1], s[2])
+    predict_state(mc, s, u1, u2, Ts)                         # x_hat = s[:5]
     # P <- Phi P Phi' + Q with Phi = I + Ts A = P + Ts (A P + P A') + Ts^2 A P A' + Q; A's rows 3, 4 are 0
     for i in range(N_MEASURED):
-        for j in range(N_STATES):
+        for j in range(N):
             acc = 0.0
-            for m in range(N_STATES):
-                acc += A[i, m] * P[m, j]
-            B[i, j] = acc                                   # A P
-    for i in range(N_STATES):
-        for j in range(i, N_STATES):
-            acc = P[i, j] + Q[i, j]
+            for m in range(N):
+                acc += s[_A + N * i + m] * s[_P + N * m + j]
+            s[_B + N * i + j] = acc                          # A P
+    for i in range(N):
+        for j in range(i, N):
+            acc = s[_P + N * i + j] + s[_Q + N * i + j]
             if i < N_MEASURED:
-                acc += Ts * B[i, j]
+                acc += Ts * s[_B + N * i + j]
             if j < N_MEASURED:
-                acc += Ts * B[j, i]
+                acc += Ts * s[_B + N * j + i]
                 if i < N_MEASURED:
                     apa = 0.0
-                    for m in range(N_STATES):
-                        apa += B[i, m] * A[j, m]
+                    for m in range(N):
+                        apa += s[_B + N * i + m] * s[_A + N * j + m]
                     acc += Ts * Ts * apa
-            HP[i, j] = acc
-    for i in range(N_STATES):
-        for j in range(i, N_STATES):
-            P[i, j] = P[j, i] = HP[i, j]
+            s[_HP + N * i + j] = acc
+    for i in range(N):
+        for j in range(i, N):
+            s[_P + N * i + j] = s[_P + N * j + i] = s[_HP + N * i + j]
     # correction: S = H P H' + R with H = [I 0] (x1, x2, x3 measured); K = P H' S^-1 into B[:, :3]
-    s00, s01, s02 = P[0, 0] + R[0, 0], P[0, 1] + R[0, 1], P[0, 2] + R[0, 2]
-    s11, s12, s22 = P[1, 1] + R[1, 1], P[1, 2] + R[1, 2], P[2, 2] + R[2, 2]
+    s00, s01, s02 = s[_P] + s[_R], s[_P + 1] + s[_R + 1], s[_P + 2] + s[_R + 2]
+    s11, s12, s22 = s[_P + N + 1] + s[_R + 4], s[_P + N + 2] + s[_R + 5], s[_P + 2 * N + 2] + s[_R + 8]
     c00, c01, c02 = s11 * s22 - s12 * s12, s02 * s12 - s01 * s22, s01 * s12 - s02 * s11   # adjugate of S
     c11, c12, c22 = s00 * s22 - s02 * s02, s01 * s02 - s00 * s12, s00 * s11 - s01 * s01
     inv = 1.0 / (s00 * c00 + s01 * c01 + s02 * c02)
-    for i in range(N_STATES):
-        p0, p1, p2 = P[i, 0] * inv, P[i, 1] * inv, P[i, 2] * inv
-        B[i, 0] = p0 * c00 + p1 * c01 + p2 * c02
-        B[i, 1] = p0 * c01 + p1 * c11 + p2 * c12
-        B[i, 2] = p0 * c02 + p1 * c12 + p2 * c22
-    e0, e1, e2 = y1 - xh[0], y2 - xh[1], y3 - xh[2]
-    for i in range(N_STATES):
-        xh[i] += B[i, 0] * e0 + B[i, 1] * e1 + B[i, 2] * e2
+    for i in range(N):
+        p0, p1, p2 = s[_P + N * i] * inv, s[_P + N * i + 1] * inv, s[_P + N * i + 2] * inv
+        s[_B + N * i] = p0 * c00 + p1 * c01 + p2 * c02
+        s[_B + N * i + 1] = p0 * c01 + p1 * c11 + p2 * c12
+        s[_B + N * i + 2] = p0 * c02 + p1 * c12 + p2 * c22
+    e0, e1, e2 = y1 - s[0], y2 - s[1], y3 - s[2]
+    for i in range(N):
+        s[i] += s[_B + N * i] * e0 + s[_B + N * i + 1] * e1 + s[_B + N * i + 2] * e2
     for m in range(N_MEASURED):
-        for j in range(N_STATES):
-            HP[m, j] = P[m, j]
-    for i in range(N_STATES):                              # P <- P - K H P
-        for j in range(i, N_STATES):
-            acc = P[i, j] - B[i, 0] * HP[0, j] - B[i, 1] * HP[1, j] - B[i, 2] * HP[2, j]
-            P[i, j] = acc
-            P[j, i] = acc
+        for j in range(N):
+            s[_HP + N * m + j] = s[_P + N * m + j]
+    for i in range(N):                                       # P <- P - K H P
+        for j in range(i, N):
+            acc = (s[_P + N * i + j] - s[_B + N * i] * s[_HP + j] - s[_B + N * i + 1] * s[_HP + N + j]
+                   - s[_B + N * i + 2] * s[_HP + 2 * N + j])
+            s[_P + N * i + j] = acc
+            s[_P + N * j + i] = acc
+    dF1, dF2 = model_derivatives(mc, s, u1, u2)
+    return s[3], s[4], dF1, dF2
+
+
+def ekf_step(mc, xh, P, Q, R, work, y1: float, y2: float, y3: float, u1: float, u2: float, Ts: float) -> None:
+    """One sample of the EKF, in place: predict ``xh`` and ``P`` over ``Ts`` with the held input ``u``,
+    then correct them with the measurement ``y`` (:func:`ekf_packed_step` on the arrays packed).
+    ``work``: :func:`filter_workspace`."""
+    state = pack_filter(xh, P, Q, R, work)
+    ekf_packed_step(mc, state, y1, y2, y3, u1, u2, Ts)
+    _unpack_into(state, xh, P, work)
 
 
 @njit(cache=True, error_model="numpy")
@@ -260,16 +278,6 @@ def model_derivatives(mc, xh, u1: float, u2: float) -> tuple:
     """``(F1', F2') = (x1', x3')`` of (2) at the estimate ``xh`` (faults included) with the input ``u``."""
     d1, _, d3 = rhs(mc, xh[0], xh[1], xh[2], u1, u2, xh[3], xh[4])
     return d1, d3
-
-
-@njit(cache=True, error_model="numpy")
-def ekf_packed_step(mc, state, y1: float, y2: float, y3: float, u1: float, u2: float, Ts: float) -> tuple:
-    """:func:`ekf_step` on a packed filter state (:func:`pack_filter`), then what the loop reads:
-    ``(f_hat_1, f_hat_2, F1', F2')``, the derivatives from the model at the new estimate."""
-    xh, P, Q, R, work = unpack_filter(state)
-    ekf_step(mc, xh, P, Q, R, work, y1, y2, y3, u1, u2, Ts)
-    dF1, dF2 = model_derivatives(mc, xh, u1, u2)
-    return xh[3], xh[4], dF1, dF2
 
 
 def ekf_record(mc, y, u_prev, xh, P, Q, R, work, Ts: float, rest: int) -> np.ndarray:
@@ -282,5 +290,5 @@ def ekf_record(mc, y, u_prev, xh, P, Q, R, work, Ts: float, rest: int) -> np.nda
     state = pack_filter(xh, P, Q, R, work)
     fh = recursive_record(Kind.EKF, mc, state, np.asarray(y, dtype=float), np.asarray(u_prev, dtype=float),
                           Ts, rest)
-    xh[:], P[:] = state[_PACKED[0]: _PACKED[1]], state[_PACKED[1]: _PACKED[2]].reshape(P.shape)
+    _unpack_into(state, xh, P, work)
     return fh
