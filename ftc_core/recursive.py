@@ -76,10 +76,11 @@ class LinearEstimator:
             object.__setattr__(self, name, a)
 
     def loop_state(self, x0: np.ndarray, noise: float, body: RigidBody = PAPER_BODY) -> np.ndarray:
-        """The packed state of :func:`linear_step`: ``n``, ``s``, ``A``, ``B``, ``C``, ``D`` and scratch."""
+        """The packed state of :func:`linear_step`: ``n``, ``s``, ``A``, ``B``, ``C``, ``D`` (row by row),
+        then room for the new ``s`` and the outputs."""
         n = len(self.start)
         return np.concatenate([[float(n)], self.start, self.A.ravel(), self.B.ravel(), self.C.ravel(),
-                               self.D.ravel(), np.zeros(n)])
+                               self.D.ravel(), np.zeros(n + N_OUTPUTS)])
 
 
 KINDS = {KalmanFaultEstimator: Kind.EKF, LinearEstimator: Kind.LINEAR}
@@ -97,36 +98,34 @@ def kind_of(estimator) -> Kind:
 
 @njit(cache=True, error_model="numpy")
 def linear_step(state, y1: float, y2: float, y3: float, u1: float, u2: float) -> tuple:
-    """One sample of a :class:`LinearEstimator` on its packed ``state`` (in place)."""
+    """One sample of a :class:`LinearEstimator` on its packed ``state`` (in place), indexed in the one
+    array (views of it would cost a reference count each, per sample)."""
     n = int(state[0])
-    s = state[1: 1 + n]
-    i = 1 + n
-    A = state[i: i + n * n].reshape((n, n))
-    i += n * n
-    B = state[i: i + n * N_INPUTS].reshape((n, N_INPUTS))
-    i += n * N_INPUTS
-    C = state[i: i + N_OUTPUTS * n].reshape((N_OUTPUTS, n))
-    i += N_OUTPUTS * n
-    D = state[i: i + N_OUTPUTS * N_INPUTS].reshape((N_OUTPUTS, N_INPUTS))
-    scratch = state[i + N_OUTPUTS * N_INPUTS:]
-    z = np.array([y1, y2, y3, u1, u2])
-    _affine(A, s, B, z, scratch)
-    s[:] = scratch
-    out = np.empty(N_OUTPUTS)
-    _affine(C, s, D, z, out)
-    return out[0], out[1], out[2], out[3]
+    s = 1
+    A = s + n
+    B = A + n * n
+    C = B + n * N_INPUTS
+    D = C + N_OUTPUTS * n
+    new = D + N_OUTPUTS * N_INPUTS
+    out = new + n
+    z = (y1, y2, y3, u1, u2)
+    _affine(state, A, s, n, B, z, new, n)                  # s_k = A s_{k-1} + B z_k
+    state[s: s + n] = state[new: new + n]
+    _affine(state, C, s, n, D, z, out, N_OUTPUTS)          # C s_k + D z_k
+    return state[out], state[out + 1], state[out + 2], state[out + 3]
 
 
 @njit(cache=True, error_model="numpy")
-def _affine(M, s, N, z, out) -> None:
-    """``out = M s + N z``, in place."""
-    for r in range(out.shape[0]):
+def _affine(state, M: int, s: int, n: int, N: int, z, out: int, rows: int) -> None:
+    """``out = M s + N z`` in ``state``: ``M`` (rows x n), ``s`` (n), ``N`` (rows x 5) and ``out`` (rows)
+    start at these offsets, row by row."""
+    for r in range(rows):
         acc = 0.0
-        for c in range(s.shape[0]):
-            acc += M[r, c] * s[c]
-        for c in range(z.shape[0]):
-            acc += N[r, c] * z[c]
-        out[r] = acc
+        for c in range(n):
+            acc += state[M + n * r + c] * state[s + c]
+        for c in range(N_INPUTS):
+            acc += state[N + N_INPUTS * r + c] * z[c]
+        state[out + r] = acc
 
 
 @njit(cache=True, error_model="numpy")
