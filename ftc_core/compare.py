@@ -51,7 +51,7 @@ from .detection import detect_faults, thresholds
 from .fault_estimation import ESTIMATORS
 from .model import PAPER_BODY, RigidBody
 from .outcome import outcome, settling_time
-from .scenario import Scenario
+from .scenario import FrozenScenario, Scenario
 from .simulation import Simulation, follow, scenario_reference
 
 COLUMNS = ("delay", "settling", "overshoot", "noise_std_1", "noise_std_2", "peak_error_1", "peak_error_2",
@@ -88,8 +88,8 @@ class EstimatorRun:
     run_time: float
 
 
-def estimator_runs(scenario: Scenario, estimators: Sequence[str] | None = None, body: RigidBody = PAPER_BODY,
-                   repeats: int = 3) -> dict[str, EstimatorRun]:
+def estimator_runs(scenario: Scenario | FrozenScenario, estimators: Sequence[str] | None = None,
+                   body: RigidBody = PAPER_BODY, repeats: int = 3) -> dict[str, EstimatorRun]:
     """Run ``scenario`` with each of ``estimators`` (default: all of ``ESTIMATORS``), with and without noise.
 
     Raises
@@ -104,18 +104,18 @@ def estimator_runs(scenario: Scenario, estimators: Sequence[str] | None = None, 
         raise ValueError(f"estimators must be a non-empty selection of {tuple(ESTIMATORS)}, got {names!r}")
     if isinstance(repeats, bool) or not (isinstance(repeats, int) and repeats >= 0):
         raise ValueError(f"repeats must be an integer >= 0, got {repeats!r}")
-    scenario.validate()
-    ref = scenario_reference(scenario)
+    frozen = scenario.frozen().copy(replan=False)           # checked here, not by each run
+    quiet = frozen.copy(noise=0.0)
+    ref = scenario_reference(frozen)
     runs = {}
     for name in names:
-        s = scenario.copy(estimator=name, replan=False)
         times = []
         for _ in range(repeats + 1):                       # the first compiles or loads numba's cache
             t0 = time.perf_counter()
-            sim = follow(s, ref, body=body)
+            sim = follow(frozen, ref, body=body, estimator=name)
             times.append(time.perf_counter() - t0)
         run_time = statistics.median(times[1:] or times)
-        runs[name] = EstimatorRun(name, sim, follow(s.copy(noise=0.0), ref, body=body), run_time)
+        runs[name] = EstimatorRun(name, sim, follow(quiet, ref, body=body, estimator=name), run_time)
     return runs
 
 
