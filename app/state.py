@@ -1,17 +1,11 @@
 """The per-session state: one :class:`ftc_core.Scenario`, one computed :class:`~app.compute.Result`.
 
-:class:`DashboardState` is the dashboard's data store. It watches every
-parameter of its scenario and, once per change (a preset or a click sets
-several parameters in one batch), runs :mod:`app.compute`. On a server
-(``background=True``) the work runs in the worker pool that :mod:`app.jobs`
-shares fairly between sessions, off the event loop, so one session never blocks
-another; changes that arrive meanwhile are coalesced (the latest wins, stale
-results are dropped), and the result is published in two steps when the
-regions take long: first the run (time series, badge), then the regions;
-regions ready within :data:`FIRST_WAIT_MS` of the run go out with it, as one
-patch. A change that is refused is rolled back, and the page says why; a run
-that diverges is not refused: it is a result (its record stops where it
-diverged, its outcome failed).
+:class:`DashboardState` runs :mod:`app.compute` once per accepted change (a preset or a click sets
+several parameters in one batch; :class:`app.admission.Admission` accepts, refuses and rolls back).
+On a server (``background=True``) the work runs in the worker pool of :mod:`app.jobs`, off the event
+loop; the latest request wins, stale results are dropped, and the run is published before its regions
+unless they are ready within :data:`FIRST_WAIT_MS` (one patch). A run that diverges is a result, not a
+refusal (its record stops where it diverged, its outcome failed).
 """
 from __future__ import annotations
 
@@ -20,15 +14,13 @@ import os
 from collections.abc import Sequence
 from functools import partial
 
-import numpy as np
 import panel as pn
 import param
 
-from .compute import Result, check_page, complete, compute_run
+from .admission import Admission
+from .compute import Result, complete, compute_run
 from .hold import held
 from .jobs import WORKERS, LatestJob, run_cost
-from .ranges import on_step, slider_range
-from .widgets import whole_number
 from ftc_core import Scenario
 
 log = logging.getLogger(__name__)
@@ -73,7 +65,7 @@ class DashboardState(param.Parameterized):
 
     def __init__(self, scenario: Scenario | None = None, doc=None, **params):
         super().__init__(scenario=scenario if scenario is not None else Scenario(), **params)
-        self._adjusting = False
+        self._admission = Admission(self.scenario)
         # the session's document publishes the results on its event loop (without one: compute at once)
         self._doc = (doc if doc is not None else pn.state.curdoc) if self.background else None
         # computed in the pool, latest request first; a served page publishes once it has been rendered
@@ -106,11 +98,11 @@ class DashboardState(param.Parameterized):
         if self.auto_replan:
             values["replan"] = True
         try:
-            self._probe(values)
+            self._admission.probe(values)
         except (ValueError, TypeError) as exc:
-            self._reject(self._refusal(values, exc), back_to=self._accepted)
+            self._reject(self._admission.refusal(values, exc), back_to=self._admission.accepted)
             return False
-        self._set_quietly(values)
+        self._admission.set_quietly(values)
         return self.recompute()
 
     def apply_each(self, values: dict, refused: Sequence[str] = ()) -> None:
@@ -122,19 +114,7 @@ class DashboardState(param.Parameterized):
         allows now, after the ``refused`` ones (values of the link already refused,
         with the reason: :func:`app.query.read_link`).
         """
-        good, bad = {}, list(refused)
-        probe = Scenario()
-        for k, v in values.items():
-            try:
-                setattr(probe, k, v)
-            except (ValueError, TypeError) as exc:
-                bad.append(self._refusal({k: v}, exc))
-            else:
-                good[k] = v
-        kept, refused = self._fitting(good)
-        if kept:
-            self.update(**kept)
-        bad += [self._refusal({k: v}, exc) for k, (v, exc) in refused.items()]
+        bad = [*refused, *self._admission.apply_fitting(values, self.update)]
         if bad:
             self._reject("Some values of the link were ignored: " + "; ".join(bad))
 
@@ -149,11 +129,9 @@ class DashboardState(param.Parameterized):
         :attr:`message` says why (a run that diverges is shown, not refused). A target where the
         scenario already is (the second click of a double click) runs nothing.
         """
-        new, values = {}, self.scenario.values()
-        for name, v in (("F1_target", F1), ("F2_target", F2)):
-            step = self.scenario.param[name].step or 0.01
-            new[name] = on_step(np.clip(round(v / step) * step, *slider_range(values, name)), step)
-        if all(values[k] == v for k, v in new.items()):
+        new = {"F1_target": self._admission.on_slider("F1_target", F1),
+               "F2_target": self._admission.on_slider("F2_target", F2)}
+        if all(getattr(self.scenario, k) == v for k, v in new.items()):
             return True
         return self.update(**new)
 
@@ -164,22 +142,22 @@ class DashboardState(param.Parameterized):
 
     def _on_scenario(self, *events: param.parameterized.Event) -> None:
         """A parameter was set directly (not through :meth:`update`): run it, or roll it back."""
-        if self._adjusting:
+        if self._admission.adjusting:
             return
         names = {e.name for e in events}
         want = self.auto_replan or ("replan" in names and self.scenario.replan)
         if self.scenario.replan != want:
-            self._set_quietly({"replan": want})
+            self._admission.set_quietly({"replan": want})
         try:
             self.scenario.validate()
         except ValueError as exc:
             asked = {e.name: e.new for e in events if e.name != "replan"}
             before = {e.name: e.old for e in events if e.name != "replan"}
             if len(asked) <= 1:
-                self._reject(self._refusal(asked, exc, now={**self.scenario.values(), **before}),
-                             back_to=self._accepted)
+                self._reject(self._admission.refusal(asked, exc, now={**self.scenario.values(), **before}),
+                             back_to=self._admission.accepted)
             else:                       # several at once (a link): keep those that fit together
-                self._set_quietly(before)
+                self._admission.set_quietly(before)
                 self.apply_each(asked)
             return
         self.recompute()
@@ -192,7 +170,7 @@ class DashboardState(param.Parameterized):
         computed next, and a superseded result is never published.
         """
         self._generation += 1
-        self._accepted = self.scenario.values()
+        self._admission.accept()
         if self._jobs is None:
             return self._compute_here()
         self._jobs.request(partial(self._work, self._generation, self.scenario.copy()), run_cost(self.scenario))
@@ -295,63 +273,9 @@ class DashboardState(param.Parameterized):
             text = f"The computation failed ({type(exc).__name__}: {exc})"
         shown = self.result is not None
         self._reject(text, back_to=self.result.values if shown else Scenario.defaults(), recompute=not shown)
-        self._accepted = self.scenario.values()
+        self._admission.accept()
         with param.edit_constant(self):
             self.param.update(updating_run=False, updating_regions=False)
-
-    def _probe(self, values: dict) -> None:
-        """Raise ``ValueError`` or ``TypeError`` if the scenario with ``values`` is refused (a
-        parameter's range, a combination of :meth:`Scenario.validate`, the page's budget)."""
-        probe = self.scenario.copy()
-        probe.param.update(**values)
-        check_page(probe)
-
-    def _fitting(self, values: dict) -> tuple[dict, dict]:
-        """The values that the scenario accepts together (all of them if it can; else grown one
-        at a time, in passes until none more fits), and the others with the reason each fails."""
-        try:
-            self._probe(values)
-            return dict(values), {}
-        except (ValueError, TypeError):
-            pass
-        kept, pending, why = {}, dict(values), {}
-        grew = True
-        while pending and grew:
-            grew = False
-            for k, v in list(pending.items()):
-                try:
-                    self._probe({**kept, k: v})
-                except (ValueError, TypeError) as exc:
-                    why[k] = (v, exc)
-                else:
-                    kept[k] = pending.pop(k)
-                    grew = True
-        return kept, {k: why[k] for k in pending}
-
-    def _set_quietly(self, values: dict) -> None:
-        """Set scenario parameters without running them (a roll-back, a kept choice)."""
-        self._adjusting = True
-        try:
-            self.scenario.param.update(**values)
-        finally:
-            self._adjusting = False
-
-    def _refusal(self, asked: dict, exc: Exception, now: dict | None = None) -> str:
-        """Why ``asked`` was refused; for one number, its label and the range it allows beside the
-        values ``now`` (the scenario's, by default)."""
-        asked = {k: v for k, v in asked.items() if k != "replan"}
-        if len(asked) == 1:
-            (name, value), = asked.items()
-            p = Scenario.param[name]
-            if isinstance(p, param.Integer) and isinstance(value, (int, float)) and not isinstance(value, bool):
-                try:
-                    whole_number(value, Scenario.label_of(name), *p.bounds)
-                except ValueError as refusal:
-                    return str(refusal)
-            elif isinstance(p, param.Number) and isinstance(value, (int, float)):
-                lo, hi = slider_range(now if now is not None else self.scenario.values(), name, soft=False)
-                return f"{Scenario.label_of(name)} = {value:g} is not allowed: it must be in [{lo:g}, {hi:g}] now ({exc})"
-        return str(exc)
 
     def _reject(self, text: str, back_to: dict | None = None, recompute: bool = False) -> None:
         """Say why a change was refused; put the scenario back to the values ``back_to`` (if given).
@@ -362,23 +286,11 @@ class DashboardState(param.Parameterized):
         then computed (``recompute``): that result keeps the message, as part of
         the refusal.
         """
-        changed = self._roll_back(back_to) if back_to is not None else []
+        message, changed = self._admission.refuse(text, back_to)
         if changed and recompute:
             self.recompute()
-        back = ""
-        if changed:
-            labels = ", ".join(f"{Scenario.label_of(k)} = {v:g}" if isinstance(v, float) else f"{Scenario.label_of(k)} = {v}"
-                               for k, v in changed)
-            back = f" Back to {labels}."
         self._rejected_at = self._generation
         with param.edit_constant(self):
-            self.message = f"{text.rstrip('.')}.{back}"
+            self.message = message
         self.param.trigger("rejected")
 
-    def _roll_back(self, good: dict) -> list[tuple[str, object]]:
-        """Put the scenario back to the values ``good``; return what changed."""
-        now = self.scenario.values()
-        changed = {k: v for k, v in good.items() if now.get(k) != v}
-        if changed:
-            self._set_quietly(changed)
-        return [(k, v) for k, v in changed.items() if k != "replan"]
