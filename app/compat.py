@@ -64,9 +64,9 @@ def queue_as_one(session: ServerSession, events: list[DocumentPatchedEvent]) -> 
 
 # -- Panel's MathJax bundle (app.main) ------------------------------------------------------------------
 def skip_mathjax() -> None:
-    """Send no MathJax: Panel adds Bokeh's bundle (1.8 of a page's 5.2 MB of scripts) to any page with
-    an HTML pane (``panel.io.resources._panel_use_mathjax``), in case it holds TeX; the dashboard
-    writes its notation in Unicode."""
+    """Send no MathJax: Panel adds Bokeh's MathJax bundle to any page with an HTML pane
+    (``panel.io.resources._panel_use_mathjax``), in case it holds TeX; the dashboard writes its
+    notation in Unicode."""
     panel.io.resources._panel_use_mathjax = lambda roots: False
 
 
@@ -84,8 +84,8 @@ class KeptStyleSheets:
 
     Panel's ``HTMLBasePane._update`` sends every property when the text changes, the style sheets
     worked out as for a pane on its own: the pane gains the template's three theme sheets, already on
-    the page, which makes Bokeh walk the whole document again (30 ms of the event loop, once per page
-    and pane) and the browser load them again. This is upstream's ``_update`` without its
+    the page, which makes Bokeh walk the whole document again (on the event loop) and the browser
+    load them again. This is upstream's ``_update`` without its
     ``enable_streaming`` branch (the dashboard never streams) and without ``stylesheets``.
     """
 

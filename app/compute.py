@@ -214,8 +214,8 @@ def _budget_message(what: str, num: str, limit: int, tail: str = ""):
 
 
 PAGE_RULES = Scenario.rules + (
-    # a page serves a whole class from one machine: one run within about a second and ~100 MB; the
-    # library's own limit (ftc_core.scenario.MAX_SAMPLES) is larger: such runs belong in a script
+    # a page serves a whole class from one machine, so one run stays short; the library's own limit
+    # (ftc_core.scenario.MAX_SAMPLES) is larger: such runs belong in a script
     ratio_rule("T_end", "Ts", PAGE_MAX_SAMPLES, slack=1e-9, message=_budget_message(
         "", "T_end", PAGE_MAX_SAMPLES, f"; longer runs belong in a script: ftc_core allows {MAX_SAMPLES}")),
     ratio_rule("T_win", "Ts", PAGE_MAX_WINDOW, slack=1e-9, message=_budget_message(

@@ -1,15 +1,10 @@
 """A loopback-only count of what the server's sessions hold: ``panel serve --plugins app.diagnostics``.
 
-``GET /ftc-live`` (from this machine only, to a loopback ``Host``) answers
-with JSON: the number of Bokeh sessions and documents, and of
-:class:`app.state.DashboardState` and :class:`app.dashboard.Dashboard`
-objects that the server holds, garbage not yet collected included (it holds
-that memory until it is), and its resident memory. Once the sessions of
-closed pages have been destroyed and their garbage collected
-(:mod:`app.memory`), the counts come back to those of the server before
-them; counts that stay up are memory the server keeps. Walking every object
-stops the event loop for a moment, so it runs only when asked, and only a
-local user may ask (``tests/browser/test_classroom_server.py``, ``bench/bench_classroom.py --soak``).
+``GET /ftc-live`` (from this machine only, to a loopback ``Host``) answers with JSON: the Bokeh
+sessions and documents, the :class:`app.state.DashboardState` and :class:`app.dashboard.Dashboard`
+objects that the server holds (uncollected garbage included) and its resident memory; counts that
+stay up once closed pages are collected (:mod:`app.memory`) are memory the server keeps. Walking every
+object pauses the event loop, so it runs only when a local user asks.
 """
 from __future__ import annotations
 

@@ -1,15 +1,10 @@
 """Give back what a closed page held: a full collection, then the allocator's free pages, after sessions end.
 
-A session's document, views and results form reference cycles, so they are
-freed only by a full collection of the garbage collector, which the server
-runs rarely (:func:`app.warmup.warm_up` makes it wait for 100 middle-generation
-collections, so that page builds are not paused). An idle server allocates
-nothing and so never collects: the sessions of a finished class stayed in
-memory. :func:`collect_after_session` (an ``on_session_destroyed`` hook)
-schedules one full collection on the event loop shortly after a session is
-destroyed, at most one per :data:`MIN_INTERVAL_S` (a collection pauses the loop
-for up to a few tenths of a second), then asks glibc to return free pages
-to the system (``malloc_trim``; nothing where there is no glibc).
+A session's document, views and results form reference cycles, freed only by a full collection,
+which a server tuned by :func:`app.warmup.warm_up` runs rarely and an idle one never.
+:func:`collect_after_session` (an ``on_session_destroyed`` hook) schedules one on the event loop, at
+most one per :data:`MIN_INTERVAL_S` (it pauses the loop), then returns free pages to the system
+(glibc's ``malloc_trim``, where there is one).
 """
 from __future__ import annotations
 

@@ -1,18 +1,8 @@
 """Serve the dashboard to a whole class on the local network (``make classroom``).
 
-``python -m app.serve [--port 5006] [--procs N]`` runs ``panel serve app/main.py`` with
-the options of :func:`classroom_args`: bound to every interface, websocket
-origins limited to this machine's LAN address and localhost, signed session
-ids (a secret is generated unless ``BOKEH_SECRET_KEY`` is set), requests
-for other hosts refused and each session bound to the browser that opened it
-(:mod:`app.guard`), and neither cookies nor headers copied into the session
-token. It prints the URL that students open. The LAN address is read from the local interface table; no
-packet is sent to find it.
-
-With ``--procs N`` > 1 it runs N such processes on loopback ports behind HAProxy
-(:func:`proxy_config`), which sends a page's websocket to the process that built
-the page (a cookie names it). Each process keeps ``--pool`` pages built ahead
-while it is idle (:func:`pool_env`, :mod:`app.compat`).
+``python -m app.serve [--port 5006] [--procs N] [--pool K]`` prints the URL that students open,
+then runs ``panel serve app/main.py`` with the options of :func:`classroom_args`, or N such
+processes behind HAProxy (:func:`proxy_config`), each keeping K pages built ahead (:func:`pool_env`).
 """
 from __future__ import annotations
 
@@ -38,22 +28,14 @@ from bokeh.util.token import generate_secret_key
 APP = Path(__file__).resolve().parent / "main.py"
 GUARD = Path(__file__).resolve().parent / "guard.py"
 DEFAULT_PORT = 5006
-DEFAULT_POOL = 3            # pages each process keeps built ahead (some 5 MB each)
+DEFAULT_POOL = 3            # pages each process keeps built ahead (each holds a session's memory)
 PROCESS_COOKIE = "FTCPROC"  # HAProxy's cookie naming the process that built a student's page
 STARTUP_TIMEOUT = 300.0     # s for the processes to warm up (numba compiles on a first run)
-# No request header can have this name (tornado takes only token characters) and no
-# cookie either (its name ends at the first '='): as the only name "included" in the
-# session token it lets none through, where --exclude-* would need every name.
 NO_NAME = ":="
-# One process, callbacks on its event loop: each session computes in app.state's worker
-# pool (one thread per core; the compiled kernels release the GIL) and publishes back on
-# the loop, so a heavy run never blocks another student's updates or page build. Panel's
-# --num-threads is not used: it would run one session's callbacks concurrently (an older
-# result could overtake a newer one) and split their batched patches. --num-procs neither:
-# its workers share one socket, a page and its websocket often reach different workers,
-# and the second builds the session again (bench/bench_classroom.py --server-args
-# "--num-procs 2": 30 students' p95 238 against 313 ms, for 18 % more CPU and 37 % more
-# memory, and 10 pages open slower).
+"""The only header and cookie name copied into the session token: none can have it (a header name is a
+token, a cookie's name ends at ``=``), so none is copied, where ``--exclude-*`` would need every name."""
+# Neither --num-threads (one session's callbacks would run concurrently) nor --num-procs (a page and its
+# websocket reach different workers): the sessions compute in app.jobs' worker pool (docs/design.md).
 
 
 def _output(cmd: list[str]) -> str:

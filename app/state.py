@@ -26,7 +26,7 @@ from ftc_core import Scenario
 log = logging.getLogger(__name__)
 
 BUSY_DELAY_MS = 150          # a view shows that it is updating once its data is this late
-INLINE_MAX_SAMPLES = 50_000  # a page's first run up to this size is computed as the page is built (~15 ms)
+INLINE_MAX_SAMPLES = 50_000  # a page's first run up to this size is computed as the page is built
 FIRST_WAIT_MS = int(os.environ.get("FTC_FIRST_WAIT_MS", "40"))
 """How long [ms] a run waits for its regions, to be drawn with them in one go (``FTC_FIRST_WAIT_MS``: a
 test that needs one message for both sets it large, whatever the machine's speed)."""
@@ -178,26 +178,16 @@ class DashboardState(param.Parameterized):
 
     def settle_first(self) -> None:
         """Compute the first result now, in the caller's thread, if its run is small (at most
-        :data:`INLINE_MAX_SAMPLES` samples).
-
-        For a served page under construction: the page then leaves with its plots
-        filled, which spares the browser a second layout and drawing of every
-        plot (a fifth of its work to open the page) and the page a round trip.
-        A larger first run waits, as any other, for the page to be rendered and
-        runs in the worker pool.
-        """
+        :data:`INLINE_MAX_SAMPLES` samples): a page under construction then leaves with its plots
+        filled (no second layout and drawing in the browser); a larger one waits for the pool."""
         s = self.scenario
         if self._jobs is None or self._jobs.ready or s.T_end / s.Ts > INLINE_MAX_SAMPLES or not self._jobs.take():
             return
         self._compute_here()
 
     def _on_load(self) -> None:
-        """The browser has rendered the page: from now on, every change it is sent arrives.
-
-        Before that, results would be posted to a session that does not exist
-        yet (Bokeh replays such callbacks in no particular order) or patched into
-        a page that is still loading; so the first computation starts here.
-        """
+        """The browser has rendered the page: results may go out (before, they would reach a session
+        not there yet, replayed in no particular order, or a page still loading)."""
         self._jobs.open()
 
     def _compute_here(self) -> bool:

@@ -52,7 +52,7 @@ def test_classroom_options():
     assert ns.warm
     assert ns.session_ids == "signed"
     assert ns.include_headers == [serve.NO_NAME] and ns.include_cookies == [serve.NO_NAME]
-    assert not ns.num_threads                     # the sessions compute in app.state's worker pool
+    assert not ns.num_threads                     # the sessions compute in app.jobs' worker pool
     assert ns.num_procs == 1                      # one process: a page and its websocket meet one session
 
 

@@ -92,11 +92,8 @@ def evaluate(values: dict, max_work: float | None = None) -> dict:
 def single_threaded() -> Iterator[None]:
     """Run numba's parallel kernels and the BLAS of NumPy/SciPy on one thread meanwhile.
 
-    A campaign is the parallel loop; threads inside a case only compete with the
-    other workers for the cores, and idle ones spin: on two loaded cores the
-    2 x 2 matrix exponentials of :func:`~ftc_core.outcome.settling_time` take
-    8 times longer with OpenBLAS's threads, the single-point region searches
-    of the classification 100 times longer with numba's.
+    A campaign is the parallel loop: threads inside a case only compete with the other workers
+    for the cores, and idle ones spin.
     """
     threads = numba.get_num_threads()
     numba.set_num_threads(1)

@@ -44,11 +44,8 @@ IN_FLIGHT_PER_SLOT = 2
 CHUNKS_PER_SLOT = 8
 """A campaign is cut into at least this many chunks per worker (balance, progress, cancellation)."""
 MAX_CHUNK = 16
-"""Largest chunk [cases]. A case takes about 6 ms (20 s at 1 ms), up to 0.5 s when a severe fault
-makes the classification search for a new target, so a chunk lasts 0.1-8 s. Measured on 800 cheap
-cases on 2 workers, chunks of 1, 4, 16 and 64 cases ran 174, 248, 219, 295 cases/s locally and
-53, 124, 264, 260 cases/s on a Dask LocalCluster: from 16 on, the tasks' overhead no longer shows,
-while chunks stay short enough for the balance between workers and a prompt cancel."""
+"""Largest chunk [cases]: large enough that a task's overhead does not show (on a Dask cluster too),
+short enough for the balance between workers and a prompt cancel (docs/performance.md)."""
 POLL_SECONDS = 0.1
 """How often the run looks at its cancel flag while it waits for chunks."""
 
