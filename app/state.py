@@ -18,7 +18,7 @@ import panel as pn
 import param
 
 from .admission import Admission
-from .compute import Result, complete, compute_run
+from .compute import Result, check_page, complete, compute_run
 from .hold import held
 from .jobs import WORKERS, LatestJob, run_cost
 from ftc_core import FrozenScenario, Scenario
@@ -149,7 +149,7 @@ class DashboardState(param.Parameterized):
         if self.scenario.replan != want:
             self._admission.set_quietly({"replan": want})
         try:
-            self.scenario.validate()
+            checked = check_page(self.scenario)
         except ValueError as exc:
             asked = {e.name: e.new for e in events if e.name != "replan"}
             before = {e.name: e.old for e in events if e.name != "replan"}
@@ -160,7 +160,7 @@ class DashboardState(param.Parameterized):
                 self._admission.set_quietly(before)
                 self.apply_each(asked)
             return
-        self.recompute()
+        self.recompute(checked)
 
     def recompute(self, checked: FrozenScenario | None = None) -> bool:
         """Compute the current scenario (``checked``: it, as :meth:`Admission.probe

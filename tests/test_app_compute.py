@@ -32,6 +32,19 @@ def test_one_page_change_is_checked_once(checks, change):
     assert all(state.result.values[k] == v for k, v in change.items())
 
 
+def test_a_parameter_set_directly_is_checked_once(checks):
+    """A widget bound to the scenario sets it directly (not through ``update``): also one check, of the
+    page's rules (the budget included), and a value beyond the budget is rolled back by its label."""
+    state = DashboardState()
+    checks.clear()
+    state.scenario.fa1 = -0.7
+    assert checks == [compute_module.PAGE_RULES] and state.result.values["fa1"] == -0.7
+    state.scenario.T_end = 60.0
+    state.scenario.Ts = 0.0002                                      # 300 000 samples: over the page's budget
+    assert "page's budget" in state.message and state.scenario.Ts == 0.001
+    assert state.result.values["T_end"] == 60.0 and state.result.values["Ts"] == 0.001
+
+
 def test_check_page_returns_the_frozen_scenario_the_computation_takes(checks):
     s = Scenario(fa1=-0.7, ta1=1.5)
     frozen = check_page(s)

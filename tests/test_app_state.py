@@ -561,17 +561,15 @@ def test_a_link_refused_before_the_first_result_keeps_its_good_values(loading):
 
 
 def test_a_first_run_beyond_the_budget_keeps_its_message(loading):
-    # ?Ts=0.00001: valid for the scenario, refused by the page's budget once computed, before any
+    # ?Ts=0.00001: valid for the scenario, refused by the page's budget as it is set, before any
     # result is shown: the defaults are computed instead, and their result keeps the message
     state, pool, doc, render = loading
     state.scenario.Ts = 1e-5                                 # the link, before the page is rendered
+    assert "budget" in state.message and state.scenario.Ts == 0.001
     render()
     pool.run_next()
-    run_loop(doc)                                            # refused: back to the defaults, computed next
-    assert "budget" in state.message and state.scenario.Ts == 0.001
-    pool.run_next()
     run_loop(doc)
-    assert state.result.values["Ts"] == 0.001 and "budget" in state.message
+    assert pool.jobs == [] and state.result.values["Ts"] == 0.001 and "budget" in state.message
 
 
 def test_a_small_first_run_is_sent_with_the_page(loading):
@@ -598,16 +596,19 @@ def test_a_large_first_run_waits_for_the_rendered_page(loading):
 
 
 def test_a_first_run_refused_as_the_page_is_built_keeps_its_message(loading):
-    # T_win / Ts = 2500 samples per window: beyond the page's budget, found when computing inline
+    # T_win / Ts = 2500 samples per window: beyond the page's budget, refused as the link sets it (the
+    # page's rules are checked then, once); the link's other value fits and is computed with the page
     state, pool, doc, render = loading
     state.scenario.param.update(Ts=0.0004, T_win=1.0)
+    assert "budget" in state.message and "Estimator window T_win [s] = 1" in state.message
+    assert (state.scenario.Ts, state.scenario.T_win) == (0.0004, 0.1)
     state.settle_first()
-    assert "budget" in state.message and state.result is None
-    assert (state.scenario.Ts, state.scenario.T_win) == (0.001, 0.1)   # back to the defaults ...
     render()
-    pool.run_next()                                          # ... computed once the page is there
-    run_loop(doc)
-    assert state.result.values["Ts"] == 0.001 and "budget" in state.message
+    while pool.jobs:
+        pool.run_next()
+        run_loop(doc)
+    assert (state.result.values["Ts"], state.result.values["T_win"]) == (0.0004, 0.1)
+    assert "budget" in state.message
 
 
 def test_regions_that_fail_do_not_let_their_run_show_later(served, monkeypatch):
