@@ -48,7 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .detection import detect_faults, thresholds
-from .fault_estimation import ESTIMATORS
+from .fault_estimation import ESTIMATORS, EstimatorForm, estimator_of
 from .model import PAPER_BODY, RigidBody
 from .outcome import outcome, settling_time
 from .scenario import FrozenScenario, Scenario
@@ -80,42 +80,56 @@ class EstimatorRun:
         The same run without noise (``delay``, ``settling``, ``overshoot``).
     run_time : float
         Median wall time of ``sim``'s closed loop [s].
+    form : EstimatorForm or None
+        The estimator's form (``None``: the one named ``name`` in ``ESTIMATORS``).
     """
 
     name: str
     sim: Simulation
     noise_free: Simulation
     run_time: float
+    form: EstimatorForm | None = None
+
+    @property
+    def estimator(self) -> EstimatorForm | str:
+        """The form, or its name: what :func:`~ftc_core.detection.thresholds` takes."""
+        return self.name if self.form is None else self.form
 
 
-def estimator_runs(scenario: Scenario | FrozenScenario, estimators: Sequence[str] | None = None,
+def estimator_runs(scenario: Scenario | FrozenScenario, estimators: Sequence[EstimatorForm | str] | None = None,
                    body: RigidBody = PAPER_BODY, repeats: int = 3) -> dict[str, EstimatorRun]:
-    """Run ``scenario`` with each of ``estimators`` (default: all of ``ESTIMATORS``), with and without noise.
+    """Run ``scenario`` with each of ``estimators`` (forms or their names; default: all of
+    ``ESTIMATORS``), with and without noise; keyed by the forms' names.
 
     Raises
     ------
     ValueError
-        For an unknown estimator name, ``repeats`` not an integer ``>= 0``, or parameters
-        that :meth:`Scenario.validate` rejects.
+        For an unknown estimator, two of the same name, ``repeats`` not an integer ``>= 0``, or
+        parameters that :meth:`Scenario.validate` rejects.
     """
-    names = list(ESTIMATORS) if estimators is None else list(estimators)
-    unknown = [n for n in names if n not in ESTIMATORS]
-    if unknown or not names:
-        raise ValueError(f"estimators must be a non-empty selection of {tuple(ESTIMATORS)}, got {names!r}")
+    given = list(ESTIMATORS) if estimators is None else list(estimators)
+    try:
+        forms = [estimator_of(e) for e in given]
+    except ValueError:
+        forms = []
+    names = [f.name for f in forms]
+    if not forms or len(set(names)) < len(names):
+        raise ValueError(f"estimators must be a non-empty selection of distinct EstimatorForms or names of "
+                         f"{tuple(ESTIMATORS)}, got {given!r:.200}")
     if isinstance(repeats, bool) or not (isinstance(repeats, int) and repeats >= 0):
         raise ValueError(f"repeats must be an integer >= 0, got {repeats!r}")
     frozen = scenario.frozen().copy(replan=False)           # checked here, not by each run
     quiet = frozen.copy(noise=0.0)
     ref = scenario_reference(frozen)
     runs = {}
-    for name in names:
+    for form in forms:
         times = []
         for _ in range(repeats + 1):                       # the first compiles or loads numba's cache
             t0 = time.perf_counter()
-            sim = follow(frozen, ref, body=body, estimator=name)
+            sim = follow(frozen, ref, body=body, estimator=form)
             times.append(time.perf_counter() - t0)
         run_time = statistics.median(times[1:] or times)
-        runs[name] = EstimatorRun(name, sim, follow(quiet, ref, body=body, estimator=name), run_time)
+        runs[form.name] = EstimatorRun(form.name, sim, follow(quiet, ref, body=body, estimator=form), run_time, form)
     return runs
 
 
@@ -168,9 +182,9 @@ def _row(run: EstimatorRun, body: RigidBody) -> dict:
     for i, ta, ka, kb in steps:
         peaks[i] = float(np.max(err[ka:min(kb, int(np.searchsorted(t, ta + settle)) + 1)]))
     detected = {d.actuator: d.t_d for d in detect_faults(t, sim.fault_estimate, p["noise"], T_win, p["Ts"],
-                                                          run.name, body)}
+                                                          run.estimator, body)}
     delays = [detected[i] - ta for i, ta, _, _ in steps if detected.get(i, -np.inf) >= ta]
-    thr = thresholds(p["noise"], T_win, p["Ts"], run.name, body)
+    thr = thresholds(p["noise"], T_win, p["Ts"], run.estimator, body)
     alarm = (np.abs(sim.fault_estimate) > thr) & (sim.fault == 0) & (t >= t[0] + T_win)[:, None]
     episodes = int(np.sum(alarm[0])) + int(np.sum(alarm[1:] & ~alarm[:-1]))
     o = outcome(sim)
@@ -193,7 +207,8 @@ def comparison_table(runs: dict[str, EstimatorRun], body: RigidBody = PAPER_BODY
     return table[list(COLUMNS)]
 
 
-def compare_estimators(scenario: Scenario, estimators: Sequence[str] | None = None, body: RigidBody = PAPER_BODY,
+def compare_estimators(scenario: Scenario, estimators: Sequence[EstimatorForm | str] | None = None,
+                       body: RigidBody = PAPER_BODY,
                        repeats: int = 3):
     """Compare fault estimators on ``scenario``: the same closed loop and noise, one row each.
 
@@ -201,8 +216,9 @@ def compare_estimators(scenario: Scenario, estimators: Sequence[str] | None = No
     ----------
     scenario : Scenario
         Its ``estimator`` and ``replan`` are overridden; the rest is shared.
-    estimators : sequence of str, optional
-        Names from :data:`~ftc_core.fault_estimation.ESTIMATORS`; default all of them.
+    estimators : sequence of EstimatorForm or str, optional
+        :class:`~ftc_core.fault_estimation.EstimatorForm` objects or their names in
+        :data:`~ftc_core.fault_estimation.ESTIMATORS`; default all of them. Rows are named by the forms.
     body : RigidBody
         The plant model.
     repeats : int

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from ftc_core import ESTIMATORS, Scenario, compare_estimators
+from ftc_core.fault_estimation import EstimatorForm
 from ftc_core.compare import COLUMNS, comparison_table, estimator_runs, step_response
 
 SEEDS = (0, 1, 2)
@@ -29,7 +30,19 @@ def test_a_selection_in_its_order():
     assert list(table.index) == ["ekf", "kernel"] and (table["run_time"] > 0).all()
 
 
+def test_a_form_of_ones_own_beside_the_named_ones():
+    # an EstimatorForm that no name in ESTIMATORS refers to: its row is named by the form, and it gives
+    # the numbers of the registered form it is built like
+    mine = EstimatorForm("mine", ESTIMATORS["jacobi1"].build)
+    table = compare_estimators(Scenario(T_end=12.0), estimators=[mine, "jacobi1"], repeats=0)
+    assert list(table.index) == ["mine", "jacobi1"]
+    numbers = table.drop(columns=["run_time", "verdict"])
+    assert np.array_equal(numbers.loc["mine"].to_numpy(dtype=float), numbers.loc["jacobi1"].to_numpy(dtype=float),
+                          equal_nan=True)
+
+
 @pytest.mark.parametrize("kwargs, match", [(dict(estimators=["spline"]), "estimators"),
+                                           (dict(estimators=["kernel", ESTIMATORS["kernel"]]), "distinct"),
                                            (dict(estimators=[]), "estimators"), (dict(repeats=-1), "repeats"),
                                            (dict(repeats=1.5), "repeats")])
 def test_bad_arguments_are_named(kwargs, match):
