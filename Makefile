@@ -2,7 +2,10 @@
 #   make dashboard   start the dashboard on http://localhost:5006/main (this machine only)
 #   make classroom   serve it to a class on the local network; prints the URL to open
 #                    (PROCS=N: N processes behind HAProxy, for N cores; POOL=K pages built ahead each)
-#   make test        run the whole test suite (core, docs build, notebooks, real-browser tests)
+#   make test        run the whole test suite (core, slow, real-browser and server tests): what CI runs
+#   make test-core   the quick headless tests (no browser, no server, nothing marked slow): under a minute
+#   make test-slow   the slow headless tests (docs build, notebooks, wheel build, campaigns in processes)
+#   make test-browser the real-browser and server tests
 #   make docs        build the docs site into site/ (MkDocs, every warning an error)
 PYTHON ?= python3
 VENV   := .venv
@@ -11,7 +14,7 @@ STAMP  := $(VENV)/.installed
 PROCS  ?= 1
 POOL   ?= 3
 
-.PHONY: dashboard classroom proxy docs test test-core test-browser figures screenshots bench clean-cache browser
+.PHONY: dashboard classroom proxy docs test test-core test-slow test-browser figures screenshots bench clean-cache browser
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -38,7 +41,10 @@ test: $(STAMP) browser proxy
 	$(BIN)/python -m pytest
 
 test-core: $(STAMP)
-	$(BIN)/python -m pytest -m "not browser and not server"
+	$(BIN)/python -m pytest -m "not browser and not server and not slow"
+
+test-slow: $(STAMP)
+	$(BIN)/python -m pytest -m "slow and not browser and not server"
 
 test-browser: $(STAMP) browser proxy
 	$(BIN)/python -m pytest -m "browser or server"

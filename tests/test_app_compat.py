@@ -173,6 +173,7 @@ def test_bokeh_pull_is_a_classmethod_awaited_per_message():
     assert "session_token_expiration" in inspect.signature(BokehTornado.__init__).parameters
 
 
+@pytest.mark.slow
 def test_installed_once_and_idempotent():
     """In a process of its own: the patches stay out of this one, whose canaries read upstream."""
     code = """

@@ -128,6 +128,7 @@ def test_detections_time_each_fault_and_count_false_alarms():
 
 
 # -- running -------------------------------------------------------------------------
+@pytest.mark.slow
 def test_rows_equal_direct_simulate_classify_outcome(small):
     campaign = Campaign(**SMALL)
     t = small.table
@@ -161,6 +162,7 @@ def test_rows_equal_direct_simulate_classify_outcome(small):
             assert same(getattr(row, name), value), (row.case, name)
 
 
+@pytest.mark.slow
 def test_local_and_dask_tables_are_identical(small):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
@@ -169,6 +171,7 @@ def test_local_and_dask_tables_are_identical(small):
     pd.testing.assert_frame_equal(on_dask.table, small.table, check_exact=True)
 
 
+@pytest.mark.slow
 def test_cancel_returns_the_cases_done(small):
     stop = threading.Event()
     with ThreadPoolExecutor(1) as pool:                 # any Executor runs a campaign
@@ -199,6 +202,7 @@ def test_a_failing_case_names_itself(monkeypatch):
 
 
 # -- the table -----------------------------------------------------------------------
+@pytest.mark.slow
 def test_confusion_counts_predicted_class_against_verdict(small):
     judged = small.table[small.table["status"] != "invalid"]
     for predicted in ("offline_class", "fault_class"):
@@ -256,6 +260,7 @@ def test_a_cancelled_campaign_maps_on_the_full_grid():
     assert m.x_values.tolist() == [0.0, 0.5] and m.codes.tolist() == [[0, -1]]
 
 
+@pytest.mark.slow
 def test_table_round_trips_through_parquet_and_csv(small, tmp_path):
     back = pd.read_parquet(small.write(tmp_path / "t.parquet"))
     pd.testing.assert_frame_equal(back, small.table, check_exact=True)
@@ -269,6 +274,7 @@ def test_table_round_trips_through_parquet_and_csv(small, tmp_path):
 
 
 # -- the command line ----------------------------------------------------------------------
+@pytest.mark.slow
 def test_cli_writes_the_table(tmp_path):
     out = tmp_path / "results.parquet"
     run = subprocess.run([sys.executable, "-m", "ftc_core.campaign", "--vary", "fa1=0:0.3:2", "--vary", "Tf=6,16",
@@ -423,6 +429,7 @@ def _start_heavy(tmp_path) -> tuple[subprocess.Popen, set[int]]:
     raise AssertionError(f"no worker started: {proc.communicate()}")
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
 def test_ctrl_c_stops_a_running_case_and_says_so(tmp_path):
     proc, processes = _start_heavy(tmp_path)
@@ -436,6 +443,7 @@ def test_ctrl_c_stops_a_running_case_and_says_so(tmp_path):
     assert not (tmp_path / "r.csv").exists()
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
 def test_workers_exit_when_their_parent_dies(tmp_path, sig):
@@ -462,6 +470,7 @@ print("cases:", len(result.table))
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("how", ["script", "stdin"])
 def test_a_script_without_a_main_guard_runs_a_campaign(tmp_path, how):
     # the workers used to re-run the script (BrokenProcessPool); a script on stdin could not be re-run at all

@@ -25,6 +25,7 @@ def run_blocks(path: Path) -> None:
         exec(compile(code, f"{path.name}, block {i + 1}", "exec"), namespace)
 
 
+@pytest.mark.slow
 def test_docs_build_strict(tmp_path):
     out = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(tmp_path / "site")],
                          cwd=ROOT, capture_output=True, text=True)
@@ -46,6 +47,7 @@ def test_the_paper_map_names_every_equation():
     assert covered == set(range(1, 16))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("page", [p for p in PAGES if python_blocks(p)], ids=lambda p: p.name)
 def test_docs_code_blocks_run(page):
     run_blocks(page)

@@ -6,6 +6,7 @@ from ftc_core import Scenario, simulate
 from ftc_core.figures import FIGURES, fig_controls, fig_faults, fig_outputs, main
 
 
+@pytest.mark.slow
 def test_every_figure_renders_a_png(tmp_path):
     paths = main(["--out", str(tmp_path)])
     assert sorted(p.name for p in paths) == sorted(f"{name}.png" for name in FIGURES)

@@ -9,6 +9,7 @@ from nbclient import NotebookClient
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 CELL_TIMEOUT = 600        # seconds; a cell needs a few (numba compiles on a fresh clone's first run)
+pytestmark = pytest.mark.slow     # a kernel per notebook, tens of seconds each
 
 
 def run(name: str) -> nbformat.NotebookNode:

@@ -66,6 +66,7 @@ def test_library_imports_no_gui():
         assert not {m for m in names if m.split(".")[0] in ("panel", "bokeh", "holoviews")}, path
 
 
+@pytest.mark.slow
 def test_import_leaves_the_heavy_optional_modules_for_later():
     # pandas (campaign tables, comparison tables) and scipy.signal (the savgol estimator) are imported
     # where they are used: a script, a notebook or a campaign worker that needs neither skips their
@@ -107,6 +108,7 @@ def test_app_imports_itself_relatively():
     assert out.returncode == 0, out.stdout
 
 
+@pytest.mark.slow
 def test_wheel_has_no_app_package_and_its_commands_run(tmp_path):
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT)],
                    check=True, capture_output=True)
@@ -155,6 +157,7 @@ def test_results_show_a_summary_not_their_arrays():
     assert o.verdict in o._repr_html_()
 
 
+@pytest.mark.slow
 def test_plot_is_one_call_and_imports_holoviews_only_then():
     code = ("import sys, ftc_core as fc; assert 'holoviews' not in sys.modules; "
             "layout = fc.plot(fc.simulate(fc.Scenario(T_end=8.0))); "
