@@ -5,7 +5,8 @@ compiled before the first page); ``classroom_server`` runs it with the options
 of ``make classroom``, and ``classroom_behind_proxy`` runs ``make classroom PROCS=2``
 (two processes behind HAProxy; skipped where HAProxy is not installed). Chromium is Debian's ``/usr/bin/chromium``
 when present, else Playwright's own. Each test gets a fresh browser context
-(separate session); console errors and page errors are collected and checked.
+(separate session), opened by :func:`pagetools.open_page`; console errors and page errors are
+collected and checked.
 """
 from __future__ import annotations
 
@@ -22,7 +23,7 @@ from pathlib import Path
 import pytest
 
 from app.serve import classroom_args, classroom_env
-from pagetools import wait_drawn
+from pagetools import open_page
 
 ROOT = Path(__file__).resolve().parents[2]
 ASSETS = ROOT / "assets"
@@ -136,37 +137,32 @@ def browser():
         b.close()
 
 
-class PageErrors(list):
-    """Console errors and uncaught exceptions of a page."""
-
-    def attach(self, page) -> None:
-        page.on("console", lambda m: self.append(f"console: {m.text}") if m.type == "error" else None)
-        page.on("pageerror", lambda e: self.append(f"pageerror: {e}"))
-
-
 @pytest.fixture
-def open_dashboard(browser, server_url, server_log):
-    """``open_dashboard(query="", theme=None) -> (page, errors)``: a new session, loaded and drawn."""
-    contexts = []
+def open_url(browser):
+    """``open_url(url, width=1680, height=1050, log=None) -> (page, errors)``: :func:`pagetools.open_page`,
+    closed after the test; a page not drawn fails with the last lines of the server's ``log``."""
+    pages = []
 
-    def _open(query: str = "", width: int = 1680, height: int = 1050):
-        ctx = browser.new_context(viewport={"width": width, "height": height})
-        contexts.append(ctx)
-        page = ctx.new_page()
-        errors = PageErrors()
-        errors.attach(page)
-        page.goto(f"{server_url}/main{query}", wait_until="load")
+    def _open(url: str, width: int = 1680, height: int = 1050, log: Path | None = None):
         try:
-            wait_drawn(page)
+            page, errors = open_page(browser, url, width, height)
         except Exception as exc:                          # say what the server said meanwhile
-            tail = "\n".join(server_log.read_text().splitlines()[-30:])
-            raise AssertionError(f"{query or 'the page'} was not drawn ({exc}); page errors {list(errors)}; "
-                                 f"server log:\n{tail}") from exc
+            tail = "\n".join(log.read_text().splitlines()[-30:]) if log else ""
+            raise AssertionError(f"{url} was not drawn ({exc}); server log:\n{tail}") from exc
+        pages.append(page)
         return page, errors
 
     yield _open
-    for ctx in contexts:
-        ctx.close()
+    for page in pages:
+        page.context.close()
+
+
+@pytest.fixture
+def open_dashboard(open_url, server_url, server_log):
+    """``open_dashboard(query="", width=1680, height=1050) -> (page, errors)``: a new session of the
+    test session's dashboard at ``/main{query}``, loaded and drawn."""
+    return lambda query="", width=1680, height=1050: open_url(f"{server_url}/main{query}", width, height,
+                                                              server_log)
 
 
 @pytest.fixture(scope="session")

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import html
 import json
 import os
 import re
@@ -28,27 +27,23 @@ from concurrent.futures import ThreadPoolExecutor
 import pytest
 from bokeh.client.websocket import WebSocketClientConnectionWrapper
 from bokeh.protocol import Protocol
+from bokeh.protocol.messages.patch_doc import patch_doc
 from bokeh.protocol.receiver import Receiver
 from bokeh.util.token import (check_session_id_signature, check_token_signature, generate_jwt_token,
                               get_session_id, get_token_payload)
-from bokeh.client.websocket import WebSocketClientConnectionWrapper
-from bokeh.protocol import Protocol
-from bokeh.protocol.messages.patch_doc import patch_doc
-from bokeh.protocol.receiver import Receiver
 from tornado.httpclient import AsyncHTTPClient, HTTPClientError, HTTPRequest
 from tornado.websocket import websocket_connect
 
 from app.diagnostics import COUNTED
 from app.serve import classroom_args, classroom_env, guard_args
 from conftest import ROOT, free_port, panel_serve
-from pagetools import drag_slider, source_column, wait_drawn
+from pagetools import FA1, act, drag_slider, source_column, wait_changed
 
 sys.path.insert(0, str(ROOT / "bench"))
 from bench_classroom import run_students, walk_models  # noqa: E402  (the benchmark's protocol client)
 
 pytestmark = pytest.mark.server
 TIMEOUT = 60
-PROXY_TIMEOUT = 300                # two servers and a browser on a small shared machine
 # what Bokeh's page sends once drawn; the dashboard computes nothing for a page before it
 DOCUMENT_READY = {"kind": "MessageSent", "msg_type": "bokeh_event",
                   "msg_data": {"type": "event", "name": "document_ready", "values": {"type": "map"}}}
@@ -81,14 +76,11 @@ def first_message(base: str, token: str, origin: str, headers: dict[str, str] | 
     return in_thread(talk())
 
 
-def drag_and_see_new_faults(page, timeout: float = TIMEOUT) -> None:
-    """Drag *Fault amplitude F_a,1* and wait (at most ``timeout`` s) until the page holds the new faults."""
+def drag_and_see_new_faults(page) -> None:
+    """Drag *Fault amplitude F_a,1* and wait until the page holds the new faults."""
     before = source_column(page, "faults_source", "fa1")
-    drag_slider(page, "Fault amplitude F_a,1", 40)
-    page.wait_for_function("""(before) => {
-        const now = Array.from(Bokeh.documents[0].get_model_by_name('faults_source').data.fa1);
-        return now.some((v, i) => v !== before[i]);
-    }""", arg=before, timeout=timeout * 1000)
+    assert act(page, lambda: drag_slider(page, FA1, 40)) == "applied"
+    wait_changed(page, "faults_source", "fa1", before)
 
 
 def in_thread(coroutine):
@@ -211,29 +203,18 @@ def test_students_already_in_keep_working_while_pages_are_built(classroom_server
 
 
 @pytest.mark.browser
-def test_two_processes_behind_haproxy(browser, classroom_behind_proxy):
+def test_two_processes_behind_haproxy(open_url, classroom_behind_proxy):
     """Two pages reach the two processes; each page's websocket reaches the process that built the
     page (its document has the page's root models), and a slider change on each is drawn."""
-    base = classroom_behind_proxy
-    contexts, processes = [], []
-    try:
-        for _ in range(2):
-            ctx = browser.new_context(viewport={"width": 1680, "height": 1050})
-            contexts.append(ctx)
-            page = ctx.new_page()
-            errors = []
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            html = page.goto(f"{base}/main", wait_until="load", timeout=PROXY_TIMEOUT * 1000).text()
-            wait_drawn(page, timeout=PROXY_TIMEOUT * 1000)
-            built = json.loads(re.search(r'"root_ids":\s*(\[[^\]]*\])', html).group(1))
-            assert page.evaluate("Bokeh.documents[0].roots().map((r) => r.id)") == built
-            drag_and_see_new_faults(page, PROXY_TIMEOUT)
-            assert errors == []
-            processes += [c["value"] for c in ctx.cookies() if c["name"] == "FTCPROC"]
-        assert sorted(processes) == ["p1", "p2"]            # the second student went to the idle process
-    finally:
-        for ctx in contexts:
-            ctx.close()
+    processes = []
+    for _ in range(2):
+        page, errors = open_url(f"{classroom_behind_proxy}/main")
+        built = json.loads(re.search(r'"root_ids":\s*(\[[^\]]*\])', page.content()).group(1))
+        assert page.evaluate("Bokeh.documents[0].roots().map((r) => r.id)") == built
+        drag_and_see_new_faults(page)
+        assert errors == []
+        processes += [c["value"] for c in page.context.cookies() if c["name"] == "FTCPROC"]
+    assert sorted(processes) == ["p1", "p2"]                # the second student went to the idle process
 
 
 def test_a_page_is_built_and_closed_without_an_error_in_the_server(tmp_path):
@@ -286,19 +267,11 @@ def test_foreign_websocket_origin_is_refused(classroom_server):
 
 
 @pytest.mark.browser
-def test_dashboard_works_with_the_classroom_options(browser, classroom_server):
+def test_dashboard_works_with_the_classroom_options(open_url, classroom_server):
     base, _ = classroom_server
-    ctx = browser.new_context(viewport={"width": 1680, "height": 1050})
-    try:
-        page = ctx.new_page()
-        errors = []
-        page.on("pageerror", lambda e: errors.append(str(e)))
-        page.goto(f"{base}/main", wait_until="load")
-        wait_drawn(page)
-        drag_and_see_new_faults(page)
-        assert errors == []
-    finally:
-        ctx.close()
+    page, errors = open_url(f"{base}/main")
+    drag_and_see_new_faults(page)
+    assert errors == []
 
 
 # -- app/guard.py: the hosts served, a session kept to its browser (issue 22, item 5) --------------

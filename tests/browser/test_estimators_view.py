@@ -7,7 +7,7 @@ import math
 import pytest
 from playwright.sync_api import expect
 
-from pagetools import screenshot_page, show_tab, source_column
+from pagetools import button, click_button, figure_title, frame, screenshot_page, show_tab, source_column, text_width
 
 pytestmark = pytest.mark.browser
 
@@ -18,10 +18,10 @@ HEADS = ".ftc-estimators-table th[data-estimator]"
 def compare(page, columns: int) -> None:
     """Press *Compare estimators* and wait until the table has a column for ``columns`` estimators."""
     show_tab(page, "Estimator shoot-out", model="estimators_faults")
-    button = page.get_by_role("button", name="Compare estimators", exact=True)
-    button.scroll_into_view_if_needed()
-    button.click()
-    expect(page.locator(HEADS)).to_have_count(columns, timeout=60_000)
+    compare_button = button(page, "Compare estimators")
+    compare_button.scroll_into_view_if_needed()
+    compare_button.click()
+    expect(page.locator(HEADS)).to_have_count(columns)
 
 
 def table_names(page) -> list[str]:
@@ -72,12 +72,12 @@ def test_comparison_overlays_the_estimators_with_the_table(open_dashboard, asset
 def test_a_choice_of_estimators_and_a_stale_comparison(open_dashboard):
     page, errors = open_dashboard()
     show_tab(page, "Estimator shoot-out", model="estimators_faults")
-    page.get_by_role("button", name="literal", exact=True).click()               # deselect two
-    page.get_by_role("button", name="savgol", exact=True).click()
+    click_button(page, "literal")                                                # deselect two
+    click_button(page, "savgol")
     compare(page, 3)
     assert table_names(page) == ["kernel", "jacobi1", "ekf"]
     assert all(v != v for v in source_column(page, "estimators_faults", "literal_1"))   # NaN: not drawn
-    page.get_by_role("button", name="Severe", exact=True).click()                # another scenario
+    click_button(page, "Severe")                                                 # another scenario
     page.locator(".ftc-estimators-note", has_text="earlier scenario").wait_for()
     assert errors == []
 
@@ -85,17 +85,11 @@ def test_a_choice_of_estimators_and_a_stale_comparison(open_dashboard):
 @pytest.mark.parametrize("width", [1680, 1024])
 def test_the_estimate_titles_fit_their_plots(open_dashboard, width):
     # issue 18, item 6: "Estimates of f_a,1 around its step" was cut at the plot's edge
-    from pagetools import bbox, text_width
-
     page, errors = open_dashboard(width=width, height=768 if width == 1024 else 1050)
     show_tab(page, "Estimator shoot-out", model="estimators_faults")
     for i in (1, 2):
         name = f"estimators_fault{i}_fig"
-        title = page.evaluate("(name) => { const t = window.Bokeh.documents[0].get_model_by_name(name).title;"
-                              " return [t.text, t.text_font_style, t.text_font_size, t.text_font]; }", name)
-        text, style, size, font = title
-        width_px = text_width(page, text, f"{style} {size} {font}")
-        frame = page.evaluate("(name) => { const v = window.Bokeh.index.find_one("
-                              "window.Bokeh.documents[0].get_model_by_name(name)); return v.frame.bbox.width; }", name)
-        assert width_px <= frame, (text, width_px, frame, bbox(page, name))
+        title = figure_title(page, name)
+        width_px, frame_px = text_width(page, title["text"], title["font"]), frame(page, name)["width"]
+        assert width_px <= frame_px, (title, width_px, frame_px)
     assert errors == []
