@@ -48,6 +48,10 @@ JS_SOURCE_LENGTH = _js("name", """const m = find(name);
     if (!m) return -1;
     const k = Object.keys(m.data)[0];
     return m.data[k] ? m.data[k].length : 0;""")
+JS_SHOWN = _js("name", """const m = find(name);
+    if (!m || "data" in m) return m !== null;                // a source: it has arrived
+    const v = window.Bokeh.index.find_one(m);                // a figure: its view is on the page
+    return Boolean(v && v.el.isConnected && v.el.getBoundingClientRect().height > 0);""")
 JS_SOURCE_DATA = _js("[name, column]", "const m = find(name); return m ? Array.from(m.data[column]) : null;")
 JS_SOURCE_IMAGE = _js("[name, column, k]", """const m = find(name);
     return m ? Array.from(m.data[column][k]) : null;""")
@@ -367,12 +371,13 @@ def click_at(page, name: str, x: float, y: float) -> None:
 
 def show_tab(page, title: str, model: str | None = None) -> None:
     """Open the dashboard tab ``title`` (its plots are built when first shown); wait until the
-    named Bokeh ``model`` of the tab has arrived from the server, if given, and the tab is painted."""
+    named Bokeh ``model`` of the tab is there, if given (a source: arrived from the server; a figure:
+    drawn on the page), and the tab is painted."""
     tab = page.locator(".bk-tab", has_text=title).first
     tab.scroll_into_view_if_needed()
     tab.click()
     if model is not None:
-        page.wait_for_function(f"({JS_SOURCE_LENGTH})('{model}') >= 0")
+        page.wait_for_function(JS_SHOWN, arg=model)
     settle(page)
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from pagetools import TWO_SEVERE, badge_text, button, screenshot_page, show_tab, source_column, source_image
+from pagetools import TWO_SEVERE, badge_text, screenshot_page, show_tab, source_column, source_image
 
 pytestmark = pytest.mark.browser
 
@@ -39,7 +39,7 @@ def test_page_loads_without_console_errors(open_dashboard, assets_dir):
 
 def test_dark_theme_loads_without_console_errors(open_dashboard, assets_dir):
     page, errors = open_dashboard("?theme=dark")
-    assert button(page, "Light theme").count() == 1
+    assert page.locator("button", has_text="Light theme").count() == 1      # the switch back, with its icon
     assert errors == []
     screenshot_page(page, assets_dir / "dashboard_dark.png")
 
