@@ -146,9 +146,9 @@ def open_url(browser):
     def _open(url: str, width: int = 1680, height: int = 1050, log: Path | None = None):
         try:
             page, errors = open_page(browser, url, width, height)
-        except Exception as exc:                          # say what the server said meanwhile
+        except AssertionError as exc:                     # say what the server said meanwhile
             tail = "\n".join(log.read_text().splitlines()[-30:]) if log else ""
-            raise AssertionError(f"{url} was not drawn ({exc}); server log:\n{tail}") from exc
+            raise AssertionError(f"{exc}; server log:\n{tail}") from exc
         pages.append(page)
         return page, errors
 

@@ -45,7 +45,7 @@ def _js(args: str, body: str) -> str:
 
 
 JS_SOURCE_LENGTH = _js("name", """const m = find(name);
-    if (!m) return -1;
+    if (!m || !m.data) return -1;
     const k = Object.keys(m.data)[0];
     return m.data[k] ? m.data[k].length : 0;""")
 JS_SHOWN = _js("name", """const m = find(name);
@@ -108,14 +108,18 @@ class PageErrors(list):
 def open_page(browser, url: str, width: int = 1680, height: int = 1050):
     """``(page, errors)``: ``url`` in a new browser context (a session of its own), loaded and drawn
     (:func:`wait_drawn`); ``errors`` collects its console errors and uncaught exceptions. Close it
-    with ``page.context.close()``."""
+    with ``page.context.close()``; a page not drawn is closed and fails with its errors."""
     ctx = browser.new_context(viewport={"width": width, "height": height})
     ctx.set_default_timeout(TIMEOUT_MS)
     page = ctx.new_page()
     errors = PageErrors()
     errors.attach(page)
-    page.goto(url, wait_until="load")
-    wait_drawn(page)
+    try:
+        page.goto(url, wait_until="load")
+        wait_drawn(page)
+    except Exception as exc:
+        ctx.close()
+        raise AssertionError(f"{url} was not drawn ({exc}); page errors {list(errors)}") from exc
     return page, errors
 
 
@@ -172,9 +176,9 @@ def wait_no_message(page) -> None:
     page.locator(".ftc-message").wait_for(state="hidden")
 
 
-def wait_changed(page, name: str, column: str, before: list) -> list:
+def wait_changed(page, name: str, column: str, before: list, timeout: float = TIMEOUT_MS) -> list:
     """Wait until a column of a named source differs from ``before``; return it."""
-    page.wait_for_function(JS_CHANGED, arg=[name, column, before])
+    page.wait_for_function(JS_CHANGED, arg=[name, column, before], timeout=timeout)
     return source_column(page, name, column)
 
 
@@ -369,7 +373,7 @@ def click_at(page, name: str, x: float, y: float) -> None:
     click_in_figure(page, name, (x - f["x0"]) / (f["x1"] - f["x0"]), (f["y1"] - y) / (f["y1"] - f["y0"]))
 
 
-def show_tab(page, title: str, model: str | None = None) -> None:
+def show_tab(page, title: str, model: str | None = None, timeout: float = TIMEOUT_MS) -> None:
     """Open the dashboard tab ``title`` (its plots are built when first shown); wait until the
     named Bokeh ``model`` of the tab is there, if given (a source: arrived from the server; a figure:
     drawn on the page), and the tab is painted."""
@@ -377,7 +381,7 @@ def show_tab(page, title: str, model: str | None = None) -> None:
     tab.scroll_into_view_if_needed()
     tab.click()
     if model is not None:
-        page.wait_for_function(JS_SHOWN, arg=model)
+        page.wait_for_function(JS_SHOWN, arg=model, timeout=timeout)
     settle(page)
 
 
