@@ -512,6 +512,7 @@ def test_robustness_bars_are_the_verdict_shares():
 
 
 # -- the dashboard view (headless) ----------------------------------------------------
+@pytest.mark.slow
 def test_campaign_view_runs_maps_and_loads_a_cell():
     import panel as pn
     from bokeh.models import ColumnDataSource
