@@ -94,7 +94,8 @@ class TestOneMessage:
     the one message of a change does not depend on the machine's speed (issue 18, item 8)."""
 
     @pytest.fixture(scope="class")
-    def server_url(self, tmp_path_factory):
+    @classmethod
+    def server_url(cls, tmp_path_factory):
         import os
 
         from conftest import ROOT, free_port, panel_serve
