@@ -18,7 +18,8 @@ from tornado.ioloop import IOLoop
 DELAY_S = 1.0               # after the destruction: the session's last references are gone by then
 MIN_INTERVAL_S = 20.0       # at most one collection this often, however many sessions end
 _pending = False
-_last = -float("inf")
+_last = -float("inf")      # the latest collection
+_ended = -float("inf")     # the latest end of a session
 
 
 def _libc_trim():
@@ -33,9 +34,14 @@ _TRIM = _libc_trim()
 
 
 def release() -> None:
-    """A full collection, then the allocator's free pages back to the system."""
+    """A full collection, then the allocator's free pages back to the system; put off until
+    :data:`DELAY_S` after the latest session's end (its last references may not be gone yet)."""
     global _pending, _last
-    _pending, _last = False, time.monotonic()
+    now = time.monotonic()
+    if _pending and now < _ended + DELAY_S:
+        IOLoop.current().call_later(_ended + DELAY_S - now, release)
+        return
+    _pending, _last = False, now
     gc.collect()
     if _TRIM is not None:
         _TRIM(0)
@@ -43,7 +49,8 @@ def release() -> None:
 
 def collect_after_session(session_context) -> None:
     """Schedule :func:`release` on the event loop (once, however many sessions end meanwhile)."""
-    global _pending
+    global _pending, _ended
+    _ended = time.monotonic()
     if _pending:
         return
     _pending = True

@@ -19,6 +19,12 @@ class Loop:
     def call_later(self, delay, callback):
         self.calls.append((delay, callback))
 
+    def fire(self):
+        """Run the first scheduled callback when it is due (the clock moves on by its delay)."""
+        delay, callback = self.calls.pop(0)
+        self.clock[0] += delay
+        callback()
+
 
 @pytest.fixture
 def loop(monkeypatch):
@@ -27,6 +33,7 @@ def loop(monkeypatch):
     monkeypatch.setattr(memory.time, "monotonic", lambda: clock[0])
     monkeypatch.setattr(memory, "_pending", False)
     monkeypatch.setattr(memory, "_last", -float("inf"))
+    monkeypatch.setattr(memory, "_ended", -float("inf"))
     loop.clock = clock
     return loop
 
@@ -37,18 +44,40 @@ def test_sessions_ending_together_schedule_one_collection(loop, monkeypatch):
     for _ in range(5):
         memory.collect_after_session(None)
     assert [delay for delay, _ in loop.calls] == [memory.DELAY_S]
-    loop.calls[0][1]()
+    loop.fire()
     assert collected == [True]
 
 
 def test_the_next_collection_waits_for_the_interval(loop, monkeypatch):
     monkeypatch.setattr(memory.gc, "collect", lambda: 0)
     memory.collect_after_session(None)
-    loop.calls.pop()[1]()                              # collected at t = 1000 s
+    loop.fire()                                        # collected at t = 1001 s
     loop.clock[0] += 5.0
     memory.collect_after_session(None)
     (delay, _), = loop.calls
     assert delay == pytest.approx(memory.MIN_INTERVAL_S - 5.0)
+
+
+def test_a_session_ending_just_before_the_collection_puts_it_off(loop, monkeypatch):
+    # a session that ends while a collection waits for its interval: the collection waits DELAY_S
+    # more, so that what the late session held is collected too (an idle server never collects again)
+    collected = []
+    monkeypatch.setattr(memory.gc, "collect", lambda: collected.append(loop.clock[0]) or 0)
+    memory.collect_after_session(None)
+    loop.fire()                                        # collected at t = 1001 s
+    loop.clock[0] += 5.0
+    memory.collect_after_session(None)                 # the next one is due at t = 1021 s
+    loop.clock[0] += loop.calls[0][0] - 0.2
+    memory.collect_after_session(None)                 # another session ends at t = 1020.8 s
+    assert len(loop.calls) == 1                        # (no second collection scheduled)
+    (delay, release), = loop.calls
+    loop.calls.clear()
+    loop.clock[0] += 0.2
+    release()                                          # due at 1021 s, 0.2 s after that end: put off ...
+    assert collected == [1001.0]
+    assert loop.calls[0][0] == pytest.approx(memory.DELAY_S - 0.2)
+    loop.fire()
+    assert collected == [1001.0, pytest.approx(1020.8 + memory.DELAY_S)]   # ... to DELAY_S after that end
 
 
 def test_a_closed_cycle_is_freed_by_the_release():
