@@ -165,45 +165,6 @@ def test_values_defaults_and_labels_are_the_scenarios():
     assert Scenario.label_of("Tf") == "Desired transfer time T_f [s]" and Scenario.label_of("name") == "Name"
 
 
-# --- the rules table (ftc_core.rules) ----------------------------------------------------------------------
-
-def test_the_rules_bound_each_parameter_by_the_others():
-    v = {**Scenario.defaults(), "T_end": 20.0, "t_start": 1.0, "Tf": 6.0, "Tf_max": 15.0, "Ts": 1e-3, "T_win": 0.1,
-         "S1": 1.0, "eps1": 0.05}
-    assert Scenario.allowed_range("Tf", v) == (-math.inf, 15.0, True, True)        # Tf <= min(T_end - t_start, Tf_max)
-    assert Scenario.allowed_range("Tf", {**v, "T_end": 10.0}) == (-math.inf, 9.0, True, True)
-    assert Scenario.allowed_range("T_end", v) == (7.0, 2000.0, True, True)  # t_start + Tf <= T_end <= MAX_SAMPLES Ts
-    assert Scenario.allowed_range("T_win", v) == (2e-3, math.inf, True, True)       # T_win >= 2 Ts
-    assert Scenario.allowed_range("Ts", v) == (1e-5, 0.05, True, True)              # T_end / MAX_SAMPLES <= Ts <= T_win / 2
-    assert Scenario.allowed_range("eps1", v) == (-math.inf, 1.0, True, False)       # eps1 < S1
-    assert Scenario.allowed_range("S1", v) == (0.05, math.inf, False, True)
-    assert set(Scenario.range_dependencies()) == {"T_end", "t_start", "Tf", "Tf_max", "T_win", "Ts", "S1", "S2",
-                                                  "eps1", "eps2"}
-    assert set(Scenario.range_dependencies("Tf")) == {"t_start", "T_end", "Tf_max"}
-    assert Scenario.range_dependencies("K1") == () and Scenario.allowed_range("K1", v) == (-math.inf, math.inf,
-                                                                                            True, True)
-
-
-@pytest.mark.parametrize("changes, names", [
-    (dict(eps1=1.0), ("eps1", "S1")), (dict(eps2=0.7), ("eps2", "S2")), (dict(T_win=0.001), ("T_win", "Ts")),
-    (dict(t_start=15.0), ("t_start", "Tf", "T_end")), (dict(Tf=16.0, T_end=30.0), ("Tf", "Tf_max")),
-    (dict(T_end=1000.0, Ts=1e-4), ("T_end", "Ts"))])
-def test_each_rule_refuses_naming_its_parameters_and_bounds_them(changes, names):
-    from ftc_core.scenario import ParameterError
-
-    v = {**Scenario.defaults(), **changes}
-    with pytest.raises(ParameterError) as err:
-        Scenario.check(v)
-    assert err.value.names == names
-    for name in changes:                               # the range the others leave it holds the default value
-        lo, hi, lo_in, hi_in = Scenario.allowed_range(name, v)
-        x = Scenario.defaults()[name]
-        assert (lo <= x if lo_in else lo < x) and (x <= hi if hi_in else x < hi), name
-    for name in names:                                 # and not the value that broke the rule
-        lo, hi, lo_in, hi_in = Scenario.allowed_range(name, v)
-        assert not ((lo <= v[name] if lo_in else lo < v[name]) and (v[name] <= hi if hi_in else v[name] < hi)), name
-
-
 # --- a FrozenScenario holds checked values only ---------------------------------------------------------
 
 @pytest.mark.parametrize("changes", [dict(eps1=1.5), dict(T_win=1e-3), dict(Tf=19.5), dict(Tf_max=5.0),

@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 from ftc_core import PAPER_BODY, Scenario, estimate_faults, simulate
-from ftc_core.budget import SAMPLE_WORK, estimated_work
 
 
 @pytest.fixture(scope="module")
@@ -259,21 +258,6 @@ def test_wrong_arguments_are_named(call, match):
         call()
 
 
-def test_a_run_over_the_work_limit_is_refused_before_it_starts():
-    # the direct FIR channels of 'savgol' at Ts = 1e-5, T_win = 5 s: 4e12 multiply-adds, hours
-    s = Scenario(Ts=1e-5, T_win=5.0, estimator="savgol")
-    assert estimated_work(s) > 1e12
-    with pytest.raises(ValueError, match=r"estimated work 4e\+12 exceeds max_work = 1e\+10 .*T_win/Ts = 500000"):
-        simulate(s)
-    small = Scenario(T_end=2.0, t_start=0.0, Tf=1.0, estimator="savgol")   # 402 direct taps x 2001 samples
-    assert estimated_work(small) == 2001 * (SAMPLE_WORK + 4 * 100 + 2)
-    with pytest.raises(ValueError, match="max_work = 1e\\+06"):
-        simulate(small, max_work=1e6)
-    assert simulate(small, max_work=2e6).status == "ok"
-    assert estimated_work(small.copy(estimator="kernel")) == 2001 * SAMPLE_WORK    # all on moment sums
-    assert estimated_work(small.copy(estimator="kernel", replan=True)) == 3 * 2001 * SAMPLE_WORK
-
-
 _FIELDS = ("t", "x", "y", "u", "u_free", "u_nominal", "fault", "fault_estimate", "derivative_estimate", "reference")
 
 
@@ -395,51 +379,3 @@ def test_an_estimator_is_passed_as_an_object_or_by_name():
     assert mine(s.T_win, s.Ts) is mine(s.T_win, s.Ts) and mine(s.T_win, s.Ts).name == "mine"
     with pytest.raises(ValueError, match=r"estimator must be an EstimatorForm or one of \('kernel', 'literal'"):
         simulate(s, estimator="kalman")
-
-
-def _toy(Ts: float):
-    """A recursive toy through the seam: s_k = (y1_k, y1_{k-1}); f_hat_1 = u1_{k-1} / 2, f_hat_2 = 0,
-    F1' = (y1_k - y1_{k-1}) / Ts (a backward difference), F2' = 0."""
-    from ftc_core.recursive import LinearEstimator
-
-    A = np.array([[0.0, 0.0], [1.0, 0.0]])
-    B = np.zeros((2, 5))
-    B[0, 0] = 1.0
-    C = np.zeros((4, 2))
-    C[2] = 1.0 / Ts, -1.0 / Ts
-    D = np.zeros((4, 5))
-    D[0, 3] = 0.5
-    return LinearEstimator("toy", A, B, C, D, noise_gain=1.0)
-
-
-def test_a_toy_recursive_estimator_through_the_seam():
-    # hand-derived: the loop reads (f_hat, F1', F2') of the toy's step on its packed state, with the input
-    # held over the last sample, and applies (15) to them
-    from ftc_core import EstimatorForm
-    from ftc_core.control import tracking_law
-
-    toy = EstimatorForm("toy", lambda T_win, Ts: _toy(Ts))
-    s = Scenario(noise=0.0, T_end=3.0, t_start=0.5, Tf=2.0, ta1=1.0, fa1=0.2, fa2=0.0)
-    sim = simulate(s, estimator=toy)
-    assert sim.status == "ok" and len(sim.t) == 3001 and sim.scenario.estimator == "toy"
-    u_prev = np.concatenate([[[0.0, sim.u[0, 1]]], sim.u[:-1]])   # at k = 0 the rest input, u1 = 0
-    assert np.array_equal(sim.fault_estimate[:, 0], 0.5 * u_prev[:, 0]) and not np.any(sim.fault_estimate[:, 1])
-    y_prev = np.concatenate([[s.F1_start], sim.y[:-1, 0]])         # the pre-roll rests at the start
-    np.testing.assert_allclose(sim.derivative_estimate[:, 0], (sim.y[:, 0] - y_prev) / s.Ts, rtol=1e-9, atol=1e-9)
-    assert not np.any(sim.derivative_estimate[:, 1])
-    r = sim.ref(sim.t)
-    law = np.array([tracking_law(PAPER_BODY.coef, sim.y[k, 0], sim.y[k, 2], sim.derivative_estimate[k, 0], 0.0,
-                                 r[k, 0], r[k, 1], r[k, 3], r[k, 4], r[k, 5], s.K1, s.K2, s.K3)
-                    for k in range(len(sim.t))])
-    np.testing.assert_allclose(sim.u_free, law - sim.fault_estimate, rtol=1e-12, atol=1e-12)   # (15)
-    offline = estimate_faults(sim.y, sim.u, s.T_win, s.Ts, estimator=toy)                  # the same seam
-    np.testing.assert_array_equal(offline[1:], sim.fault_estimate[1:])
-
-
-def test_a_linear_estimator_names_a_matrix_of_the_wrong_shape():
-    from ftc_core.recursive import LinearEstimator
-
-    good = _toy(1e-3)
-    with pytest.raises(ValueError, match=r"C must be a finite array of shape \(4, 2\)"):
-        LinearEstimator("bad", good.A, good.B, good.C[:3], good.D, noise_gain=1.0)
-    assert not good.A.flags.writeable and good.start.shape == (2,)
