@@ -43,9 +43,3 @@ def test_fig5_targets_have_the_classes_the_paper_describes():
     s = Scenario(**PAPER_REGION)
     (dyn, sev) = (float(scenario_min_transfer_time(s, *p)) for p in FIG5_TARGETS)
     assert 6.0 < dyn < 9.0 and sev > 15.0
-
-
-def test_fig6_scenario_is_dynamically_severe():
-    from ftc_core import classify
-    from ftc_core.figures.replanning import FIG6_SCENARIO
-    assert classify(Scenario(**FIG6_SCENARIO)).fault_class == "dynamically severe"

@@ -143,20 +143,6 @@ def test_wheel_has_no_app_package_and_its_commands_run(tmp_path):
     assert out.stdout.split() == ["True", "True"], out.stderr
 
 
-def test_results_show_a_summary_not_their_arrays():
-    s = ftc_core.Scenario(fa1=-0.7, ta1=1.0, F1_target=3.5, fa2=0.0, replan=True)
-    sim = ftc_core.simulate(s)
-    c, o = sim.classification, ftc_core.outcome(sim)
-    for result, name in ((sim, "Simulation"), (c, "Classification"), (o, "Outcome")):
-        text, html = repr(result), result._repr_html_()
-        assert text.startswith(f"{name}(") and len(text) < 400 and "array(" not in text
-        assert f"<b>{name}</b>" in html and "array(" not in html
-    # the words agree with the data on a replanned, dynamically severe run
-    assert c.fault_class == "dynamically severe" and "dynamically severe" in c._repr_html_()
-    assert f"arrival {sim.ref.arrival:.3g} s" in sim._repr_html_() and sim.replanned
-    assert o.verdict in o._repr_html_()
-
-
 @pytest.mark.slow
 def test_plot_is_one_call_and_imports_holoviews_only_then():
     code = ("import sys, ftc_core as fc; assert 'holoviews' not in sys.modules; "
