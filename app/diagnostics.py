@@ -3,8 +3,9 @@
 ``GET /ftc-live`` (from this machine only, to a loopback ``Host``) answers with JSON: the Bokeh
 sessions and documents, the :class:`app.state.DashboardState` and :class:`app.dashboard.Dashboard`
 objects that the server holds (uncollected garbage included) and its resident memory; counts that
-stay up once closed pages are collected (:mod:`app.memory`) are memory the server keeps. Walking every
-object pauses the event loop, so it runs only when a local user asks.
+stay up once closed pages are collected (:mod:`app.memory`) are memory the server keeps;
+``?collect=1`` runs a full collection first, so that only what is still referenced is counted.
+Walking every object pauses the event loop, so it runs only when a local user asks.
 """
 from __future__ import annotations
 
@@ -44,6 +45,8 @@ class LiveHandler(RequestHandler):
         remote = ipaddress.ip_address(self.request.remote_ip.removeprefix("::ffff:"))
         if not remote.is_loopback or self.request.host_name.lower().strip("[]") not in {h.strip("[]") for h in LOOPBACK}:
             raise HTTPError(403, reason="Forbidden: diagnostics are answered to this machine only")
+        if self.get_argument("collect", "") == "1":     # what is still referenced, not garbage awaiting a collection
+            gc.collect()
         self.set_header("Content-Type", "application/json")
         self.set_header("Cache-Control", "no-store")
         self.finish(json.dumps(live_counts()))
