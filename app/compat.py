@@ -95,6 +95,74 @@ class KeptStyleSheets:
         model.update(**props)
 
 
+# -- Bokeh's property defaults: a stable default worked out once per model class (a page's build and pull) --
+# Bokeh works out an unset property's default on every read (``PropertyDescriptor._get_default``:
+# copy, theme lookup through the class's MRO, validation), and a page's build and its pull read
+# some 37 000 of them (the walks of the model graph, the serialisation, which reads every
+# property before it drops the defaults). A default Bokeh calls stable (``has_unstable_default``
+# false: immutable, the same every time) depends only on the model's class unless the document's
+# theme sets it, so it is kept per (property, class) and the theme's values still go to Bokeh.
+
+_UNSTABLE, _MISSING = object(), object()
+
+
+def keep_stable_defaults() -> None:
+    """Keep each stable, unthemed property default per model class (idempotent)."""
+    from bokeh.core.property.descriptors import PropertyDescriptor
+
+    if getattr(PropertyDescriptor, "_ftc_kept_defaults", None) is not None:
+        return
+    worked_out = PropertyDescriptor._get_default
+    kept: dict[tuple, object] = {}
+
+    def _get_default(self, obj):
+        themed = obj.themed_values()
+        if themed is None or self.name not in themed:
+            key = (self, type(obj))
+            value = kept.get(key, _MISSING)
+            if value is _MISSING:
+                value = worked_out(self, obj)
+                kept[key] = _UNSTABLE if self.has_unstable_default(obj) else value
+                return value
+            if value is not _UNSTABLE:
+                return value
+        return worked_out(self, obj)
+
+    PropertyDescriptor._get_default = _get_default
+    PropertyDescriptor._ftc_kept_defaults = kept
+
+
+# -- Panel's design modifiers: worked out once per class of viewable and theme (a page's build) ------
+# ``Design._get_modifiers`` reads the theme's style sheets (``base_css``, ``css``: param Filename
+# parameters, each read a search of the file system through a new ParameterizedFunction) for every
+# pane rendered, 260 times a page; the answer depends on the design, the viewable's class, the theme
+# (one instance per design and theme, ``Viewable._instantiate_design``) and whether it is served.
+
+def keep_design_modifiers() -> None:
+    """Keep ``Design._get_modifiers``'s answers; each caller gets its own copy (idempotent)."""
+    from panel.io.state import state
+    from panel.theme.base import Design
+
+    if getattr(Design, "_ftc_kept_modifiers", None) is not None:
+        return
+    worked_out = Design._get_modifiers.__func__
+    kept: dict[tuple, tuple[dict, dict]] = {}
+
+    def _get_modifiers(cls, viewable, theme=None, isolated=True):
+        served = bool(state.curdoc.session_context) if not state._is_pyodide and state.curdoc else False
+        key = (cls, type(viewable), theme, isolated, served)
+        if key not in kept:
+            kept[key] = worked_out(cls, viewable, theme, isolated)
+        modifiers, children = kept[key]
+        modifiers = dict(modifiers)                     # callers replace its style sheets in place
+        if "stylesheets" in modifiers:
+            modifiers["stylesheets"] = list(modifiers["stylesheets"])
+        return modifiers, children
+
+    Design._get_modifiers = classmethod(_get_modifiers)
+    Design._ftc_kept_modifiers = kept
+
+
 log = logging.getLogger(__name__)
 
 # -- classroom: pages built in arrival order, each sent before the next build ------------------

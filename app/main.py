@@ -11,13 +11,14 @@ import sys
 from pathlib import Path
 
 import panel as pn
+from bokeh.settings import settings
 
 _FOLDER = Path(__file__).resolve().parent
 if str(_FOLDER.parent) not in sys.path:
     sys.path.insert(0, str(_FOLDER.parent))
 __package__ = _FOLDER.name
 
-from .compat import skip_mathjax
+from .compat import keep_design_modifiers, keep_stable_defaults, skip_mathjax
 from .dashboard import Dashboard
 from .memory import collect_after_session
 from .serve import arrange_pages
@@ -28,6 +29,10 @@ warm_up()
 arrange_pages()                                       # arrival order; pages built ahead (app.compat)
 pn.extension()
 skip_mathjax()                                        # the notation is Unicode: no TeX to typeset
+keep_stable_defaults()                                # Bokeh's and Panel's rework of each page done once
+keep_design_modifiers()
+# the page's model graph is checked by the tests (tests/test_app_compat.py), not again on each build
+settings.perform_document_validation.set_value(False)
 
 doc = pn.state.curdoc
 # the document's model graph is walked once, when the page is complete, not on each of its roots

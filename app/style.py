@@ -4,7 +4,8 @@ from __future__ import annotations
 import math
 
 import panel as pn
-from bokeh.models import HoverTool, Range1d
+from bokeh.core.property.vectorization import value
+from bokeh.models import GlyphRenderer, HoverTool, Legend, LegendItem, Range1d
 from bokeh.plotting import figure
 
 import ftc_core
@@ -70,6 +71,27 @@ def make_figure(name: str, title: str, x_label: str, y_label: str, *, x_range=No
 def add_hover(p, renderers, tooltips, mode: str = "vline") -> None:
     """One hover tool on ``renderers`` of ``p`` showing ``tooltips``."""
     p.add_tools(HoverTool(renderers=list(renderers), tooltips=tooltips, mode=mode))
+
+
+def legend_glyph(p, source, glyph, label: str) -> GlyphRenderer:
+    """Draw ``glyph`` from ``source`` on ``p``, listed in its legend under ``label`` (one entry per label).
+
+    Unlike ``figure.line`` and its kin, this adds no selection, non-selection and muted copies of the
+    glyph (two models more per renderer, a page's build and pull the dearer): these renderers are never
+    selected and their legend hides rather than mutes, and BokehJS derives the copies itself if needed
+    (``"auto"``). The legend is made on the first call; :func:`style_legend` places it.
+    """
+    renderer = p.add_glyph(source, glyph)
+    legend = next((m for m in p.center if isinstance(m, Legend)), None)
+    if legend is None:
+        legend = Legend()
+        p.add_layout(legend)
+    item = next((i for i in legend.items if i.label == value(label)), None)
+    if item is None:
+        legend.items.append(LegendItem(label=value(label), renderers=[renderer]))
+    else:
+        item.renderers.append(renderer)
+    return renderer
 
 
 def style_legend(p, place: str = "right", ncols: int = 1) -> None:

@@ -33,6 +33,14 @@ from test_app_hold import locked, served_session
 
 UPSTREAM_UPDATE_SHA256 = "613bc39eb9e70c3b234aee371f2d00eb3964a3cb8fb27bb1f0fe0c994c18036d"
 """``HTMLBasePane._update`` of panel 1.9.6, which :class:`KeptStyleSheets` replaces."""
+UPSTREAM_DEFAULTS_SHA256 = {
+    "PropertyDescriptor._get_default": "6173b5a328b12fc37a7b37c843dc858d2854de88cc2de73dbc20f05ece204918",
+    "PropertyDescriptor.instance_default": "25b04bb55f48691353db147b9b05735d8bd414f6b2e1cb3ebd3b79e22aedcbb3",
+    "Property.themed_default": "6285cc20a790587563ce1bcf3807381b5f906df6cf36137d811fad549590304c",
+}
+"""What a property's default is made of in bokeh 3.9.2, which :func:`keep_stable_defaults` keeps."""
+UPSTREAM_MODIFIERS_SHA256 = "c0320644de96a982ca0e76b635e7989ff577dbd96cb55340f068a8570925f6d0"
+"""``Design._get_modifiers`` of panel 1.9.6, whose answers :func:`keep_design_modifiers` keeps."""
 
 
 def minor(version: str) -> tuple[int, int]:
@@ -191,3 +199,114 @@ assert isinstance(inspect.getattr_static(ServerSession, "pull"), classmethod)
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
                           env={**os.environ, "PYTHONPATH": str(ROOT)})
     assert done.returncode == 0, done.stderr
+
+
+def in_own_process(code: str) -> None:
+    """Run ``code`` in a Python process of its own (the patches stay out of this one)."""
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert done.returncode == 0, done.stderr
+
+
+# -- Bokeh's property defaults (app.main) -------------------------------------------------------------
+def test_a_property_default_is_made_from_its_class_and_the_documents_theme_only():
+    from bokeh.core.property.bases import Property
+    from bokeh.core.property.descriptors import PropertyDescriptor
+
+    for f in (PropertyDescriptor._get_default, PropertyDescriptor.instance_default, Property.themed_default):
+        assert hashlib.sha256(inspect.getsource(f).encode()).hexdigest() == UPSTREAM_DEFAULTS_SHA256[f.__qualname__]
+    assert list(inspect.signature(PropertyDescriptor._get_default).parameters) == ["self", "obj"]
+    assert list(inspect.signature(PropertyDescriptor.has_unstable_default).parameters) == ["self", "obj"]
+
+
+def test_stable_defaults_are_worked_out_once_per_class_and_read_as_before():
+    in_own_process("""
+from bokeh.core.property.descriptors import PropertyDescriptor
+from bokeh.document import Document
+from bokeh.models import ColumnDataSource, GlyphRenderer, Line, Span
+from bokeh.plotting import figure
+from bokeh.themes import Theme
+from app.compat import keep_stable_defaults
+
+def everything(models):
+    return [sorted((k, repr(v)) for k, v in m.properties_with_values(include_defaults=True).items()
+                   if k not in ("id",)) for m in models]
+
+p = figure(); p.line([1, 2], [3, 4]); p.scatter([1], [2])
+before = everything(p.references())
+worked = []
+upstream = PropertyDescriptor.instance_default
+PropertyDescriptor.instance_default = lambda self, obj: worked.append(self.name) or upstream(self, obj)
+keep_stable_defaults()
+keep_stable_defaults()                                   # idempotent
+assert everything(p.references()) == before              # every value read as before
+worked.clear()
+assert [Span().line_dash for _ in range(3)] == [[]] * 3 and worked.count("line_dash") == 1   # once per class
+a, b = GlyphRenderer(), GlyphRenderer()                  # unstable defaults: one each, as before
+assert a.view is not b.view and a.tags is not b.tags
+line = Line(); line.line_width = 3
+assert line.line_width == 3 and Line().line_width == 1
+doc = Document(); themed = Line(); doc.add_root(GlyphRenderer(data_source=ColumnDataSource(), glyph=themed))
+doc.theme = Theme(json={"attrs": {"Line": {"line_width": 7}}})   # the document's theme still wins
+assert themed.line_width == 7 and Line().line_width == 1
+""")
+
+
+# -- Panel's design modifiers (app.main) ---------------------------------------------------------------
+def test_design_modifiers_are_made_from_the_design_the_viewables_class_and_the_theme():
+    from panel.theme.base import Design
+    from panel.viewable import Viewable
+
+    source = inspect.getsource(Design._get_modifiers)
+    assert hashlib.sha256(source.encode()).hexdigest() == UPSTREAM_MODIFIERS_SHA256, source
+    assert list(inspect.signature(Design._get_modifiers).parameters) == ["viewable", "theme", "isolated"]
+    assert hasattr(inspect.getattr_static(Viewable, "_instantiate_design").__func__, "cache_info")  # one theme each
+
+
+def test_design_modifiers_are_worked_out_once_and_answered_as_before():
+    in_own_process("""
+import panel as pn
+from bokeh.document import Document
+from panel.io.state import set_curdoc
+from panel.theme.base import Design
+from app.compat import keep_design_modifiers
+
+panes = [pn.pane.HTML("a"), pn.pane.Markdown("b"), pn.Column(), pn.widgets.FloatSlider(), pn.pane.Bokeh(None)]
+design = pn.theme.Bootstrap(theme="default")
+def answers():
+    return [design._get_modifiers(v, design.theme, isolated) for v in panes for isolated in (True, False)]
+with set_curdoc(Document()):
+    before = answers()
+    keep_design_modifiers()
+    keep_design_modifiers()                               # idempotent
+    assert answers() == before
+    first = design._get_modifiers(panes[0], design.theme)[0]
+    first["stylesheets"].append("x.css"); first["margin"] = 99   # a caller's changes stay its own
+    assert answers() == before
+assert len(Design._ftc_kept_modifiers) == len(before)
+""")
+
+
+# -- Bokeh's document validation (app.main) --------------------------------------------------------------
+def test_pages_are_checked_here_not_on_each_build():
+    from bokeh.core.validation import check_integrity
+
+    from app.dashboard import Dashboard
+
+    in_own_process("""
+import runpy
+from bokeh.settings import settings
+assert settings.perform_document_validation()
+runpy.run_path("app/main.py", run_name="__main__")
+assert not settings.perform_document_validation()
+""")
+    doc = Document()
+    with set_curdoc(doc):
+        dashboard = Dashboard()
+        dashboard.template().server_doc(doc)
+        first = check_integrity(list(doc.models))
+        for tabs in (dashboard.left_tabs, dashboard.right_tabs):     # the views built when first shown
+            for k in range(len(tabs)):
+                tabs.active = k
+        every = check_integrity(list(doc.models))
+    assert (first.error, first.warning, every.error, every.warning) == ([], [], [], [])

@@ -6,14 +6,14 @@ import numpy as np
 import panel as pn
 import param
 from bokeh.events import DoubleTap, Tap
-from bokeh.models import (Arrow, ColumnDataSource, Label, LabelSet, LegendItem, LinearColorMapper, Range1d,
-                          Title, VeeHead)
+from bokeh.models import (Arrow, ColumnDataSource, Label, LabelSet, LinearColorMapper, Range1d, Scatter, Title,
+                          VeeHead)
 from bokeh.palettes import Blues256
 
 from ..compute import RegionMap, Result
 from ..state import DashboardState
 from ..style import (CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, INFEASIBLE, NEUTRAL, add_hover, explained,
-                       make_figure, style_legend)
+                       legend_glyph, make_figure, style_legend)
 
 # T_f ... T_f,max: hues apart from the class colours, visible on light and dark backgrounds
 LEVEL_PALETTE = ("#2c7fb8", "#7b61ff", "#b15fc9", "#e377c2")
@@ -142,12 +142,11 @@ class RegionsView(pn.viewable.Viewer):
         p.add_layout(self.target_label)
         # legend keys drawn from one point outside the data, so a symbol shows while the data is empty
         kinds = (*CLASS_NAMES, INFEASIBLE)
-        keys = [p.scatter([np.nan], [np.nan], marker=CLASS_MARKERS[c], size=16, fill_color=CLASS_COLORS[c],
-                          line_color="black") for c in kinds]
-        p.legend[0].items.extend(LegendItem(label=SHORT_NAMES.get(c, c), renderers=[r])
-                                 for c, r in zip(kinds, keys))
-        p.legend[0].items.append(LegendItem(label="new target",
-                                            renderers=[p.scatter([np.nan], [np.nan], size=18, **star)]))
+        nowhere = ColumnDataSource(data={"x": [np.nan], "y": [np.nan]})
+        for c in kinds:
+            legend_glyph(p, nowhere, Scatter(x="x", y="y", marker=CLASS_MARKERS[c], size=16, fill_color=CLASS_COLORS[c],
+                                             line_color="black"), SHORT_NAMES.get(c, c))
+        legend_glyph(p, nowhere, Scatter(x="x", y="y", size=18, **star), "new target")
         style_legend(p, place="below", ncols=2)
         self.limits = Title(text="", text_font_size="11pt", text_font_style="normal", name="regions_limits")
         p.add_layout(self.limits, "above")

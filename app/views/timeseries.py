@@ -9,13 +9,13 @@ from __future__ import annotations
 import numpy as np
 import panel as pn
 import param
-from bokeh.models import ColumnDataSource, Label, Range1d, Span
+from bokeh.models import ColumnDataSource, Label, Line, Range1d, Span
 
 from ..downsample import minmax_decimate
 from ..compute import Result
 from ..state import DashboardState
-from ..style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, add_hover, explained, make_figure,
-                       style_legend, update_range)
+from ..style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, add_hover, explained, legend_glyph,
+                       make_figure, style_legend, update_range)
 from ..words import comparison_words
 
 DIVERGED_COLOR = "#a50026"
@@ -112,8 +112,8 @@ class TimeSeriesView(pn.viewable.Viewer):
 
 
 def _line(p, source, y, color, label, width=2.0, dash="solid", alpha=1.0):
-    return p.line("t", y, source=source, color=color, line_width=width, line_dash=dash, alpha=alpha,
-                  legend_label=label)
+    return legend_glyph(p, source, Line(x="t", y=y, line_color=color, line_width=width, line_dash=dash,
+                                        line_alpha=alpha), label)
 
 
 def _limit_lines(p, name: str) -> ColumnDataSource:
@@ -122,8 +122,7 @@ def _limit_lines(p, name: str) -> ColumnDataSource:
                                     "hi2": [1.0, 1.0], "lo2": [-1.0, -1.0]}, name=name)
     for i, c in zip((1, 2), ACTUATOR_COLORS):
         for side in ("hi", "lo"):
-            p.line("t", f"{side}{i}", source=limits, color=c, line_width=2, line_dash="dotted",
-                   legend_label=f"±S{i}")
+            _line(p, limits, f"{side}{i}", c, f"±S{i}", width=2, dash="dotted")
     return limits
 
 
