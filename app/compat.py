@@ -163,6 +163,81 @@ def keep_design_modifiers() -> None:
     Design._ftc_kept_modifiers = kept
 
 
+# -- Bokeh's serialisation: only the values it sends are read (a page's pull, on the event loop) ------
+# ``HasProps.query_properties_with_values(include_defaults=False)``, which serialises each model,
+# reads every property's value and only then drops those left at their defaults (upstream's own
+# TODO). This is upstream's loop with the drop first: the same values for a valid document (where
+# no required property is unset) at half the cost of a page's pull.
+
+def serialise_set_values_only() -> None:
+    """Read only the values that serialisation keeps (idempotent)."""
+    from bokeh.core.has_props import HasProps
+    from bokeh.core.property.descriptors import UnsetValueError
+    from bokeh.core.property.singletons import Undefined
+    from bokeh.core.property.wrappers import PropertyValueContainer
+
+    upstream = HasProps.query_properties_with_values
+    if getattr(upstream, "_ftc_set_values_only", False):
+        return
+
+    def query_properties_with_values(self, query, *, include_defaults=True, include_undefined=False):
+        if include_defaults:
+            return upstream(self, query, include_defaults=include_defaults, include_undefined=include_undefined)
+        themed = self.themed_values()
+        themed_keys = set(themed) if themed is not None else set()
+        selected = set(self._property_values) | set(self._unstable_default_values) | themed_keys
+        result = {}
+        for key in self.properties(_with_props=True):
+            if key not in selected or not query(descriptor := self.lookup(key)):
+                continue
+            try:
+                value = descriptor.get_value(self)
+            except UnsetValueError:
+                if not include_undefined:
+                    raise
+                value = Undefined
+            else:
+                if (key not in themed_keys and isinstance(value, PropertyValueContainer)
+                        and key in self._unstable_default_values):
+                    continue
+            result[key] = value
+        return result
+
+    query_properties_with_values._ftc_set_values_only = True
+    HasProps.query_properties_with_values = query_properties_with_values
+
+
+# -- Panel's style sheet URLs in a served page: one pass over the document (its HTML, on the loop) ----
+# ``server_html_page_for_session`` calls ``patch_model_css`` for each of a page's nine roots, and each
+# call walks its root's model graph (``root.select``) to find the style sheets. Here each call is
+# given the document's index of models instead (``doc.models``, already up to date); rewriting a URL
+# twice leaves it as once.
+
+class _WholeDocument:
+    """Stands for a root in ``patch_model_css``: its document, and every model of it as ``select``."""
+
+    def __init__(self, document: Document) -> None:
+        self.document = document
+
+    def select(self, selector: dict) -> list:
+        return [m for m in self.document.models if isinstance(m, selector["type"])]
+
+
+def patch_css_from_the_index() -> None:
+    """Let Panel's served pages find their style sheets in the document's index (idempotent)."""
+    import panel.io.server
+
+    upstream = panel.io.server.patch_model_css
+    if getattr(upstream, "_ftc_from_index", False):
+        return
+
+    def patch_model_css(root, dist_url: str) -> None:
+        upstream(_WholeDocument(root.document) if root.document is not None else root, dist_url)
+
+    patch_model_css._ftc_from_index = True
+    panel.io.server.patch_model_css = patch_model_css
+
+
 log = logging.getLogger(__name__)
 
 # -- classroom: pages built in arrival order, each sent before the next build ------------------

@@ -18,12 +18,15 @@ if str(_FOLDER.parent) not in sys.path:
     sys.path.insert(0, str(_FOLDER.parent))
 __package__ = _FOLDER.name
 
-from .compat import keep_design_modifiers, keep_stable_defaults, skip_mathjax
+from .compat import (keep_design_modifiers, keep_stable_defaults, patch_css_from_the_index, serialise_set_values_only,
+                     skip_mathjax)
 from .dashboard import Dashboard
 from .memory import collect_after_session
 from .serve import arrange_pages
 from .state import DashboardState
 from .warmup import warm_up
+
+SWITCH_INTERVAL = 0.001     # s; halves the in-class updates' p50 while a class arrives (bench/bench_classroom.py)
 
 warm_up()
 arrange_pages()                                       # arrival order; pages built ahead (app.compat)
@@ -31,6 +34,10 @@ pn.extension()
 skip_mathjax()                                        # the notation is Unicode: no TeX to typeset
 keep_stable_defaults()                                # Bokeh's and Panel's rework of each page done once
 keep_design_modifiers()
+serialise_set_values_only()                           # a page's pull and HTML on the event loop: cheaper
+patch_css_from_the_index()
+# the event loop waits at most 1 ms (Python: 5 ms) for the build thread to hand over the interpreter
+sys.setswitchinterval(SWITCH_INTERVAL)
 # the page's model graph is checked by the tests (tests/test_app_compat.py), not again on each build
 settings.perform_document_validation.set_value(False)
 

@@ -14,6 +14,7 @@ from pathlib import Path
 import bokeh
 import panel as pn
 import panel.io.resources
+import panel.io.server
 import pytest
 from bokeh.document import Document
 from bokeh.protocol import Protocol
@@ -39,6 +40,10 @@ UPSTREAM_DEFAULTS_SHA256 = {
     "Property.themed_default": "6285cc20a790587563ce1bcf3807381b5f906df6cf36137d811fad549590304c",
 }
 """What a property's default is made of in bokeh 3.9.2, which :func:`keep_stable_defaults` keeps."""
+UPSTREAM_QUERY_SHA256 = "e864a09d384658f4dc59d87fbba3c4893d7f5f60cfa6960edc35c91ec03bc4d8"
+"""``HasProps.query_properties_with_values`` of bokeh 3.9.2, which :func:`serialise_set_values_only` reorders."""
+UPSTREAM_PATCH_CSS_SHA256 = "d2cdf392b550b503c474f5fc3d982213e59353c00646cfe0520629da1d20f61b"
+"""``panel.io.resources.patch_model_css`` of panel 1.9.6, which :func:`patch_css_from_the_index` feeds."""
 UPSTREAM_MODIFIERS_SHA256 = "c0320644de96a982ca0e76b635e7989ff577dbd96cb55340f068a8570925f6d0"
 """``Design._get_modifiers`` of panel 1.9.6, whose answers :func:`keep_design_modifiers` keeps."""
 
@@ -287,7 +292,7 @@ assert len(Design._ftc_kept_modifiers) == len(before)
 """)
 
 
-# -- Bokeh's document validation (app.main) --------------------------------------------------------------
+# -- Bokeh's document validation and the interpreter's switch interval (app.main) --------------------------------------------------------------
 def test_pages_are_checked_here_not_on_each_build():
     from bokeh.core.validation import check_integrity
 
@@ -295,10 +300,13 @@ def test_pages_are_checked_here_not_on_each_build():
 
     in_own_process("""
 import runpy
+import sys
 from bokeh.settings import settings
 assert settings.perform_document_validation()
+assert sys.getswitchinterval() == 0.005
 runpy.run_path("app/main.py", run_name="__main__")
 assert not settings.perform_document_validation()
+assert sys.getswitchinterval() == 0.001                  # the loop waits less for the build thread
 """)
     doc = Document()
     with set_curdoc(doc):
@@ -310,3 +318,95 @@ assert not settings.perform_document_validation()
                 tabs.active = k
         every = check_integrity(list(doc.models))
     assert (first.error, first.warning, every.error, every.warning) == ([], [], [], [])
+
+
+# -- Bokeh's serialisation (app.main) ------------------------------------------------------------------
+def test_bokeh_serialises_a_model_from_its_query_of_values_without_defaults():
+    from bokeh.core.has_props import HasProps
+
+    source = inspect.getsource(HasProps.query_properties_with_values)
+    assert hashlib.sha256(source.encode()).hexdigest() == UPSTREAM_QUERY_SHA256, source
+    assert "properties_with_values(include_defaults=settings.serialize_include_defaults())" in inspect.getsource(
+        HasProps.to_serializable)
+    assert not bokeh.settings.settings.serialize_include_defaults()
+
+
+def test_a_page_serialises_as_before_reading_only_what_is_sent():
+    in_own_process("""
+from bokeh.core.property.descriptors import PropertyDescriptor
+from bokeh.document import Document
+from panel.io.state import set_curdoc
+from app.compat import serialise_set_values_only
+from app.dashboard import Dashboard
+
+def models(doc):
+    \"\"\"Every model the document's JSON holds, by id: its type and attributes (references by id, buffers as
+    bytes; the order a model first appears in varies from call to call upstream).\"\"\"
+    found = {}
+    def norm(x):
+        if isinstance(x, dict):
+            if x.get("type") == "object" and "id" in x:
+                if "attributes" in x or "name" in x:
+                    found.setdefault(x["id"], (x.get("name"), norm(x.get("attributes", {}))))
+                return {"ref": x["id"]}
+            return {k: norm(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [norm(v) for v in x]
+        return bytes(x.data) if type(x).__name__ == "Buffer" else x
+    norm(doc.to_json().content)
+    return found
+
+doc = Document()
+with set_curdoc(doc):
+    dashboard = Dashboard()
+    dashboard.template().server_doc(doc)
+    for tabs in (dashboard.left_tabs, dashboard.right_tabs):
+        for k in range(len(tabs)):
+            tabs.active = k
+read = []
+upstream = PropertyDescriptor.get_value
+PropertyDescriptor.get_value = lambda self, obj: read.append(self.name) or upstream(self, obj)
+before, n_before = models(doc), len(read)
+serialise_set_values_only()
+serialise_set_values_only()                               # idempotent
+read.clear()
+assert models(doc) == before and len(before) > 500
+assert len(read) < n_before / 2, (len(read), n_before)
+""")
+
+
+# -- Panel's style sheets of a served page (app.main) ------------------------------------------------------
+def test_a_served_page_rewrites_its_style_sheets_one_root_at_a_time():
+    source = inspect.getsource(panel.io.resources.patch_model_css)
+    assert hashlib.sha256(source.encode()).hexdigest() == UPSTREAM_PATCH_CSS_SHA256, source
+    assert "root.select({'type': ImportedStyleSheet})" in source and "root.document" in source
+    served = inspect.getsource(panel.io.server.server_html_page_for_session)
+    assert "for root in doc.roots:\n        patch_model_css(root, dist_url=dist_url)" in served
+
+
+def test_style_sheets_are_found_in_the_documents_index_and_rewritten_as_before(monkeypatch):
+    from bokeh.model import Model
+    from bokeh.models import ImportedStyleSheet
+
+    from app.compat import patch_css_from_the_index
+
+    def page() -> Document:
+        doc = Document()
+        with set_curdoc(doc):
+            pn.template.BootstrapTemplate(main=[pn.pane.HTML("a"), pn.Column(pn.widgets.FloatSlider())],
+                                          sidebar=[pn.pane.Markdown("b")]).server_doc(doc)
+        return doc
+
+    def urls(doc: Document) -> list[str]:
+        return sorted(m.url for m in doc.models if isinstance(m, ImportedStyleSheet))
+
+    upstream, ours, untouched = page(), page(), urls(page())
+    for root in upstream.roots:
+        panel.io.server.patch_model_css(root, "static/extensions/panel/")
+    monkeypatch.setattr(panel.io.server, "patch_model_css", panel.io.server.patch_model_css)
+    patch_css_from_the_index()
+    patch_css_from_the_index()                                # idempotent
+    monkeypatch.setattr(Model, "select", lambda *a: pytest.fail("a root's graph walked"))
+    for root in ours.roots:
+        panel.io.server.patch_model_css(root, "static/extensions/panel/")
+    assert urls(ours) == urls(upstream) != untouched
