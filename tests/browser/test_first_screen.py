@@ -1,0 +1,70 @@
+"""The first screen, lighter to build (issue 19): its plots drawn as before from fewer models, and a
+tab built when first shown drawing the run of that moment."""
+from __future__ import annotations
+
+import pytest
+
+from pagetools import act, click_button, press_slider, show_tab, source_column
+
+pytestmark = pytest.mark.browser
+
+JS_RENDERERS = """(name) => {
+    const fig = Bokeh.documents[0].get_model_by_name(name);
+    return fig.renderers.filter((r) => r.type === "GlyphRenderer").map((r) => {
+        const view = Bokeh.index.find_one(r);
+        const kind = (g) => g === "auto" ? "auto" : g.type;
+        return {glyph: r.glyph.type, nonselection: kind(r.nonselection_glyph), muted: kind(r.muted_glyph),
+                source: r.data_source.id, source_name: r.data_source.name, visible: r.visible,
+                rows: Math.max(0, ...Object.values(r.data_source.data).map((c) => c.length)),
+                derived: view != null && view.nonselection_glyph != null && view.muted_glyph != null};
+    });
+}"""
+
+JS_TITLE = "(name) => Bokeh.documents[0].get_model_by_name(name).title.text"
+
+LINES = {"outputs_fig": 6, "inputs_fig": 8, "faults_fig": 4}     # F, F*, F* original; u, u', +-S; f_a, estimates
+
+
+def lines_drawn_without_copies(page, name: str) -> list[dict]:
+    """The line renderers of figure ``name``: each with data, no selection or muted copy of its glyph
+    sent from the server, and BokehJS's own copies built in the page."""
+    renderers = page.evaluate(JS_RENDERERS, name)
+    for r in renderers:
+        assert r["glyph"] == "Line" and r["rows"] > 0, (name, r)
+        assert (r["nonselection"], r["muted"], r["derived"]) == ("auto", "auto", True), (name, r)
+    return renderers
+
+
+def test_the_time_series_are_drawn_from_one_glyph_each(open_dashboard):
+    page, errors = open_dashboard()
+    for name, n in LINES.items():
+        assert len(lines_drawn_without_copies(page, name)) == n, name
+    assert errors == []
+
+
+def test_the_regions_legend_keys_share_one_source_with_no_glyph_copies(open_dashboard):
+    page, errors = open_dashboard()
+    keys = [r for r in page.evaluate(JS_RENDERERS, "regions_fig") if r["source_name"] is None]
+    assert len(keys) == 5                                     # three classes, plan infeasible, new target
+    assert len({r["source"] for r in keys}) == 1 and keys[0]["rows"] == 1
+    assert all((r["glyph"], r["nonselection"], r["muted"], r["derived"]) == ("Scatter", "auto", "auto", True)
+               for r in keys), keys
+    assert errors == []
+
+
+def test_the_comparison_built_when_first_shown_draws_the_run_of_then(open_dashboard):
+    """A slider moved before the tab was ever shown; then the tab, then replanning: the comparison
+    shows the replanned run that the inputs show (min-max decimation keeps each curve's extremes)."""
+    page, errors = open_dashboard("?fa1=-0.7&ta1=0.5")        # dynamically severe: replanning postpones
+    assert press_slider(page, "Fault amplitude F_a,1", "ArrowRight") == "applied"
+    show_tab(page, "Replanning comparison", "compare_source")
+    assert page.evaluate(JS_TITLE, "compare_fig") == "Press \u201cApply replanning\u201d to compare"
+    assert source_column(page, "compare_source", "t") == []
+    assert act(page, lambda: click_button(page, "Apply replanning")) == "applied"
+    page.wait_for_function(f"({JS_TITLE})('compare_fig') === \"u': replanned vs. original plan\"")
+    lines_drawn_without_copies(page, "compare_fig")
+    for i in (1, 2):
+        drawn, applied = source_column(page, "compare_source", f"u{i}_with"), source_column(page, "inputs_source",
+                                                                                         f"u{i}_free")
+        assert max(drawn) == pytest.approx(max(applied)) and min(drawn) == pytest.approx(min(applied))
+    assert errors == []
