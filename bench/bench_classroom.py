@@ -43,6 +43,10 @@ puts one student beside another who asks for the heaviest run the page allows (t
 longest simulated time and estimator window): the first's update latency, against its
 median alone.
 
+``--build-phases [5]`` opens 5 pages one after another from an in-process server of this tree
+(and of ``--before``'s) and prints the thread CPU of each phase of a page: its build (``Dashboard()``,
+the first run, Panel's ``servable``, the rest) in the build thread, its pull and HTML on the loop.
+
 ``--soak [300]`` runs a day of class instead: 300 protocol students, ``--at-once``
 (10) at a time, each moving its slider for ``--seconds``; it prints the server's
 RSS and what it holds (sessions, documents, states, from the loopback count of
@@ -80,7 +84,8 @@ from playwright.async_api import async_playwright
 from tornado.httpclient import AsyncHTTPClient, HTTPRequest
 from tornado.websocket import websocket_connect
 
-ROOT = Path(__file__).resolve().parents[1]
+TREE_ENV = "FTC_BENCH_TREE"            # the tree whose app a --build-phases child imports
+ROOT = Path(os.environ.get(TREE_ENV) or Path(__file__).resolve().parents[1])
 sys.path.insert(0, str(ROOT))
 from app.serve import classroom_args, classroom_env  # noqa: E402
 from bench_dashboard import (CHROMIUM_ARGS, JS_ARM, JS_INSTALL, JS_LATENCY, JS_WAIT, OPEN_POLL_MS,  # noqa: E402
@@ -744,6 +749,91 @@ def run_class(before: Path | None, procs: Sequence[int]) -> None:
     class_report(rows)
 
 
+# -- where a page's server time goes: thread CPU per phase of a build -------------------------------
+
+PHASES = (("build thread", None), ("  Dashboard()", ("app.dashboard", "Dashboard", "__init__")),
+          ("  first run", ("app.state", "DashboardState", "settle_first")),
+          ("  servable (Panel's get_root)", ("panel.template.base", "BaseTemplate", "servable")),
+          ("pull (serialise)", ("bokeh.document.document", "Document", "to_json")),
+          ("HTML", ("panel.io.server", None, "server_html_page_for_session")))
+REST = "  the rest (document set-up)"
+
+
+def build_phases_here(pages: int) -> dict[str, float]:
+    """Thread CPU [s] per phase of a page, the mean over ``pages`` pages opened one after another
+    (after one to warm up) from an in-process server of the tree on ``sys.path``; and its models."""
+    import importlib
+
+    from panel.io.application import build_single_handler_application
+    from panel.io.server import get_server
+
+    from app import compat
+
+    spent: collections.Counter = collections.Counter()
+
+    def timed(label: str, owner, name: str) -> None:
+        upstream = getattr(owner, name)
+
+        def run(*args, **kwargs):
+            t0 = time.thread_time()
+            try:
+                return upstream(*args, **kwargs)
+            finally:
+                spent[label] += time.thread_time() - t0
+        setattr(owner, name, run)
+
+    for label, where in PHASES[1:]:
+        module = importlib.import_module(where[0])
+        timed(label, getattr(module, where[1]) if where[1] else module, where[2])
+    submit = compat.BUILDER.submit
+    compat.BUILDER.submit = lambda fn, *args: submit(_cpu, spent, fn, *args)
+    port = free_port()
+    app = build_single_handler_application(str(ROOT / "app" / "main.py"))
+    server = get_server({"main": app}, port=port, address="127.0.0.1", start=False, show=False,
+                        websocket_origin=[f"127.0.0.1:{port}"])
+    models = []
+
+    async def open_pages() -> None:
+        for k in range(pages + 1):
+            if k == 1:
+                spent.clear()
+            student = Student(stay_until=0.0)
+            await student.run(f"http://127.0.0.1:{port}", 0.0, 0.0, 1.0)
+            models.append(student.n_models)
+            await asyncio.sleep(0.2)
+    server.io_loop.run_sync(open_pages)
+    mean = {label: spent[label] / pages for label, _ in PHASES}
+    mean[REST] = mean["build thread"] - sum(mean[label] for label, _ in PHASES[1:4])
+    return {**mean, "models": models[-1]}
+
+
+def _cpu(spent: collections.Counter, fn, *args):
+    """``fn(*args)``, its thread CPU added to the build thread's."""
+    t0 = time.thread_time()
+    try:
+        return fn(*args)
+    finally:
+        spent["build thread"] += time.thread_time() - t0
+
+
+def build_phases(before: Path | None, pages: int) -> None:
+    """:func:`build_phases_here` for the tree of ``before`` (if given) and this one, each in a process
+    of its own, alternating; prints both and their ratios."""
+    rows = {}
+    for name, tree in [("before", before)] * (before is not None) + [("after", ROOT)]:
+        done = subprocess.run([sys.executable, __file__, "--build-phases-child", str(pages)], cwd=tree,
+                              env={**os.environ, TREE_ENV: str(tree), "PYTHONPATH": str(tree)},
+                              capture_output=True, text=True, timeout=1800, check=True)
+        rows[name] = json.loads(done.stdout.strip().splitlines()[-1])
+    print(f"thread CPU of one page [ms], the mean of {pages} pages opened one after another "
+          f"(load average {os.getloadavg()[0]:.1f})")
+    print(f"{'phase':<30} " + " ".join(f"{n:>8}" for n in rows) + ("    ratio" if len(rows) == 2 else ""))
+    for label in [label for label, _ in PHASES[:4]] + [REST] + [label for label, _ in PHASES[4:]] + ["models"]:
+        values = [rows[n][label] * (1 if label == "models" else 1000) for n in rows]
+        ratio = f" {values[1] / values[0]:>8.2f}" if len(values) == 2 and values[0] else ""
+        print(f"{label:<30} " + " ".join(f"{v:>8.0f}" for v in values) + ratio)
+
+
 # -- a day of class: many sessions, one after another ---------------------------------------------
 
 SOAK_PLUGIN = ["--plugins", "app.diagnostics"]   # GET /ftc-live: the server's live sessions, documents, states
@@ -822,7 +912,17 @@ def main() -> None:
                         help="instead: a day of class, SESSIONS (300) students --at-once at a time, "
                              "--seconds each; RSS after the first 30 and at the end")
     parser.add_argument("--at-once", type=int, default=10, help="--soak: students at a time")
+    parser.add_argument("--build-phases", type=int, nargs="?", const=5, default=None, metavar="PAGES",
+                        help="instead: thread CPU per phase of a page, the mean of PAGES (5) pages opened one "
+                             "after another (this tree, and --before's)")
+    parser.add_argument("--build-phases-child", type=int, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.build_phases_child is not None:
+        print(json.dumps(build_phases_here(args.build_phases_child)))
+        return
+    if args.build_phases is not None:
+        build_phases(args.before, args.build_phases)
+        return
     extra = shlex.split(args.server_args)
     if args.soak is not None:
         soak(args.soak, args.at_once, args.seconds, args.period, extra)
