@@ -370,7 +370,7 @@ def serve_pages_in_order(pool: int = 0, url: str = "") -> None:
     page) for requests without a query. Idempotent; a no-op outside ``panel serve``."""
     from bokeh.server.session import ServerSession
     from panel.io.application import Application
-    from panel.io.server import DocHandler
+    from panel.io.server import DocHandler, bind_request_user
     from tornado.ioloop import IOLoop
 
     if pool and not PAGES.size:
@@ -389,7 +389,11 @@ def serve_pages_in_order(pool: int = 0, url: str = "") -> None:
         if not internal:
             PAGES.last_request = time.monotonic()
             if not self.request.query and (ready := PAGES.take()) is not None:
+                # the page was built for the pool's own request: it is this student's now (app/guard.py binds a
+                # session to the browser whose request created it, and refuses the websocket of any other)
+                bind_request_user(ready.session.document.session_context.request, self.current_user)
                 self.set_header("Cache-Control", "no-store")
+                self.set_header(POOL_HEADER, "built ahead")        # says so (tests, benchmarks); never the secret
                 self.set_header("Content-Type", "text/html")
                 self.write(ready.html)
                 if PAGES.size:

@@ -1,10 +1,20 @@
-"""The first screen, lighter to build (issue 19): its plots drawn as before from fewer models, and a
-tab built when first shown drawing the run of that moment."""
+"""The first screen, lighter to build (issue 19): its plots drawn as before from fewer models, a
+tab built when first shown drawing the run of that moment, and a page built ahead of its student
+opening for that student (and no other browser)."""
 from __future__ import annotations
+
+import os
+import re
+import time
+import urllib.request
 
 import pytest
 
+from app.compat import POOL_HEADER
+from app.serve import classroom_args, classroom_env, pool_env
+from conftest import free_port, panel_serve
 from pagetools import act, click_button, press_slider, show_tab, source_column
+from test_classroom_server import TIMEOUT, first_message
 
 pytestmark = pytest.mark.browser
 
@@ -68,3 +78,33 @@ def test_the_comparison_built_when_first_shown_draws_the_run_of_then(open_dashbo
                                                                                          f"u{i}_free")
         assert max(drawn) == pytest.approx(max(applied)) and min(drawn) == pytest.approx(min(applied))
     assert errors == []
+
+
+def fetch_page(url: str) -> tuple[str, str, str | None]:
+    """The session token of the page at ``url``, the cookie it set, and its ``X-Ftc-Pool`` header (a page
+    built ahead says so, app/compat.py)."""
+    with urllib.request.urlopen(url, timeout=TIMEOUT) as r:
+        cookie = "; ".join(c.split(";", 1)[0] for c in r.headers.get_all("Set-Cookie") or [])
+        token = re.search(r'"token":\s*"([^"]+)"', r.read().decode()).group(1)
+        return token, cookie, r.headers.get(POOL_HEADER)
+
+
+@pytest.mark.server
+def test_a_page_built_ahead_opens_for_its_student_and_no_other_browser(tmp_path):
+    """``make classroom`` keeps pages built ahead; the one handed to a student was built for the pool's
+    own request, and the session-to-browser binding (app/guard.py) refused the student's websocket."""
+    port, log = free_port(), tmp_path / "panel.log"
+    env = pool_env(classroom_env(os.environ), port, size=1)
+    with panel_serve(classroom_args("127.0.0.1", port, address="127.0.0.1"), port, log, env) as base:
+        deadline = time.monotonic() + 10 * TIMEOUT
+        while True:                                       # the pool builds once no page was asked for in 2 s
+            time.sleep(3.0)
+            token, cookie, pooled = fetch_page(f"{base}/main")
+            if pooled == "built ahead":
+                break
+            assert time.monotonic() < deadline, log.read_text()[-3000:]
+        other_token, other, pooled = fetch_page(f"{base}/main?fa1=0.3")   # a link: built for its browser
+        assert pooled is None
+        assert first_message(base, token, base, {"Cookie": other}) is None    # another browser: refused
+        assert "ACK" in (first_message(base, token, base, {"Cookie": cookie}) or "closed")   # its student: served
+        assert "ACK" in (first_message(base, other_token, base, {"Cookie": other}) or "closed")
