@@ -10,6 +10,7 @@ import asyncio
 import contextvars
 import logging
 import secrets
+import sys
 import threading
 import time
 import typing as t
@@ -334,6 +335,22 @@ BUILDER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="ftc-build")
 _built_in_thread: weakref.WeakSet = weakref.WeakSet()
 
 
+BUILD_SWITCH_INTERVAL = 0.001   # s; Python's 5 ms otherwise (1 ms throughout made a slider release 40 % slower)
+
+
+@contextmanager
+def handing_over_sooner() -> Iterator[None]:
+    """While a page is built, the threads waiting for the interpreter (the event loop, the students'
+    runs) wait at most :data:`BUILD_SWITCH_INTERVAL` for the build thread to hand it over: while a
+    class arrives, the in-class updates' p50 halves (bench/bench_classroom.py)."""
+    idle = sys.getswitchinterval()
+    sys.setswitchinterval(BUILD_SWITCH_INTERVAL)
+    try:
+        yield
+    finally:
+        sys.setswitchinterval(idle)
+
+
 def _build_off_the_loop(application_class) -> None:
     """Build each served document in BUILDER (see above), on Panel's ``application_class``."""
     from panel.io.state import state
@@ -344,7 +361,8 @@ def _build_off_the_loop(application_class) -> None:
     def build(app, doc, loop) -> None:
         asyncio.set_event_loop(loop)        # IOLoop.current() is the server's, as for a build on the loop
         try:                                # in a context of its own: Panel's curdoc set by the build does not
-            contextvars.copy_context().run(initialize, app, doc)   # keep the document alive in this thread
+            with handing_over_sooner():     # keep the document alive in this thread
+                contextvars.copy_context().run(initialize, app, doc)
         finally:
             state._thread_id_[doc] = loop_thread
 

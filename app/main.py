@@ -26,8 +26,6 @@ from .serve import arrange_pages
 from .state import DashboardState
 from .warmup import warm_up
 
-SWITCH_INTERVAL = 0.001     # s; halves the in-class updates' p50 while a class arrives (bench/bench_classroom.py)
-
 warm_up()
 arrange_pages()                                       # arrival order; pages built ahead (app.compat)
 pn.extension()
@@ -36,8 +34,6 @@ keep_stable_defaults()                                # Bokeh's and Panel's rewo
 keep_design_modifiers()
 serialise_set_values_only()                           # a page's pull and HTML on the event loop: cheaper
 patch_css_from_the_index()
-# the event loop waits at most 1 ms (Python: 5 ms) for the build thread to hand over the interpreter
-sys.setswitchinterval(SWITCH_INTERVAL)
 # the page's model graph is checked by the tests (tests/test_app_compat.py), not again on each build
 settings.perform_document_validation.set_value(False)
 

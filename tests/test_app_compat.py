@@ -292,7 +292,7 @@ assert len(Design._ftc_kept_modifiers) == len(before)
 """)
 
 
-# -- Bokeh's document validation and the interpreter's switch interval (app.main) --------------------------------------------------------------
+# -- Bokeh's document validation (app.main) --------------------------------------------------------------
 def test_pages_are_checked_here_not_on_each_build():
     from bokeh.core.validation import check_integrity
 
@@ -300,13 +300,10 @@ def test_pages_are_checked_here_not_on_each_build():
 
     in_own_process("""
 import runpy
-import sys
 from bokeh.settings import settings
 assert settings.perform_document_validation()
-assert sys.getswitchinterval() == 0.005
 runpy.run_path("app/main.py", run_name="__main__")
 assert not settings.perform_document_validation()
-assert sys.getswitchinterval() == 0.001                  # the loop waits less for the build thread
 """)
     doc = Document()
     with set_curdoc(doc):
@@ -410,3 +407,19 @@ def test_style_sheets_are_found_in_the_documents_index_and_rewritten_as_before(m
     for root in ours.roots:
         panel.io.server.patch_model_css(root, "static/extensions/panel/")
     assert urls(ours) == urls(upstream) != untouched
+
+
+# -- the interpreter's switch interval while a page is built (app.compat) ------------------------------
+def test_a_build_hands_the_interpreter_over_sooner_and_only_while_it_runs():
+    from app.compat import BUILD_SWITCH_INTERVAL, handing_over_sooner
+
+    idle = sys.getswitchinterval()
+    assert BUILD_SWITCH_INTERVAL < idle
+    with handing_over_sooner():
+        assert sys.getswitchinterval() == pytest.approx(BUILD_SWITCH_INTERVAL)
+    assert sys.getswitchinterval() == idle
+    with pytest.raises(RuntimeError), handing_over_sooner():
+        raise RuntimeError("a failed build")
+    assert sys.getswitchinterval() == idle
+    assert "with handing_over_sooner():" in inspect.getsource(__import__("app.compat", fromlist=["x"])
+                                                             ._build_off_the_loop)
