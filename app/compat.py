@@ -335,7 +335,7 @@ BUILDER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="ftc-build")
 _built_in_thread: weakref.WeakSet = weakref.WeakSet()
 
 
-BUILD_SWITCH_INTERVAL = 0.001   # s; Python's 5 ms otherwise (1 ms throughout made a slider release 40 % slower)
+BUILD_SWITCH_INTERVAL = 0.001   # s, only while a page is built (the only time the loop waits on a busy thread)
 
 
 @contextmanager
