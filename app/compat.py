@@ -10,6 +10,7 @@ import asyncio
 import contextvars
 import logging
 import secrets
+import sys
 import threading
 import time
 import typing as t
@@ -93,6 +94,149 @@ class KeptStyleSheets:
         props = self._get_properties(model.document)
         props.pop("stylesheets", None)
         model.update(**props)
+
+
+# -- Bokeh's property defaults: a stable default worked out once per model class (a page's build and pull) --
+# Bokeh works out an unset property's default on every read (``PropertyDescriptor._get_default``:
+# copy, theme lookup through the class's MRO, validation), and a page's build and its pull read
+# some 37 000 of them (the walks of the model graph, the serialisation, which reads every
+# property before it drops the defaults). A default Bokeh calls stable (``has_unstable_default``
+# false: immutable, the same every time) depends only on the model's class unless the document's
+# theme sets it, so it is kept per (property, class) and the theme's values still go to Bokeh.
+
+_UNSTABLE, _MISSING = object(), object()
+
+
+def keep_stable_defaults() -> None:
+    """Keep each stable, unthemed property default per model class (idempotent)."""
+    from bokeh.core.property.descriptors import PropertyDescriptor
+
+    if getattr(PropertyDescriptor, "_ftc_kept_defaults", None) is not None:
+        return
+    worked_out = PropertyDescriptor._get_default
+    kept: dict[tuple, object] = {}
+
+    def _get_default(self, obj):
+        themed = obj.themed_values()
+        if themed is None or self.name not in themed:
+            key = (self, type(obj))
+            value = kept.get(key, _MISSING)
+            if value is _MISSING:
+                value = worked_out(self, obj)
+                kept[key] = _UNSTABLE if self.has_unstable_default(obj) else value
+                return value
+            if value is not _UNSTABLE:
+                return value
+        return worked_out(self, obj)
+
+    PropertyDescriptor._get_default = _get_default
+    PropertyDescriptor._ftc_kept_defaults = kept
+
+
+# -- Panel's design modifiers: worked out once per class of viewable and theme (a page's build) ------
+# ``Design._get_modifiers`` reads the theme's style sheets (``base_css``, ``css``: param Filename
+# parameters, each read a search of the file system through a new ParameterizedFunction) for every
+# pane rendered, 260 times a page; the answer depends on the design, the viewable's class, the theme
+# (one instance per design and theme, ``Viewable._instantiate_design``) and whether it is served.
+
+def keep_design_modifiers() -> None:
+    """Keep ``Design._get_modifiers``'s answers; each caller gets its own copy (idempotent)."""
+    from panel.io.state import state
+    from panel.theme.base import Design
+
+    if getattr(Design, "_ftc_kept_modifiers", None) is not None:
+        return
+    worked_out = Design._get_modifiers.__func__
+    kept: dict[tuple, tuple[dict, dict]] = {}
+
+    def _get_modifiers(cls, viewable, theme=None, isolated=True):
+        served = bool(state.curdoc.session_context) if not state._is_pyodide and state.curdoc else False
+        key = (cls, type(viewable), theme, isolated, served)
+        if key not in kept:
+            kept[key] = worked_out(cls, viewable, theme, isolated)
+        modifiers, children = kept[key]
+        modifiers = dict(modifiers)                     # callers replace its style sheets in place
+        if "stylesheets" in modifiers:
+            modifiers["stylesheets"] = list(modifiers["stylesheets"])
+        return modifiers, children
+
+    Design._get_modifiers = classmethod(_get_modifiers)
+    Design._ftc_kept_modifiers = kept
+
+
+# -- Bokeh's serialisation: only the values it sends are read (a page's pull, on the event loop) ------
+# ``HasProps.query_properties_with_values(include_defaults=False)``, which serialises each model,
+# reads every property's value and only then drops those left at their defaults (upstream's own
+# TODO). This is upstream's loop with the drop first: the same values for a valid document (where
+# no required property is unset) at half the cost of a page's pull.
+
+def serialise_set_values_only() -> None:
+    """Read only the values that serialisation keeps (idempotent)."""
+    from bokeh.core.has_props import HasProps
+    from bokeh.core.property.descriptors import UnsetValueError
+    from bokeh.core.property.singletons import Undefined
+    from bokeh.core.property.wrappers import PropertyValueContainer
+
+    upstream = HasProps.query_properties_with_values
+    if getattr(upstream, "_ftc_set_values_only", False):
+        return
+
+    def query_properties_with_values(self, query, *, include_defaults=True, include_undefined=False):
+        if include_defaults:
+            return upstream(self, query, include_defaults=include_defaults, include_undefined=include_undefined)
+        themed = self.themed_values()
+        themed_keys = set(themed) if themed is not None else set()
+        selected = set(self._property_values) | set(self._unstable_default_values) | themed_keys
+        result = {}
+        for key in self.properties(_with_props=True):
+            if key not in selected or not query(descriptor := self.lookup(key)):
+                continue
+            try:
+                value = descriptor.get_value(self)
+            except UnsetValueError:
+                if not include_undefined:
+                    raise
+                value = Undefined
+            else:
+                if (key not in themed_keys and isinstance(value, PropertyValueContainer)
+                        and key in self._unstable_default_values):
+                    continue
+            result[key] = value
+        return result
+
+    query_properties_with_values._ftc_set_values_only = True
+    HasProps.query_properties_with_values = query_properties_with_values
+
+
+# -- Panel's style sheet URLs in a served page: one pass over the document (its HTML, on the loop) ----
+# ``server_html_page_for_session`` calls ``patch_model_css`` for each of a page's nine roots, and each
+# call walks its root's model graph (``root.select``) to find the style sheets. Here each call is
+# given the document's index of models instead (``doc.models``, already up to date); rewriting a URL
+# twice leaves it as once.
+
+class _WholeDocument:
+    """Stands for a root in ``patch_model_css``: its document, and every model of it as ``select``."""
+
+    def __init__(self, document: Document) -> None:
+        self.document = document
+
+    def select(self, selector: dict) -> list:
+        return [m for m in self.document.models if isinstance(m, selector["type"])]
+
+
+def patch_css_from_the_index() -> None:
+    """Let Panel's served pages find their style sheets in the document's index (idempotent)."""
+    import panel.io.server
+
+    upstream = panel.io.server.patch_model_css
+    if getattr(upstream, "_ftc_from_index", False):
+        return
+
+    def patch_model_css(root, dist_url: str) -> None:
+        upstream(_WholeDocument(root.document) if root.document is not None else root, dist_url)
+
+    patch_model_css._ftc_from_index = True
+    panel.io.server.patch_model_css = patch_model_css
 
 
 log = logging.getLogger(__name__)
@@ -191,6 +335,22 @@ BUILDER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="ftc-build")
 _built_in_thread: weakref.WeakSet = weakref.WeakSet()
 
 
+BUILD_SWITCH_INTERVAL = 0.001   # s, only while a page is built (the only time the loop waits on a busy thread)
+
+
+@contextmanager
+def handing_over_sooner() -> Iterator[None]:
+    """While a page is built, the threads waiting for the interpreter (the event loop, the students'
+    runs) wait at most :data:`BUILD_SWITCH_INTERVAL` for the build thread to hand it over: while a
+    class arrives, the in-class updates' p50 halves (bench/bench_classroom.py)."""
+    idle = sys.getswitchinterval()
+    sys.setswitchinterval(BUILD_SWITCH_INTERVAL)
+    try:
+        yield
+    finally:
+        sys.setswitchinterval(idle)
+
+
 def _build_off_the_loop(application_class) -> None:
     """Build each served document in BUILDER (see above), on Panel's ``application_class``."""
     from panel.io.state import state
@@ -201,7 +361,8 @@ def _build_off_the_loop(application_class) -> None:
     def build(app, doc, loop) -> None:
         asyncio.set_event_loop(loop)        # IOLoop.current() is the server's, as for a build on the loop
         try:                                # in a context of its own: Panel's curdoc set by the build does not
-            contextvars.copy_context().run(initialize, app, doc)   # keep the document alive in this thread
+            with handing_over_sooner():     # keep the document alive in this thread
+                contextvars.copy_context().run(initialize, app, doc)
         finally:
             state._thread_id_[doc] = loop_thread
 
@@ -227,7 +388,7 @@ def serve_pages_in_order(pool: int = 0, url: str = "") -> None:
     page) for requests without a query. Idempotent; a no-op outside ``panel serve``."""
     from bokeh.server.session import ServerSession
     from panel.io.application import Application
-    from panel.io.server import DocHandler
+    from panel.io.server import DocHandler, bind_request_user
     from tornado.ioloop import IOLoop
 
     if pool and not PAGES.size:
@@ -246,7 +407,11 @@ def serve_pages_in_order(pool: int = 0, url: str = "") -> None:
         if not internal:
             PAGES.last_request = time.monotonic()
             if not self.request.query and (ready := PAGES.take()) is not None:
+                # the page was built for the pool's own request: it is this student's now (app/guard.py binds a
+                # session to the browser whose request created it, and refuses the websocket of any other)
+                bind_request_user(ready.session.document.session_context.request, self.current_user)
                 self.set_header("Cache-Control", "no-store")
+                self.set_header(POOL_HEADER, "built ahead")        # says so (tests, benchmarks); never the secret
                 self.set_header("Content-Type", "text/html")
                 self.write(ready.html)
                 if PAGES.size:
