@@ -73,8 +73,10 @@ class Result:
 
     Attributes
     ----------
+    scenario : ftc_core.FrozenScenario
+        The checked scenario this result was computed from (the run's ``sim.scenario``).
     values : dict
-        The scenario's parameter values of this run.
+        (property) Its parameter values by name, as a new dict.
     sim : ftc_core.Simulation
         The run shown (with the adapted reference when ``replanned``).
     unadapted : ftc_core.Simulation or None
@@ -96,7 +98,7 @@ class Result:
         Wall time of the whole computation [s].
     """
 
-    values: dict
+    scenario: FrozenScenario
     sim: Simulation
     unadapted: Simulation | None
     classification: object
@@ -107,6 +109,11 @@ class Result:
     region: RegionMap | None = None
     tolerance: FaultToleranceMap | None = None
     margins: FaultToleranceMargins | None = None
+
+    @property
+    def values(self) -> dict:
+        """The parameter values of :attr:`scenario` by name (a new dict)."""
+        return dict(self.scenario)
 
     @property
     def complete(self) -> bool:
@@ -267,7 +274,7 @@ def compute_run(scenario: Scenario | FrozenScenario) -> Result:
     if s.replan:                                      # the run without adaptation (itself if none was needed)
         unadapted = sim if sim.unadapted is None else sim.unadapted
     delay, cutoff = estimator_figures(s.estimator, s.T_win, s.Ts)
-    return Result(values=dict(s), sim=sim, unadapted=unadapted,
+    return Result(scenario=s, sim=sim, unadapted=unadapted,
                   classification=classification, outcome=outcome(sim), delay=delay, cutoff=cutoff,
                   run_time=time.perf_counter() - t0)
 

@@ -51,6 +51,8 @@ def test_check_page_returns_the_frozen_scenario_the_computation_takes(checks):
     assert isinstance(frozen, FrozenScenario) and dict(frozen) == s.values() and len(checks) == 1
     result = compute(frozen)
     assert len(checks) == 1 and result.sim.scenario is frozen and result.complete
+    assert result.scenario is frozen                                # held once: no loose dict of values beside it
+    assert not any(isinstance(getattr(result, f), dict) for f in result.__dataclass_fields__)
     assert result.values == s.values()
     compute_run(s)                                                  # a Scenario is checked, once
     assert len(checks) == 2
