@@ -609,10 +609,11 @@ class Serving:
             stop_server(p)
 
 
-def start_serving(label: str, tree: Path, procs: int, tmp: Path) -> Serving:
+def start_serving(label: str, tree: Path, procs: int, tmp: Path, pool: int | None = None) -> Serving:
     """``procs`` ``panel serve`` processes of ``tree``'s app with the classroom options on 127.0.0.1
-    (a pool of pages built ahead where ``tree`` has one), behind HAProxy when ``procs`` > 1."""
-    from app.serve import backend_args, pool_env, proxy_config, wait_ready
+    (a pool of ``pool`` pages built ahead, default ``app.serve.DEFAULT_POOL``, where ``tree`` has one), behind
+    HAProxy when ``procs`` > 1."""
+    from app.serve import DEFAULT_POOL, backend_args, pool_env, proxy_config, wait_ready
 
     port = free_port()
     env = classroom_env(os.environ)
@@ -623,7 +624,8 @@ def start_serving(label: str, tree: Path, procs: int, tmp: Path) -> Serving:
             args = backend_args("127.0.0.1", port, b)
             args[0] = str(tree / "app" / "main.py")
             servers.append(subprocess.Popen([sys.executable, "-m", "panel", "serve", *args], cwd=tree,
-                                            env={**pool_env(env, b), "PYTHONPATH": str(tree)},
+                                            env={**pool_env(env, b, DEFAULT_POOL if pool is None else pool),
+                                                 "PYTHONPATH": str(tree)},
                                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT))
         wait_ready(backends, servers, STARTUP_TIMEOUT)
         proxy = None
@@ -695,7 +697,7 @@ async def arrive(serving: Serving, arrival: str, n: int, spread: float, inside: 
     for task in tasks:
         task.cancel()
     await asyncio.gather(*tasks, return_exceptions=True)
-    await wait_quiet(serving)
+    await wait_quiet(serving, limit=180.0)           # the pool built again
     return Arrival(serving.label, arrival, students, in_class, serving.cpu() - cpu0, (t0, t1))
 
 
@@ -727,18 +729,19 @@ def class_report(rows: list[Arrival]) -> None:
               f"{r.cpu / before.cpu:.2f} x")
 
 
-def run_class(before: Path | None, procs: Sequence[int]) -> None:
+def run_class(before: Path | None, procs: Sequence[int], pool: int | None = None) -> None:
     """Every arrival against each configuration: the code of ``before`` (if given) and this tree,
-    for each number of processes; the configurations take turns, so that both see the same machine."""
+    for each number of processes; the configurations take turns, so that both see the same machine; ``pool``
+    pages built ahead per process (default ``app.serve.DEFAULT_POOL``)."""
     rows: list[Arrival] = []
     trees = [("before", before)] * (before is not None) + [("after", ROOT)]
     with tempfile.TemporaryDirectory(prefix="bench-class-") as tmp:
         for n_procs in procs:
             for name, tree in trees:
                 label = f"{name}, {n_procs} proc" + "s" * (n_procs > 1)
-                serving = start_serving(label, tree, n_procs, Path(tmp))
+                serving = start_serving(label, tree, n_procs, Path(tmp), pool)
                 try:
-                    asyncio.run(wait_quiet(serving, limit=120.0))
+                    asyncio.run(wait_quiet(serving, limit=120.0 + 5.0 * (pool or 0)))   # the pool filled
                     for arrival, n, spread in ARRIVALS:
                         rows.append(asyncio.run(arrive(serving, arrival, n, spread, IN_CLASS if n > 1 else 0)))
                         print(f"  {label}, {arrival}: p95 {quantile(rows[-1].opens(), 0.95):.2f} s", flush=True)
@@ -903,6 +906,8 @@ def main() -> None:
                         help="more options for panel serve, to compare (e.g. \"--num-procs 2\")")
     parser.add_argument("--phases", action="store_true",
                         help="the phases above (update latency, memory, Chromium) instead of the arrivals")
+    parser.add_argument("--pool", type=int, default=None,
+                        help="arrivals: pages each process keeps built ahead (default: app.serve.DEFAULT_POOL)")
     parser.add_argument("--procs", type=int, nargs="*", default=[1, 2],
                         help="arrivals: numbers of processes (more than one: behind HAProxy)")
     parser.add_argument("--before", type=Path, default=None,
@@ -928,7 +933,7 @@ def main() -> None:
         soak(args.soak, args.at_once, args.seconds, args.period, extra)
         return
     if not args.phases:
-        run_class(args.before, args.procs)
+        run_class(args.before, args.procs, args.pool)
         return
     port = free_port()
     base = f"http://127.0.0.1:{port}"
