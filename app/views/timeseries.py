@@ -28,6 +28,12 @@ def padded(a: np.ndarray, n: int) -> np.ndarray:
     return out
 
 
+
+def beside_line(label, at: float | None, T_end: float) -> None:
+    """Put ``label`` right of its vertical line at ``at``, or left of it when the line is late in the run,
+    so that it is never cut at the plot's edge."""
+    label.text_align, label.x_offset = ("right", -4) if at is not None and at > 0.7 * T_end else ("left", 4)
+
 class TimeSeriesView(pn.viewable.Viewer):
     """A figure over time fed from one named source; subclasses say what to plot."""
 
@@ -105,6 +111,7 @@ class TimeSeriesView(pn.viewable.Viewer):
         if at is not None:
             self.diverged.location = self.diverged_label.x = float(at)
             self.diverged_label.text = f"diverged at {at:.2f} s"
+            beside_line(self.diverged_label, at, float(result.values["T_end"]))
         self.annotate(result)
 
     def __panel__(self):
@@ -202,11 +209,9 @@ class OutputsView(TimeSeriesView):
         arrival = sim.ref.arrival
         if t_r is not None:
             self.t_r.location = self.t_r_label.x = float(t_r)
-        # each label right of its line, unless the line is late in the run (then left of it), so that
-        # neither is cut at the plot's edge; they stand at different heights, on boxes over the lines
-        late = 0.7 * float(result.values["T_end"])
+        # the labels stand at different heights, on boxes over the lines
         for label, at in ((self.t_r_label, t_r), (self.arrival_label, arrival)):
-            label.text_align, label.x_offset = ("right", -4) if at is not None and at > late else ("left", 4)
+            beside_line(label, at, float(result.values["T_end"]))
         self.arrival.location = self.arrival_label.x = arrival
         self.arrival_label.text = f"arrival {arrival:.1f} s"
         self.arrival.visible = self.arrival_label.visible = True
