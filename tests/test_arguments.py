@@ -19,7 +19,9 @@ def test_require_accepts_a_value_of_the_kind_or_of_one_of_the_kinds():
     (None, RigidBody, "body must be a RigidBody, got NoneType None"),
     ("abc", (Scenario, FrozenScenario), "body must be a Scenario or FrozenScenario, got str 'abc'"),
     (3, (float, str, list), "body must be a float or str or list, got int 3"),
-    ({"Tf": 6.0}, Scenario, "body must be a Scenario, got dict {'Tf': 6.0}")])
+    ({"Tf": 6.0}, Scenario, "body must be a Scenario, got dict {'Tf': 6.0}"),
+    ("2", (int, float), "body must be an int or float, got str '2'"),
+    (2, (Exception,), "body must be an Exception, got int 2")])
 def test_require_raises_a_type_error_naming_the_argument_the_kinds_and_the_value(value, kind, message):
     with pytest.raises(TypeError) as err:
         require("body", value, kind)
