@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from ftc_core import Scenario, classify, nominal_limits, scenario_min_transfer_time
-from ftc_core.examples import FIG6_SCENARIO
+from ftc_core.examples import FIG5_TARGETS, FIG6_SCENARIO, PAPER_REGION
 from ftc_core.flatness import nominal_inputs
 from ftc_core.simulation import scenario_reference
 
@@ -43,7 +43,18 @@ def test_fig6_fault_is_dynamically_severe():
 
 def test_the_figures_and_the_presets_use_the_one_set_up():
     from app.presets import PRESETS
-    from ftc_core.figures import replanning
+    from ftc_core.figures import regions, replanning
 
     assert replanning.FIG6_SCENARIO is FIG6_SCENARIO
+    assert regions.PAPER_REGION is PAPER_REGION and regions.FIG5_TARGETS is FIG5_TARGETS
     assert PRESETS["figs_6_7"].values == dict(FIG6_SCENARIO, replan=True)
+
+
+def test_paper_region_is_the_set_up_of_figs_4_5_and_its_targets_have_the_classes_the_paper_describes():
+    # Fig. 5: one target reachable only in 6 s < Tf < 9 s, one not within T_f,max = 15 s
+    s = Scenario(**PAPER_REGION)
+    s.validate()
+    assert (s.S1, s.S2, s.eps1, s.eps2, s.F1_start, s.F2_start, s.Tf, s.Tf_max) == (1.0, 0.6, 0.0, 0.0, 1.0, 2.0, 6.0, 15.0)
+    (dyn, sev) = (float(scenario_min_transfer_time(s, *p)) for p in FIG5_TARGETS)
+    assert 6.0 < dyn < 9.0 and sev > 15.0
+    assert dyn == pytest.approx(7.5, abs=0.05) and sev == pytest.approx(18.4, abs=0.05)

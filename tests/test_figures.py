@@ -34,12 +34,3 @@ def test_drawing_functions_use_given_axes():
     with pytest.raises(ValueError, match="3 axes"):
         fig_outputs(sim, ax=axes[:2])
     assert fig_outputs(sim, ax=Figure().subplots(3, 1)) is not fig
-
-
-def test_fig5_targets_have_the_classes_the_paper_describes():
-    # Fig. 5: one target reachable only in 6 s < Tf < 9 s, one not within 15 s
-    from ftc_core import scenario_min_transfer_time
-    from ftc_core.figures.regions import FIG5_TARGETS, PAPER_REGION
-    s = Scenario(**PAPER_REGION)
-    (dyn, sev) = (float(scenario_min_transfer_time(s, *p)) for p in FIG5_TARGETS)
-    assert 6.0 < dyn < 9.0 and sev > 15.0

@@ -8,16 +8,11 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from ..classification import FAULT_CLASSES, class_of
+from ..examples import FIG5_TARGETS, PAPER_REGION
 from ..regions import scenario_min_transfer_time
 from ..scenario import Scenario
 from .style import axes_for, styled
 
-# Figs. 4-5 of the paper: u1 in [-1, 1], u2 in [-0.6, 0.6] (no margins), start (1, 2),
-# T_f,des = 6 s, T_f,max = 15 s
-PAPER_REGION = dict(F1_start=1.0, F2_start=2.0, S1=1.0, S2=0.6, eps1=0.0, eps2=0.0, fa1=0.0, fa2=0.0,
-                    Tf=6.0, Tf_max=15.0)
-# the two targets of Fig. 5: T_min = 7.5 s (between 6 and 9 s) and T_min = 18.4 s (> 15 s)
-FIG5_TARGETS = ((1.0, 3.5), (1.2, 5.6))
 CLASS_COLORS = {"accommodable": "#1a9850", "dynamically severe": "#f59e0b", "severe": "#d7301f"}
 DES = dict(color="#08306b", linestyle="solid")
 MAX = dict(color="#7f0000", linestyle="dashed")
