@@ -263,6 +263,7 @@ log = logging.getLogger(__name__)
 PULL_GRACE = 0.5        # s a build waits for the page before it to fetch its document
 POOL_HEADER = "X-Ftc-Pool"
 POOL_IDLE = 2.0         # s without a page request before a pooled page is built
+UPDATES_QUIET = 0.1     # s without a student's update (a job, then its publication on the loop) before one is built
 POOL_TIMEOUT = 600.0    # s a page built ahead may wait behind the students' pages
 POOL_MARGIN = 60.0      # s of a pooled page's token lifetime kept for the student to connect
 
@@ -281,6 +282,7 @@ class _Pages:
 
     def __init__(self) -> None:
         self.lock = asyncio.Lock()                      # FIFO: waiters are woken in arrival order
+        self.sending = asyncio.Lock()                   # the replies made ahead, one at a time
         self.pulled: dict[str, asyncio.Event] = {}
         self.pool: deque[_Ready] = deque()
         self.size = 0
@@ -290,6 +292,7 @@ class _Pages:
         self.refilling = False
         self.ahead = None                               # the session of the page being built ahead
         self.lifetime = 300.0                           # s, Bokeh's default token expiration
+        self.updates_quiet: t.Callable[[], float] = lambda: float("inf")   # s since the students' latest update
 
     def take(self) -> _Ready | None:
         """The oldest pooled page still within its token's lifetime (older ones are dropped)."""
@@ -301,7 +304,8 @@ class _Pages:
         return None
 
     async def refill(self) -> None:
-        """Build pages ahead, one at a time, whenever no page has been asked for in POOL_IDLE s."""
+        """Build pages ahead, one at a time, whenever no page has been asked for in POOL_IDLE s
+        and no student's update has run in UPDATES_QUIET s (a build would slow it)."""
         from tornado.httpclient import AsyncHTTPClient
 
         if self.refilling:
@@ -311,7 +315,7 @@ class _Pages:
         try:
             while len(self.pool) < self.size:
                 quiet = time.monotonic() - self.last_request
-                if quiet < POOL_IDLE or self.lock.locked():
+                if quiet < POOL_IDLE or self.lock.locked() or self.updates_quiet() < UPDATES_QUIET:
                     await asyncio.sleep(max(POOL_IDLE - quiet, 0.05))
                     continue
                 for ready in [r for r in self.pool if time.monotonic() - r.built > self.lifetime - POOL_MARGIN]:
@@ -328,6 +332,72 @@ class _Pages:
         finally:
             client.close()
             self.refilling = False
+
+
+# -- Bokeh's PULL-DOC-REPLY: a pooled page's reply serialised ahead (its student's open, on the loop) --
+# A page built ahead waits untouched in the pool, yet its student's PULL-DOC serialised it on the
+# event loop (``pull_doc_reply.create``: ``Document.to_json``, then its JSON text in ``Message.send``),
+# 80-120 ms a page; thirty students arriving together pulled one after another before any reply was
+# sent, and the students already in waited meanwhile. The reply is made in the build thread instead,
+# once the page's HTML is made (which rewrites its style sheets), its header's ``reqid`` set when
+# the pull comes; any change of the document since (its change callbacks) makes Bokeh's own pull
+# serialise it again.
+
+class _Changes:
+    """A document change callback that counts the changes."""
+
+    def __init__(self) -> None:
+        self.count = 0
+
+    def __call__(self, event) -> None:
+        self.count += 1
+
+
+@dataclass
+class _PullAhead:
+    """A document's PULL-DOC-REPLY made ahead: valid while ``changes`` counts none."""
+
+    reply: object
+    changes: _Changes
+
+
+_pulls_ahead: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def serialise_ahead(doc: Document) -> None:
+    """Make ``doc``'s PULL-DOC-REPLY and its JSON text now (in the build thread), for
+    :func:`reply_made_ahead`."""
+    from bokeh.protocol.messages.pull_doc_reply import pull_doc_reply
+
+    changes = _Changes()
+    doc.on_change(changes)
+    with handing_over_sooner():
+        reply = pull_doc_reply.create(None, doc)
+        reply.content_json                              # noqa: B018  (worked out now, kept by the message)
+    _pulls_ahead[doc] = _PullAhead(reply, changes)
+
+
+def reply_made_ahead(doc: Document, request_id: str, turns: asyncio.Lock):
+    """The reply to a PULL-DOC of ``doc`` with id ``request_id`` made by :func:`serialise_ahead`,
+    if the document is unchanged since (used once), else None; it is sent when it holds ``turns``
+    (FIFO): one reply after the other, in the order of the pulls, instead of all of them a buffer
+    at a time each (a page's reply is some 80 websocket messages)."""
+    ahead = _pulls_ahead.pop(doc, None)
+    if ahead is None:
+        return None
+    doc.remove_on_change(ahead.changes)
+    if ahead.changes.count:
+        return None
+    reply = ahead.reply
+    reply.header["reqid"] = request_id
+    send = reply.send
+
+    async def send_in_turn(conn) -> int:
+        async with turns:
+            return await send(conn)
+
+    reply.send = send_in_turn
+    return reply
 
 
 PAGES = _Pages()
@@ -382,15 +452,19 @@ def _build_off_the_loop(application_class) -> None:
     application_class.initialize_document = initialize_document
 
 
-def serve_pages_in_order(pool: int = 0, url: str = "") -> None:
+def serve_pages_in_order(pool: int = 0, url: str = "",
+                         updates_quiet: t.Callable[[], float] | None = None) -> None:
     """Build the pages of this process in arrival order, each sent before the next build starts;
     with ``pool`` > 0, also keep that many pages built ahead (fetched from ``url``, this server's
-    page) for requests without a query. Idempotent; a no-op outside ``panel serve``."""
+    page) for requests without a query, while ``updates_quiet()`` (seconds since the students'
+    latest update) is at least UPDATES_QUIET. Idempotent; a no-op outside ``panel serve``."""
     from bokeh.server.session import ServerSession
     from panel.io.application import Application
     from panel.io.server import DocHandler, bind_request_user
     from tornado.ioloop import IOLoop
 
+    if updates_quiet is not None:
+        PAGES.updates_quiet = updates_quiet
     if pool and not PAGES.size:
         PAGES.size, PAGES.url = pool, url
         IOLoop.current().add_callback(PAGES.refill)
@@ -426,6 +500,7 @@ def serve_pages_in_order(pool: int = 0, url: str = "") -> None:
             if internal:
                 PAGES.lifetime = self.application.session_token_expiration
                 session.block_expiration()              # Bokeh drops a session unused for 15 s
+                await asyncio.get_running_loop().run_in_executor(BUILDER, serialise_ahead, session.document)
                 PAGES.ahead = session
                 return
             pulled = PAGES.pulled.setdefault(session.id, asyncio.Event())
@@ -440,7 +515,9 @@ def serve_pages_in_order(pool: int = 0, url: str = "") -> None:
             IOLoop.current().add_callback(PAGES.refill)
 
     async def pull_and_tell(cls, message, connection):
-        reply = await pull(cls, message, connection)
+        reply = reply_made_ahead(connection.session.document, message.header["msgid"], PAGES.sending)
+        if reply is None:
+            reply = await pull(cls, message, connection)
         if (event := PAGES.pulled.get(connection.session.id)) is not None:
             event.set()
         return reply

@@ -12,6 +12,7 @@ from __future__ import annotations
 import logging
 import os
 import threading
+import time
 from collections.abc import Callable, Hashable
 from dataclasses import dataclass
 from typing import Any
@@ -77,6 +78,7 @@ class FairPool:
         self._ticks = 0
         self._busy: set[Hashable] = set()               # sessions with a job running
         self._threads: list[threading.Thread] = []
+        self._last_end = -float("inf")                  # time.monotonic() when the latest job ended
 
     def submit(self, job: Job) -> None:
         """Queue ``job`` behind its session's earlier ones."""
@@ -90,6 +92,13 @@ class FairPool:
                 for t in self._threads:
                     t.start()
             self._cond.notify_all()
+
+    def quiet_for(self) -> float:
+        """Seconds since the latest job ended; 0 while one runs or waits (the sessions' updates)."""
+        with self._cond:
+            if self._waiting or self._busy:
+                return 0.0
+            return time.monotonic() - self._last_end
 
     def _serve(self, heavy: bool) -> None:
         if heavy and hasattr(os, "setpriority"):
@@ -107,6 +116,7 @@ class FairPool:
                 log.exception("a job of the worker pool failed")
             finally:
                 with self._cond:
+                    self._last_end = time.monotonic()
                     self._busy.discard(job.session)
                     if job.session not in self._waiting:
                         self._turn.pop(job.session, None)

@@ -130,10 +130,13 @@ def pool_env(environ: Mapping[str, str], port: int, size: int = DEFAULT_POOL) ->
 
 def arrange_pages(environ: Mapping[str, str] = os.environ) -> None:
     """In a serving process: build pages in arrival order, and keep the pool that
-    :func:`pool_env` asked for (none without it)."""
+    :func:`pool_env` asked for (none without it), built while the students' updates leave the
+    worker pool quiet."""
     from .compat import serve_pages_in_order
+    from .jobs import WORKERS
 
-    serve_pages_in_order(pool=int(environ.get("FTC_POOL", "0") or 0), url=environ.get("FTC_POOL_URL", ""))
+    serve_pages_in_order(pool=int(environ.get("FTC_POOL", "0") or 0), url=environ.get("FTC_POOL_URL", ""),
+                         updates_quiet=WORKERS.quiet_for)
 
 
 def backend_args(host: str, port: int, backend_port: int) -> list[str]:

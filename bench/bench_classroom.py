@@ -585,7 +585,7 @@ def report(phases: list[Phase]) -> None:
 ARRIVALS = (("1 student", 1, 0.0), ("30 over 30 s", 30, 30.0), ("30 at once", 30, 0.0))
 IN_CLASS = 5                     # students already in, moving their sliders while the others arrive
 IN_CLASS_PERIOD = 1.0            # s between an in-class student's slider moves
-POOL_REFILL = 10.0               # s between the in-class students' arrival and the class's
+POOL_REFILL = 20.0               # s between the in-class students' arrival and the class's
 QUIET_AFTER = 3.0                # s before the server's idleness is checked
 QUIET_CPU = 0.05                 # server CPU [s] per second below which the server is idle
 CLASS_OPEN_TIMEOUT = 600.0       # one page open while a class arrives (a busy shared machine)

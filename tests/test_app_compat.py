@@ -424,3 +424,133 @@ def test_a_build_hands_the_interpreter_over_sooner_and_only_while_it_runs():
     assert sys.getswitchinterval() == idle
     assert "with handing_over_sooner():" in inspect.getsource(__import__("app.compat", fromlist=["x"])
                                                              ._build_off_the_loop)
+
+
+# -- a pooled page's PULL-DOC-REPLY made ahead, sent in turn (app.compat) -------------------------------
+
+def small_document() -> Document:
+    import numpy as np
+    from bokeh.models import ColumnDataSource
+    from bokeh.plotting import figure
+
+    doc, plot = Document(), figure(title="ahead")
+    plot.line("x", "y", source=ColumnDataSource({"x": np.arange(50.0), "y": np.arange(50.0) ** 2}))
+    doc.add_root(plot)
+    return doc
+
+
+def sent_form(reply) -> tuple[str, list[bytes]]:
+    """A reply's content as sent, its buffers' ids replaced by their order, and its buffers' bytes."""
+    text = reply.content_json
+    for k, buffer in enumerate(reply.buffers):
+        text = text.replace(f'"{buffer.id}"', f'"buffer-{k}"')
+    return text, [bytes(b.to_bytes()) for b in reply.buffers]
+
+
+def test_bokeh_makes_a_pull_reply_from_the_document_and_sends_its_cached_json_text():
+    from bokeh.protocol.message import Message
+    from bokeh.protocol.messages.pull_doc_reply import pull_doc_reply
+    from bokeh.server.views.ws import WSHandler
+
+    assert list(inspect.signature(pull_doc_reply.create).parameters)[:2] == ["request_id", "document"]
+    reply = pull_doc_reply.create("r1", small_document())
+    assert reply.header["reqid"] == "r1" and reply._header_json is None      # the header's text made when sent
+    assert reply.content_json is reply.content_json                           # worked out once, then kept
+    assert "self.content_json" in inspect.getsource(Message.send)
+    assert "await message.send(self)" in inspect.getsource(WSHandler.send_message)
+    assert "self.header_json" in inspect.getsource(Message.send)
+
+
+def test_a_pooled_pages_pull_uses_the_reply_made_ahead_equal_to_a_fresh_one_and_only_once():
+    import asyncio
+
+    from bokeh.protocol.messages.pull_doc_reply import pull_doc_reply
+
+    from app.compat import reply_made_ahead, serialise_ahead
+
+    doc = small_document()
+    serialise_ahead(doc)
+    reply = reply_made_ahead(doc, "pull-1", asyncio.Lock())
+    assert reply is not None and reply.header["reqid"] == "pull-1"
+    assert sent_form(reply) == sent_form(pull_doc_reply.create("pull-1", doc))
+    assert reply_made_ahead(doc, "pull-2", asyncio.Lock()) is None           # a second pull serialises again
+    assert not doc.callbacks.change_callbacks()                               # nothing left on the document
+
+
+def test_a_reply_made_ahead_is_dropped_once_the_document_changed():
+    import asyncio
+
+    from app.compat import reply_made_ahead, serialise_ahead
+
+    doc = small_document()
+    serialise_ahead(doc)
+    doc.roots[0].title.text = "changed since"
+    assert reply_made_ahead(doc, "pull-1", asyncio.Lock()) is None
+    assert not doc.callbacks.change_callbacks()
+
+
+class Socket:
+    """Stands for a WSHandler in ``Message.send``: records what it is sent, a loop turn a message."""
+
+    def __init__(self, name: str, sent: list[str]) -> None:
+        from tornado.locks import Lock
+
+        self.name, self.sent, self.write_lock = name, sent, Lock()
+
+    async def write_message(self, message, binary: bool = False, locked: bool = True) -> None:
+        import asyncio
+
+        self.sent.append(self.name)
+        await asyncio.sleep(0)
+
+
+def test_replies_made_ahead_are_sent_one_after_the_other_in_the_order_of_the_pulls():
+    import asyncio
+
+    from app.compat import reply_made_ahead, serialise_ahead
+
+    async def pull_three() -> list[str]:
+        sent: list[str] = []
+        turns, docs = asyncio.Lock(), [small_document() for _ in range(3)]
+        for doc in docs:
+            serialise_ahead(doc)
+        replies = [reply_made_ahead(doc, f"pull-{k}", turns) for k, doc in enumerate(docs)]
+        await asyncio.gather(*(r.send(Socket(str(k), sent)) for k, r in enumerate(replies)))
+        return sent
+
+    sent = asyncio.run(pull_three())
+    assert len(sent) > 3 * 3                                  # header, metadata, content and buffers each
+    assert sent == sorted(sent)                               # all of the first page's, then the second's, ...
+
+
+def test_the_pool_builds_no_page_while_a_students_update_is_pending_and_does_once_they_are_quiet(monkeypatch):
+    import asyncio
+
+    from tornado.httpclient import AsyncHTTPClient
+
+    from app.compat import POOL_IDLE, UPDATES_QUIET, _Pages
+
+    fetched: list[str] = []
+
+    class Refused:
+        code, reason, body = 503, "refused by the test", b""
+
+    async def fetch(self, url, **kwargs):
+        fetched.append(url)
+        return Refused()                                      # the pool stops on a failed build
+
+    monkeypatch.setattr(AsyncHTTPClient, "fetch", fetch)
+    pages, quiet = _Pages(), [0.0]
+    pages.size, pages.url, pages.last_request = 1, "http://127.0.0.1:9/main", -2 * POOL_IDLE
+    pages.updates_quiet = lambda: quiet[0]
+
+    async def run() -> None:
+        refill = asyncio.ensure_future(pages.refill())
+        for _ in range(10):                                   # an update pending all along: no build
+            await asyncio.sleep(0.06)
+        assert fetched == [] and not refill.done()
+        quiet[0] = UPDATES_QUIET                              # the students' updates are over: it builds
+        await asyncio.wait_for(refill, 30)
+
+    asyncio.run(run())
+    assert fetched == ["http://127.0.0.1:9/main"]
