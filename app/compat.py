@@ -381,7 +381,8 @@ def reply_made_ahead(doc: Document, request_id: str, turns: asyncio.Lock):
     """The reply to a PULL-DOC of ``doc`` with id ``request_id`` made by :func:`serialise_ahead`,
     if the document is unchanged since (used once), else None; it is sent when it holds ``turns``
     (FIFO): one reply after the other, in the order of the pulls, instead of all of them a buffer
-    at a time each (a page's reply is some 80 websocket messages)."""
+    at a time each (a page's reply is some 80 websocket messages); a slow student's reply holds
+    ``turns`` at most PULL_GRACE s."""
     ahead = _pulls_ahead.pop(doc, None)
     if ahead is None:
         return None
@@ -394,7 +395,9 @@ def reply_made_ahead(doc: Document, request_id: str, turns: asyncio.Lock):
 
     async def send_in_turn(conn) -> int:
         async with turns:
-            return await send(conn)
+            sending = asyncio.ensure_future(send(conn))
+            await asyncio.wait({sending}, timeout=PULL_GRACE)
+        return await sending
 
     reply.send = send_in_turn
     return reply

@@ -554,3 +554,28 @@ def test_the_pool_builds_no_page_while_a_students_update_is_pending_and_does_onc
 
     asyncio.run(run())
     assert fetched == ["http://127.0.0.1:9/main"]
+
+
+def test_a_slow_students_reply_made_ahead_does_not_hold_back_the_next_ones():
+    import asyncio
+
+    from app.compat import reply_made_ahead, serialise_ahead
+
+    class Stuck(Socket):
+        async def write_message(self, message, binary: bool = False, locked: bool = True) -> None:
+            self.sent.append(self.name)
+            await asyncio.Event().wait()                      # a student who never reads
+
+    async def pull_two() -> list[str]:
+        sent: list[str] = []
+        turns, docs = asyncio.Lock(), [small_document() for _ in range(2)]
+        for doc in docs:
+            serialise_ahead(doc)
+        slow, next_one = (reply_made_ahead(doc, f"pull-{k}", turns) for k, doc in enumerate(docs))
+        stuck = asyncio.ensure_future(slow.send(Stuck("slow", sent)))
+        await asyncio.wait_for(next_one.send(Socket("next", sent)), 30)
+        stuck.cancel()
+        return sent
+
+    sent = asyncio.run(pull_two())
+    assert sent[0] == "slow" and sent.count("slow") == 1 and sent.count("next") > 3
