@@ -287,6 +287,7 @@ class _Pages:
         self.pool: deque[_Ready] = deque()
         self.size = 0
         self.url = ""
+        self.host = ""                                  # the Host of the pool's requests ("": the url's)
         self.secret = secrets.token_hex(16)
         self.last_request = 0.0
         self.refilling = False
@@ -321,7 +322,8 @@ class _Pages:
                 for ready in [r for r in self.pool if time.monotonic() - r.built > self.lifetime - POOL_MARGIN]:
                     self.pool.remove(ready)
                     ready.session.unblock_expiration()
-                response = await client.fetch(self.url, headers={POOL_HEADER: self.secret}, raise_error=False,
+                headers = {POOL_HEADER: self.secret, **({"Host": self.host} if self.host else {})}
+                response = await client.fetch(self.url, headers=headers, raise_error=False,
                                               request_timeout=POOL_TIMEOUT)
                 session, self.ahead = self.ahead, None
                 if response.code != 200 or session is None:
@@ -455,12 +457,13 @@ def _build_off_the_loop(application_class) -> None:
     application_class.initialize_document = initialize_document
 
 
-def serve_pages_in_order(pool: int = 0, url: str = "",
+def serve_pages_in_order(pool: int = 0, url: str = "", host: str = "",
                          updates_quiet: t.Callable[[], float] | None = None) -> None:
     """Build the pages of this process in arrival order, each sent before the next build starts;
     with ``pool`` > 0, also keep that many pages built ahead (fetched from ``url``, this server's
-    page) for requests without a query, while ``updates_quiet()`` (seconds since the students'
-    latest update) is at least UPDATES_QUIET. Idempotent; a no-op outside ``panel serve``."""
+    page, with the ``Host`` header ``host`` if given) for requests without a query, while
+    ``updates_quiet()`` (seconds since the students' latest update) is at least UPDATES_QUIET.
+    Idempotent; a no-op outside ``panel serve``."""
     from bokeh.server.session import ServerSession
     from panel.io.application import Application
     from panel.io.server import DocHandler, bind_request_user
@@ -469,7 +472,7 @@ def serve_pages_in_order(pool: int = 0, url: str = "",
     if updates_quiet is not None:
         PAGES.updates_quiet = updates_quiet
     if pool and not PAGES.size:
-        PAGES.size, PAGES.url = pool, url
+        PAGES.size, PAGES.url, PAGES.host = pool, url, host
         IOLoop.current().add_callback(PAGES.refill)
     if getattr(DocHandler, "_ftc_in_order", False):
         return
@@ -503,7 +506,10 @@ def serve_pages_in_order(pool: int = 0, url: str = "",
             if internal:
                 PAGES.lifetime = self.application.session_token_expiration
                 session.block_expiration()              # Bokeh drops a session unused for 15 s
-                await asyncio.get_running_loop().run_in_executor(BUILDER, serialise_ahead, session.document)
+                try:
+                    await asyncio.get_running_loop().run_in_executor(BUILDER, serialise_ahead, session.document)
+                except Exception:                       # its student's pull serialises it, as without a pool
+                    log.exception("serialising a page built ahead failed")
                 PAGES.ahead = session
                 return
             pulled = PAGES.pulled.setdefault(session.id, asyncio.Event())
@@ -518,7 +524,11 @@ def serve_pages_in_order(pool: int = 0, url: str = "",
             IOLoop.current().add_callback(PAGES.refill)
 
     async def pull_and_tell(cls, message, connection):
-        reply = reply_made_ahead(connection.session.document, message.header["msgid"], PAGES.sending)
+        try:
+            reply = reply_made_ahead(connection.session.document, message.header["msgid"], PAGES.sending)
+        except Exception:                               # Bokeh's own pull then serialises the document
+            log.exception("the reply made ahead could not be used")
+            reply = None
         if reply is None:
             reply = await pull(cls, message, connection)
         if (event := PAGES.pulled.get(connection.session.id)) is not None:

@@ -122,10 +122,13 @@ def port_number(text: str) -> int:
     return port
 
 
-def pool_env(environ: Mapping[str, str], port: int, size: int = DEFAULT_POOL) -> dict[str, str]:
+def pool_env(environ: Mapping[str, str], port: int, size: int = DEFAULT_POOL,
+             public_port: int | None = None) -> dict[str, str]:
     """``environ`` telling the process serving on 127.0.0.1:``port`` to keep ``size`` pages
-    built ahead (read by :func:`arrange_pages`)."""
-    return {**environ, "FTC_POOL": str(size), "FTC_POOL_URL": f"http://127.0.0.1:{port}/main"}
+    built ahead (read by :func:`arrange_pages`), asked for as from 127.0.0.1:``public_port``
+    (the proxy's port, which a process behind it answers, :mod:`app.guard`; default ``port``)."""
+    return {**environ, "FTC_POOL": str(size), "FTC_POOL_URL": f"http://127.0.0.1:{port}/main",
+            "FTC_POOL_HOST": f"127.0.0.1:{public_port or port}"}
 
 
 def arrange_pages(environ: Mapping[str, str] = os.environ) -> None:
@@ -136,7 +139,7 @@ def arrange_pages(environ: Mapping[str, str] = os.environ) -> None:
     from .jobs import WORKERS
 
     serve_pages_in_order(pool=int(environ.get("FTC_POOL", "0") or 0), url=environ.get("FTC_POOL_URL", ""),
-                         updates_quiet=WORKERS.quiet_for)
+                         host=environ.get("FTC_POOL_HOST", ""), updates_quiet=WORKERS.quiet_for)
 
 
 def backend_args(host: str, port: int, backend_port: int) -> list[str]:
@@ -229,7 +232,7 @@ def serve_behind_proxy(host: str, port: int, procs: int, pool: int = DEFAULT_POO
         signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
         for b in backends:
             children.append(subprocess.Popen([sys.executable, "-m", "panel", "serve", *backend_args(host, port, b)],
-                                             env=pool_env(env, b, pool)))
+                                             env=pool_env(env, b, pool, public_port=port)))
         wait_ready(backends, children)
         config = Path(tmp) / "haproxy.cfg"
         config.write_text(proxy_config(port, backends, address))

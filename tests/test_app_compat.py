@@ -536,12 +536,13 @@ def test_the_pool_builds_no_page_while_a_students_update_is_pending_and_does_onc
         code, reason, body = 503, "refused by the test", b""
 
     async def fetch(self, url, **kwargs):
-        fetched.append(url)
+        fetched.append((url, kwargs["headers"].get("Host")))
         return Refused()                                      # the pool stops on a failed build
 
     monkeypatch.setattr(AsyncHTTPClient, "fetch", fetch)
     pages, quiet = _Pages(), [0.0]
     pages.size, pages.url, pages.last_request = 1, "http://127.0.0.1:9/main", -2 * POOL_IDLE
+    pages.host = "127.0.0.1:5006"                             # the proxy's, behind HAProxy
     pages.updates_quiet = lambda: quiet[0]
 
     async def run() -> None:
@@ -553,7 +554,7 @@ def test_the_pool_builds_no_page_while_a_students_update_is_pending_and_does_onc
         await asyncio.wait_for(refill, 30)
 
     asyncio.run(run())
-    assert fetched == ["http://127.0.0.1:9/main"]
+    assert fetched == [("http://127.0.0.1:9/main", "127.0.0.1:5006")]
 
 
 def test_a_slow_students_reply_made_ahead_does_not_hold_back_the_next_ones():

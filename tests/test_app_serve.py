@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import threading
 
-from app import compat, serve
+from app import serve
 from app.jobs import FairPool, Job
 
 
@@ -28,10 +28,16 @@ def test_the_worker_pool_is_quiet_only_once_no_job_waits_or_runs():
     assert 0.0 < pool.quiet_for() < float("inf")
 
 
-def test_a_serving_process_builds_ahead_only_while_the_students_updates_are_quiet(monkeypatch):
-    from app.jobs import WORKERS
+def test_a_process_behind_the_proxy_answers_its_pools_requests():
+    """Its pool asks for pages as from the proxy's address: the process answers only the hosts of
+    its students' URL (app/guard.py), and refused the backend's own address, so no page was built
+    ahead with ``--procs`` > 1."""
+    from app.guard import host_refusal
 
-    seen = {}
-    monkeypatch.setattr(compat, "serve_pages_in_order", lambda **kwargs: seen.update(kwargs))
-    serve.arrange_pages({"FTC_POOL": "4", "FTC_POOL_URL": "http://127.0.0.1:5006/main"})
-    assert seen == {"pool": 4, "url": "http://127.0.0.1:5006/main", "updates_quiet": WORKERS.quiet_for}
+    args = serve.backend_args("192.168.1.20", 5006, 40001)
+    origins = [a.split("=", 1)[1] for a in args if a.startswith("--allow-websocket-origin=")]
+    env = serve.pool_env({}, 40001, 3, public_port=5006)
+    assert env["FTC_POOL_URL"] == "http://127.0.0.1:40001/main"
+    assert host_refusal(env["FTC_POOL_HOST"], origins) is None
+    assert host_refusal("127.0.0.1:40001", origins) is not None              # the backend's own address
+    assert serve.pool_env({}, 5006, 3)["FTC_POOL_HOST"] == "127.0.0.1:5006"  # one process: its own port

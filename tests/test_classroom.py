@@ -158,6 +158,8 @@ def test_haproxy_accepts_the_config(tmp_path):
 
 
 def test_pool_env_is_read_by_the_serving_process(monkeypatch):
+    from app.jobs import WORKERS
+
     env = serve.pool_env({"PATH": "/bin"}, 40001, 4)
     assert env["PATH"] == "/bin" and env["FTC_POOL"] == "4"
     assert env["FTC_POOL_URL"] == "http://127.0.0.1:40001/main"
@@ -165,7 +167,9 @@ def test_pool_env_is_read_by_the_serving_process(monkeypatch):
     monkeypatch.setattr("app.compat.serve_pages_in_order", lambda **kw: calls.append(kw))
     serve.arrange_pages(env)
     serve.arrange_pages({})
-    assert calls == [{"pool": 4, "url": "http://127.0.0.1:40001/main"}, {"pool": 0, "url": ""}]
+    quiet = WORKERS.quiet_for                              # built ahead while the students' updates are quiet
+    assert calls == [{"pool": 4, "url": "http://127.0.0.1:40001/main", "host": "127.0.0.1:40001", "updates_quiet": quiet},
+                     {"pool": 0, "url": "", "host": "", "updates_quiet": quiet}]
 
 
 def test_main_with_procs_serves_behind_the_proxy(monkeypatch, capsys):

@@ -14,7 +14,12 @@ from app.compat import POOL_HEADER
 from app.serve import classroom_args, classroom_env, pool_env
 from conftest import free_port, panel_serve
 from pagetools import act, click_button, press_slider, show_tab, source_column
-from test_classroom_server import TIMEOUT, first_message
+from bokeh.client.websocket import WebSocketClientConnectionWrapper
+from bokeh.protocol import Protocol
+from bokeh.protocol.receiver import Receiver
+from test_classroom_server import TIMEOUT, ProtocolPage, first_message, in_thread, walk_models
+from tornado.httpclient import HTTPRequest
+from tornado.websocket import websocket_connect
 
 pytestmark = pytest.mark.browser
 
@@ -108,3 +113,29 @@ def test_a_page_built_ahead_opens_for_its_student_and_no_other_browser(tmp_path)
         assert first_message(base, token, base, {"Cookie": other}) is None    # another browser: refused
         assert "ACK" in (first_message(base, token, base, {"Cookie": cookie}) or "closed")   # its student: served
         assert "ACK" in (first_message(base, other_token, base, {"Cookie": other}) or "closed")
+        reply, request = in_thread(pull_reply(base, token, cookie))     # its document, serialised ahead
+        assert reply.header["reqid"] == request.header["msgid"]
+        models: dict = {}
+        walk_models(reply.content["doc"], models)
+        assert any(m.get("attributes", {}).get("title") == "Fault amplitude F_a,1" for m in models.values())
+
+
+async def pull_reply(base: str, token: str, cookie: str):
+    """The PULL-DOC-REPLY to a PULL-DOC-REQ of the session of ``token``, and the request."""
+    page = ProtocolPage(base, "pooled", [])
+    page.cookie = cookie
+    request = HTTPRequest(base.replace("http", "ws", 1) + "/main/ws", headers={"Origin": base, "Cookie": cookie},
+                          request_timeout=10 * TIMEOUT)
+    page.ws = WebSocketClientConnectionWrapper(
+        await websocket_connect(request, subprotocols=["bokeh", token], max_message_size=1 << 27))
+    page.receiver = Receiver(Protocol())
+    try:
+        while (await page.next()).msgtype != "ACK":
+            pass
+        pull = Protocol().create("PULL-DOC-REQ")
+        await pull.send(page.ws)
+        while (reply := await page.next()).msgtype != "PULL-DOC-REPLY":
+            pass
+        return reply, pull
+    finally:
+        page.close()
