@@ -61,6 +61,7 @@ JS_INSTALL = """([names, textMarker]) => {
         const m = doc.get_model_by_name(name);
         if (!m) throw new Error('no model ' + name);
         m.properties.data.change.connect(() => mark(name));
+        m.patching.connect(() => mark(name));          // new values patched in place
         keys.push(name);
     }
     if (textMarker) {
@@ -161,6 +162,7 @@ JS_BURST = """([label, values]) => new Promise((resolve) => {
             requestAnimationFrame(() => resolve(performance.now() - t0));
     };
     source.properties.data.change.connect(check);
+    source.patching.connect(check);
     setTimeout(() => resolve(-1), 20000);
     for (const v of values) { slider.value = v; slider.value_throttled = v; }
 })"""

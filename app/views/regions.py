@@ -14,6 +14,7 @@ from ..compute import RegionMap, Result
 from ..state import DashboardState
 from ..style import (CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, INFEASIBLE, NEUTRAL, add_hover, explained,
                        legend_glyph, make_figure, style_legend)
+from .sources import replace_data
 
 # T_f ... T_f,max: hues apart from the class colours, visible on light and dark backgrounds
 LEVEL_PALETTE = ("#2c7fb8", "#7b61ff", "#b15fc9", "#e377c2")
@@ -187,15 +188,16 @@ class RegionsView(pn.viewable.Viewer):
         self.shading.data = {"image": [shade], "x": [F1[0]], "y": [F2[0]],
                              "dw": [F1[-1] - F1[0]], "dh": [F2[-1] - F2[0]]}
         lines = level_lines(F1, F2, region.T_min, region.levels)
-        self.contours.data = lines
+        # the legend lists these sources' renderers: sent in place, or not at all if unchanged, it is not rebuilt
+        replace_data(self.contours, lines, legend_columns=("label",))
         target = (v["F1_target"], v["F2_target"])
         # away from the start, the target and the target's class label (above or below it)
         above = (target[0], target[1] + (-0.1 if target[1] > F2[0] + 0.85 * (F2[-1] - F2[0]) else 0.1) * (F2[-1] - F2[0]))
         self.level_text.data = level_labels(lines, [(v["F1_start"], v["F2_start"]), target, above],
                                             (F1[0], F2[0]), (F1[-1] - F1[0], F2[-1] - F2[0]))
         free = level_lines(F1, F2, region.T_min_fault_free, region.levels[:1])
-        self.fault_free.data = {"xs": free["xs"], "ys": free["ys"]}
-        self.start.data = {"x": [v["F1_start"]], "y": [v["F2_start"]]}
+        replace_data(self.fault_free, {"xs": free["xs"], "ys": free["ys"]})
+        replace_data(self.start, {"x": [v["F1_start"]], "y": [v["F2_start"]]})
         cls = c.fault_class if c.plan_feasible else INFEASIBLE
         self.target.data = {"x": [v["F1_target"]], "y": [v["F2_target"]], "color": [CLASS_COLORS[cls]],
                             "marker": [CLASS_MARKERS[cls]], "label": [cls]}

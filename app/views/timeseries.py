@@ -17,6 +17,7 @@ from ..state import DashboardState
 from ..style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, add_hover, explained, legend_glyph,
                        make_figure, style_legend, update_range)
 from ..words import comparison_words
+from .sources import replace_data
 
 DIVERGED_COLOR = "#a50026"
 
@@ -103,7 +104,7 @@ class TimeSeriesView(pn.viewable.Viewer):
         if self.shows(result):
             t, cols = minmax_decimate(result.sim.t, self.series(result))
             # float32 halves what goes over the websocket; plenty for pixels and tooltips
-            self.source.data = {k: np.asarray(v, dtype=np.float32) for k, v in {"t": t, **cols}.items()}
+            replace_data(self.source, {k: np.asarray(v, dtype=np.float32) for k, v in {"t": t, **cols}.items()})
         elif len(self.source.data["t"]):
             self.source.data = {k: np.array([], dtype=np.float32) for k in self.source.data}
         at = result.sim.diverged_at if self.shows(result) else None
@@ -137,8 +138,8 @@ def _show_limits(limits: ColumnDataSource, figure, v: dict, *curves: np.ndarray)
     """Move the limit lines to the run's ``S1``, ``S2`` and ``T_end``; fit the y range to them and
     to every plotted curve in ``curves`` (none is cut out of view)."""
     T = float(v["T_end"])
-    limits.data = {"t": [0.0, T], "hi1": [v["S1"]] * 2, "lo1": [-v["S1"]] * 2,
-                   "hi2": [v["S2"]] * 2, "lo2": [-v["S2"]] * 2}
+    replace_data(limits, {"t": [0.0, T], "hi1": [v["S1"]] * 2, "lo1": [-v["S1"]] * 2,   # listed in the legend
+                          "hi2": [v["S2"]] * 2, "lo2": [-v["S2"]] * 2})
     S = max(v["S1"], v["S2"])
     lo, hi = _finite_bounds(*curves, [-1.4 * S, 1.4 * S])
     pad = 0.08 * (hi - lo)

@@ -18,7 +18,9 @@ pytestmark = pytest.mark.browser
 JS_COUNT_UPDATES = """(name) => {
     const source = window.Bokeh.documents[0].get_model_by_name(name);
     window.__updates = 0;
-    source.properties.data.change.connect(() => { window.__updates += 1; });
+    // new data replaces the source's, or new values are patched into it (app/views/sources.py)
+    for (const signal of [source.properties.data.change, source.patching])
+        signal.connect(() => { window.__updates += 1; });
 }"""
 
 JS_RECORD_PATCHES = """(names) => {
@@ -28,10 +30,13 @@ JS_RECORD_PATCHES = """(names) => {
     const log = window.__patches = [];
     let message = 0, open = false;
     for (const name of names) {
-        doc.get_model_by_name(name).properties.data.change.connect(() => {
+        const source = doc.get_model_by_name(name);
+        const changed = () => {
             log.push([name, message]);
             if (!open) { open = true; queueMicrotask(() => { message += 1; open = false; }); }
-        });
+        };
+        source.properties.data.change.connect(changed);           // new data, or new values patched in
+        source.patching.connect(changed);
     }
 }"""
 
