@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
+import subprocess
+import sys
 import time
 import urllib.request
 
@@ -12,7 +15,7 @@ import pytest
 
 from app.compat import POOL_HEADER
 from app.serve import classroom_args, classroom_env, pool_env
-from conftest import free_port, panel_serve
+from conftest import ROOT, STARTUP_TIMEOUT, free_port, panel_serve, wait_http
 from pagetools import act, click_button, press_slider, show_tab, source_column
 from bokeh.client.websocket import WebSocketClientConnectionWrapper
 from bokeh.protocol import Protocol
@@ -118,6 +121,38 @@ def test_a_page_built_ahead_opens_for_its_student_and_no_other_browser(tmp_path)
         models: dict = {}
         walk_models(reply.content["doc"], models)
         assert any(m.get("attributes", {}).get("title") == "Fault amplitude F_a,1" for m in models.values())
+
+
+@pytest.mark.server
+def test_pages_are_built_ahead_behind_haproxy_too(tmp_path):
+    """With ``PROCS=2`` each process keeps its pages built ahead: it asks for them as from the proxy's
+    address, which app/guard.py answers (it refused the process's own); a student opens one through
+    the proxy."""
+    if shutil.which("haproxy") is None:
+        pytest.skip("haproxy is not installed: tools/install-proxy.sh installs Debian's package (as root)")
+    port, log = free_port(), tmp_path / "serve.log"
+    cmd = [sys.executable, "-m", "app.serve", "--port", str(port), "--address", "127.0.0.1", "--procs", "2",
+           "--pool", "1"]
+    with open(log, "w") as out:
+        proc = subprocess.Popen(cmd, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT, text=True,
+                                env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    base = f"http://127.0.0.1:{port}"
+    try:
+        wait_http(f"{base}/static/js/bokeh.min.js", proc, log, 2 * STARTUP_TIMEOUT)
+        deadline = time.monotonic() + 10 * TIMEOUT
+        while True:                                       # the pools build once no page was asked for in 2 s
+            time.sleep(3.0)
+            token, cookie, pooled = fetch_page(f"{base}/main")
+            if pooled == "built ahead":
+                break
+            assert time.monotonic() < deadline, log.read_text()[-3000:]
+        assert "ACK" in (first_message(base, token, base, {"Cookie": cookie}) or "closed")
+    finally:
+        proc.terminate()                                  # app.serve stops its processes and HAProxy
+        try:
+            proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
 
 
 async def pull_reply(base: str, token: str, cookie: str):
