@@ -624,7 +624,8 @@ def start_serving(label: str, tree: Path, procs: int, tmp: Path, pool: int | Non
             args = backend_args("127.0.0.1", port, b)
             args[0] = str(tree / "app" / "main.py")
             servers.append(subprocess.Popen([sys.executable, "-m", "panel", "serve", *args], cwd=tree,
-                                            env={**pool_env(env, b, DEFAULT_POOL if pool is None else pool, public_port=port),
+                                            env={**pool_env(env, b, DEFAULT_POOL if pool is None else pool,
+                                                            public_port=port),
                                                  "PYTHONPATH": str(tree)},
                                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT))
         wait_ready(backends, servers, STARTUP_TIMEOUT)

@@ -168,7 +168,8 @@ def test_pool_env_is_read_by_the_serving_process(monkeypatch):
     serve.arrange_pages(env)
     serve.arrange_pages({})
     quiet = WORKERS.quiet_for                              # built ahead while the students' updates are quiet
-    assert calls == [{"pool": 4, "url": "http://127.0.0.1:40001/main", "host": "127.0.0.1:40001", "updates_quiet": quiet},
+    assert calls == [{"pool": 4, "url": "http://127.0.0.1:40001/main", "host": "127.0.0.1:40001",
+                      "updates_quiet": quiet},
                      {"pool": 0, "url": "", "host": "", "updates_quiet": quiet}]
 
 
