@@ -1,7 +1,7 @@
 # Set-up and everyday commands. Everything installs into ./.venv on first use.
 #   make dashboard   start the dashboard on http://localhost:5006/main (this machine only)
 #   make classroom   serve it to a class on the local network; prints the URL to open
-#                    (PROCS=N: N processes behind HAProxy, for N cores; POOL=K pages built ahead each)
+#                    (PROCS=N: N processes behind HAProxy, for N cores; POOL=K pages built ahead each; default 30 in all)
 #   make test        run the whole test suite (core, slow, real-browser and server tests): what CI runs
 #   make test-core   the quick headless tests (no browser, no server, nothing marked slow): under a minute
 #   make test-slow   the slow headless tests (docs build, notebooks, wheel build, campaigns in processes)
@@ -12,7 +12,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 PROCS  ?= 1
-POOL   ?= 3
+POOL   ?=
 
 .PHONY: dashboard classroom proxy docs test test-core test-slow test-browser figures screenshots bench clean-cache browser
 
@@ -32,7 +32,7 @@ proxy:
 	sh tools/install-proxy.sh
 
 classroom: $(STAMP) $(if $(filter-out 1,$(PROCS)),proxy)   # every interface, signed session ids, no cookies/headers in tokens (ftc-classroom: app/serve.py)
-	$(BIN)/ftc-classroom --port $${PORT:-5006} --procs $(PROCS) --pool $(POOL)
+	$(BIN)/ftc-classroom --port $${PORT:-5006} --procs $(PROCS) $(if $(POOL),--pool $(POOL))
 
 docs: $(STAMP)
 	$(BIN)/mkdocs build --strict

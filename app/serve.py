@@ -28,7 +28,8 @@ from bokeh.util.token import generate_secret_key
 APP = Path(__file__).resolve().parent / "main.py"
 GUARD = Path(__file__).resolve().parent / "guard.py"
 DEFAULT_PORT = 5006
-DEFAULT_POOL = 3            # pages each process keeps built ahead (each holds a session's memory)
+CLASS_SIZE = 30             # students who may open the link at once, by default
+DEFAULT_POOL = CLASS_SIZE   # pages one process keeps built ahead by default (each holds a session's memory, ~9 MB)
 PROCESS_COOKIE = "FTCPROC"  # HAProxy's cookie naming the process that built a student's page
 STARTUP_TIMEOUT = 300.0     # s for the processes to warm up (numba compiles on a first run)
 NO_NAME = ":="
@@ -205,10 +206,17 @@ def free_ports(n: int) -> list[int]:
             s.close()
 
 
-def serve_behind_proxy(host: str, port: int, procs: int, pool: int = DEFAULT_POOL,
+def default_pool(procs: int) -> int:
+    """Pages each of ``procs`` processes keeps built ahead by default: CLASS_SIZE in all, shared."""
+    return -(-CLASS_SIZE // procs)
+
+
+def serve_behind_proxy(host: str, port: int, procs: int, pool: int | None = None,
                        address: str = "0.0.0.0") -> int:
     """Run ``procs`` classroom processes behind HAProxy on ``address:port`` until one of them
-    stops or this process is interrupted; returns HAProxy's exit status."""
+    stops or this process is interrupted, each keeping ``pool`` pages built ahead (default
+    :func:`default_pool`); returns HAProxy's exit status."""
+    pool = default_pool(procs) if pool is None else pool
     haproxy = shutil.which("haproxy")
     if haproxy is None:
         raise SystemExit("haproxy is not installed: run tools/install-proxy.sh (as root), "
@@ -264,8 +272,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--port", type=port_number, default=DEFAULT_PORT)
     parser.add_argument("--procs", type=count_of("--procs", 1), default=1,
                         help="panel processes behind HAProxy (1: no proxy; a lecture hall: the machine's cores)")
-    parser.add_argument("--pool", type=count_of("--pool", 0), default=DEFAULT_POOL,
-                        help="pages each process keeps built ahead while idle")
+    parser.add_argument("--pool", type=count_of("--pool", 0), default=None,
+                        help=f"pages each process keeps built ahead while idle (default: {CLASS_SIZE} in all, "
+                             f"shared among the processes)")
     parser.add_argument("--address", default="0.0.0.0", help="interface to serve on (127.0.0.1: this machine only)")
     args = parser.parse_args(argv)
     host = classroom_host() if args.address == "0.0.0.0" else args.address
@@ -275,7 +284,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         sys.exit(serve_behind_proxy(host, args.port, args.procs, args.pool, args.address))
     cmd = [sys.executable, "-m", "panel", "serve", *classroom_args(host, args.port, address=args.address)]
     print("Serving with:   panel", shlex.join(cmd[3:]), flush=True)
-    os.execve(sys.executable, cmd, pool_env(classroom_env(os.environ), args.port, args.pool))
+    pool = default_pool(1) if args.pool is None else args.pool
+    os.execve(sys.executable, cmd, pool_env(classroom_env(os.environ), args.port, pool))
 
 
 if __name__ == "__main__":

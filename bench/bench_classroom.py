@@ -611,9 +611,9 @@ class Serving:
 
 def start_serving(label: str, tree: Path, procs: int, tmp: Path, pool: int | None = None) -> Serving:
     """``procs`` ``panel serve`` processes of ``tree``'s app with the classroom options on 127.0.0.1
-    (a pool of ``pool`` pages built ahead, default ``app.serve.DEFAULT_POOL``, where ``tree`` has one), behind
+    (a pool of ``pool`` pages built ahead, default ``app.serve.default_pool(procs)``, where ``tree`` has one), behind
     HAProxy when ``procs`` > 1."""
-    from app.serve import DEFAULT_POOL, backend_args, pool_env, proxy_config, wait_ready
+    from app.serve import backend_args, default_pool, pool_env, proxy_config, wait_ready
 
     port = free_port()
     env = classroom_env(os.environ)
@@ -624,7 +624,7 @@ def start_serving(label: str, tree: Path, procs: int, tmp: Path, pool: int | Non
             args = backend_args("127.0.0.1", port, b)
             args[0] = str(tree / "app" / "main.py")
             servers.append(subprocess.Popen([sys.executable, "-m", "panel", "serve", *args], cwd=tree,
-                                            env={**pool_env(env, b, DEFAULT_POOL if pool is None else pool,
+                                            env={**pool_env(env, b, default_pool(procs) if pool is None else pool,
                                                             public_port=port),
                                                  "PYTHONPATH": str(tree)},
                                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT))
@@ -733,7 +733,7 @@ def class_report(rows: list[Arrival]) -> None:
 def run_class(before: Path | None, procs: Sequence[int], pool: int | None = None) -> None:
     """Every arrival against each configuration: the code of ``before`` (if given) and this tree,
     for each number of processes; the configurations take turns, so that both see the same machine; ``pool``
-    pages built ahead per process (default ``app.serve.DEFAULT_POOL``)."""
+    pages built ahead per process (default ``app.serve.default_pool``)."""
     rows: list[Arrival] = []
     trees = [("before", before)] * (before is not None) + [("after", ROOT)]
     with tempfile.TemporaryDirectory(prefix="bench-class-") as tmp:
@@ -908,7 +908,7 @@ def main() -> None:
     parser.add_argument("--phases", action="store_true",
                         help="the phases above (update latency, memory, Chromium) instead of the arrivals")
     parser.add_argument("--pool", type=int, default=None,
-                        help="arrivals: pages each process keeps built ahead (default: app.serve.DEFAULT_POOL)")
+                        help="arrivals: pages each process keeps built ahead (default: app.serve.default_pool, 30 in all)")
     parser.add_argument("--procs", type=int, nargs="*", default=[1, 2],
                         help="arrivals: numbers of processes (more than one: behind HAProxy)")
     parser.add_argument("--before", type=Path, default=None,

@@ -193,6 +193,38 @@ def test_one_process_keeps_a_pool(monkeypatch):
     assert env["FTC_POOL"] == "2" and env["FTC_POOL_URL"] == "http://127.0.0.1:5010/main"
 
 
+def test_by_default_the_processes_keep_a_class_of_30_built_ahead_between_them(monkeypatch):
+    envs, behind = [], []
+    monkeypatch.setattr(serve, "classroom_host", lambda: "10.1.2.3")
+    monkeypatch.setattr(serve.os, "execve", lambda exe, argv, env: envs.append(env))
+    monkeypatch.setattr(serve, "serve_behind_proxy", lambda *a: behind.append(a) or 0)
+    serve.main(["--port", "5010"])
+    for procs in (2, 4, 7):
+        with pytest.raises(SystemExit):
+            serve.main(["--port", "5010", "--procs", str(procs)])
+    assert envs[0]["FTC_POOL"] == "30"
+    assert [a[2:4] for a in behind] == [(2, None), (4, None), (7, None)]
+    assert [serve.default_pool(n) for n in (1, 2, 4, 7, 30, 31)] == [30, 15, 8, 5, 1, 1]
+
+
+def test_the_processes_behind_the_proxy_share_the_default_pool(monkeypatch):
+    sizes = []
+
+    class Stop(Exception):
+        pass
+
+    def pool_env(env, port, size, public_port):
+        sizes.append(size)
+        raise Stop
+    monkeypatch.setattr(serve.shutil, "which", lambda name: "/usr/sbin/haproxy")
+    monkeypatch.setattr(serve, "pool_env", pool_env)
+    monkeypatch.setattr(serve.signal, "signal", lambda *a: None)       # the test process keeps its handlers
+    for procs, pool in ((2, None), (3, None), (2, 4)):
+        with pytest.raises(Stop):
+            serve.serve_behind_proxy("127.0.0.1", 5010, procs, pool)
+    assert sizes == [15, 10, 4]
+
+
 @pytest.mark.parametrize("bad", [["--procs", "0"], ["--procs", "x"], ["--pool", "-1"]])
 def test_main_rejects_bad_counts(bad, monkeypatch, capsys):
     monkeypatch.setattr(serve.os, "execve", lambda *a: pytest.fail("served"))
