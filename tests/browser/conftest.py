@@ -100,17 +100,16 @@ def classroom_server(tmp_path_factory):
         yield url, env["BOKEH_SECRET_KEY"]
 
 
-@pytest.fixture(scope="session")
-def classroom_behind_proxy(tmp_path_factory):
-    """Base URL of ``python -m app.serve --procs 2`` on 127.0.0.1: two processes behind HAProxy, no
-    pages built ahead (each page is built when asked for). Skipped without HAProxy."""
+@contextlib.contextmanager
+def serve_behind_proxy(log: Path, pool: int):
+    """Base URL of ``python -m app.serve --procs 2 --pool <pool>`` on 127.0.0.1 (two processes behind
+    HAProxy, each keeping ``pool`` pages built ahead), its output in ``log``. Skips without HAProxy."""
     if shutil.which("haproxy") is None:
         pytest.skip("haproxy is not installed: tools/install-proxy.sh installs Debian's package (as root, "
                     "with apt-get; `make test` runs it); elsewhere install it with the package manager")
     port = free_port()
-    log = tmp_path_factory.mktemp("proxy") / "serve.log"
     cmd = [sys.executable, "-m", "app.serve", "--port", str(port), "--address", "127.0.0.1", "--procs", "2",
-           "--pool", "0"]
+           "--pool", str(pool)]
     with open(log, "w") as out:
         proc = subprocess.Popen(cmd, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT, text=True,
                                 env={**os.environ, "PYTHONUNBUFFERED": "1"})
@@ -123,6 +122,14 @@ def classroom_behind_proxy(tmp_path_factory):
             proc.wait(timeout=30)
         except subprocess.TimeoutExpired:
             proc.kill()
+
+
+@pytest.fixture(scope="session")
+def classroom_behind_proxy(tmp_path_factory):
+    """Base URL of ``python -m app.serve --procs 2`` on 127.0.0.1: two processes behind HAProxy, no
+    pages built ahead (each page is built when asked for). Skipped without HAProxy."""
+    with serve_behind_proxy(tmp_path_factory.mktemp("proxy") / "serve.log", pool=0) as url:
+        yield url
 
 
 @pytest.fixture(scope="session")

@@ -5,9 +5,6 @@ from __future__ import annotations
 
 import os
 import re
-import shutil
-import subprocess
-import sys
 import time
 import urllib.request
 
@@ -15,7 +12,7 @@ import pytest
 
 from app.compat import POOL_HEADER
 from app.serve import classroom_args, classroom_env, pool_env
-from conftest import ROOT, STARTUP_TIMEOUT, free_port, panel_serve, wait_http
+from conftest import free_port, panel_serve, serve_behind_proxy
 from pagetools import act, click_button, press_slider, show_tab, source_column
 from bokeh.client.websocket import WebSocketClientConnectionWrapper
 from bokeh.protocol import Protocol
@@ -97,6 +94,18 @@ def fetch_page(url: str) -> tuple[str, str, str | None]:
         return token, cookie, r.headers.get(POOL_HEADER)
 
 
+def pooled_page(base: str, log) -> tuple[str, str]:
+    """The token and cookie of a page built ahead, asked for until the pool has one (it builds once no
+    page was asked for in 2 s)."""
+    deadline = time.monotonic() + 10 * TIMEOUT
+    while True:
+        time.sleep(3.0)
+        token, cookie, pooled = fetch_page(f"{base}/main")
+        if pooled == "built ahead":
+            return token, cookie
+        assert time.monotonic() < deadline, log.read_text()[-3000:]
+
+
 @pytest.mark.server
 def test_a_page_built_ahead_opens_for_its_student_and_no_other_browser(tmp_path):
     """``make classroom`` keeps pages built ahead; the one handed to a student was built for the pool's
@@ -104,13 +113,7 @@ def test_a_page_built_ahead_opens_for_its_student_and_no_other_browser(tmp_path)
     port, log = free_port(), tmp_path / "panel.log"
     env = pool_env(classroom_env(os.environ), port, size=1)
     with panel_serve(classroom_args("127.0.0.1", port, address="127.0.0.1"), port, log, env) as base:
-        deadline = time.monotonic() + 10 * TIMEOUT
-        while True:                                       # the pool builds once no page was asked for in 2 s
-            time.sleep(3.0)
-            token, cookie, pooled = fetch_page(f"{base}/main")
-            if pooled == "built ahead":
-                break
-            assert time.monotonic() < deadline, log.read_text()[-3000:]
+        token, cookie = pooled_page(base, log)
         other_token, other, pooled = fetch_page(f"{base}/main?fa1=0.3")   # a link: built for its browser
         assert pooled is None
         assert first_message(base, token, base, {"Cookie": other}) is None    # another browser: refused
@@ -128,31 +131,10 @@ def test_pages_are_built_ahead_behind_haproxy_too(tmp_path):
     """With ``PROCS=2`` each process keeps its pages built ahead: it asks for them as from the proxy's
     address, which app/guard.py answers (it refused the process's own); a student opens one through
     the proxy."""
-    if shutil.which("haproxy") is None:
-        pytest.skip("haproxy is not installed: tools/install-proxy.sh installs Debian's package (as root)")
-    port, log = free_port(), tmp_path / "serve.log"
-    cmd = [sys.executable, "-m", "app.serve", "--port", str(port), "--address", "127.0.0.1", "--procs", "2",
-           "--pool", "1"]
-    with open(log, "w") as out:
-        proc = subprocess.Popen(cmd, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT, text=True,
-                                env={**os.environ, "PYTHONUNBUFFERED": "1"})
-    base = f"http://127.0.0.1:{port}"
-    try:
-        wait_http(f"{base}/static/js/bokeh.min.js", proc, log, 2 * STARTUP_TIMEOUT)
-        deadline = time.monotonic() + 10 * TIMEOUT
-        while True:                                       # the pools build once no page was asked for in 2 s
-            time.sleep(3.0)
-            token, cookie, pooled = fetch_page(f"{base}/main")
-            if pooled == "built ahead":
-                break
-            assert time.monotonic() < deadline, log.read_text()[-3000:]
+    log = tmp_path / "serve.log"
+    with serve_behind_proxy(log, pool=1) as base:
+        token, cookie = pooled_page(base, log)
         assert "ACK" in (first_message(base, token, base, {"Cookie": cookie}) or "closed")
-    finally:
-        proc.terminate()                                  # app.serve stops its processes and HAProxy
-        try:
-            proc.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            proc.kill()
 
 
 async def pull_reply(base: str, token: str, cookie: str):
