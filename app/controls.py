@@ -62,6 +62,12 @@ def make_widget(name: str, values: dict) -> pn.widgets.Widget:
     return cls(value=value, sizing_mode="stretch_width", margin=(2, 10), **kw)
 
 
+def shows(slider: ReleaseSlider, value: float) -> bool:
+    """Whether ``slider`` already shows ``value``: its value is ``value`` up to the binary noise of
+    the browser's ``start + k step`` (``0.30000000000000004`` for ``0.3``), nothing a user could see."""
+    return abs(slider.value - value) <= 1e-9 * slider.step
+
+
 class ScenarioWidgets:
     """The widgets of the scenario parameters ``names``, kept in step with the state.
 
@@ -106,6 +112,8 @@ class ScenarioWidgets:
                 if isinstance(w, ReleaseSlider):
                     updates["start"], updates["end"] = slider_range(values, n)
                     updates["value_throttled"] = values[n]
+                    if shows(w, values[n]):     # the browser's own float of that step: no echo
+                        del updates["value"], updates["value_throttled"]
                 elif isinstance(w, pn.widgets.Toggle):
                     updates["label"] = toggle_label(Scenario.param[n].label, values[n])
                 with param.edit_constant(w):

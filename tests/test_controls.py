@@ -85,8 +85,23 @@ def test_a_slider_value_enters_on_its_steps_grid(name, dragged, kept):
     release(w[name], dragged)
     assert state.message == ""
     assert repr(state.scenario.param.values()[name]) == repr(kept) == repr(state.result.values[name])
-    assert w[name].value == kept
+    assert w[name].value == pytest.approx(kept, abs=1e-12)     # the browser's float, not echoed back
     assert f"# {name} = {kept!r}\n" in run_csv(state.result).getvalue()
+
+
+@pytest.mark.parametrize("dragged, kept, sent_back", [(0.30000000000000004, 0.3, False), (0.3999999999999999, 0.4, False),
+                                                     (0.304, 0.3, True), (20.0, 0.3, True)])
+def test_a_slider_is_set_back_only_if_it_showed_something_else(dragged, kept, sent_back):
+    # a release at the browser's float of a step (start + k step) is not echoed: the echo was a message of
+    # its own before the result's; a release off the grid (0.304) or beyond the range (20, refused) is put back
+    controls = Controls(state=DashboardState())
+    w, state = controls.widgets["fa1"], controls.state
+    values = []
+    w.param.watch(lambda e: values.append(e.new), "value")
+    release(w, dragged)
+    assert state.scenario.fa1 == kept and (state.message != "") == (dragged == 20.0)
+    assert (values != [dragged]) == sent_back, values
+    assert w.value == pytest.approx(state.scenario.fa1, abs=1e-12)
 
 
 @pytest.mark.parametrize("typed", [-5, 4294967296, 1.5])

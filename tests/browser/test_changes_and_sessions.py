@@ -11,7 +11,7 @@ from __future__ import annotations
 import pytest
 
 from pagetools import (FA1, FA2, TF, model_attrs, press_slider, release_slider, show_tab, shown, slider,
-                       source_column, wait_last)
+                       source_column, wait_last, wait_url)
 
 pytestmark = pytest.mark.browser
 
@@ -30,14 +30,26 @@ JS_RECORD_PATCHES = """(names) => {
     const log = window.__patches = [];
     let message = 0, open = false;
     for (const name of names) {
-        const source = doc.get_model_by_name(name);
         const changed = () => {
             log.push([name, message]);
             if (!open) { open = true; queueMicrotask(() => { message += 1; open = false; }); }
         };
+        if (name === "link") {                                     // the page's URL (Panel's Location)
+            const location = Array.from(doc.all_models).find((m) => m.properties.search && m.properties.href);
+            location.properties.search.change.connect(changed);
+            continue;
+        }
+        const source = doc.get_model_by_name(name);
         source.properties.data.change.connect(changed);           // new data, or new values patched in
         source.patching.connect(changed);
     }
+}"""
+
+JS_RECORD_VALUES = """(label) => {
+    const doc = window.Bokeh.documents[0];
+    const slider = Array.from(doc.all_models).find((m) => m.title === label && 'value_throttled' in m);
+    const log = window.__values = [];
+    slider.properties.value.change.connect(() => log.push(slider.value));
 }"""
 
 
@@ -60,6 +72,22 @@ def test_many_changes_at_once_draw_the_last_value_once(open_dashboard):
     assert slider(page, FA1)["value"] == pytest.approx(values[-1])
     assert 1 <= updates < len(values)                                 # coalesced: not every value was drawn
     assert page.evaluate("window.__updates") == updates + 1           # and nothing stale after the last
+    assert errors == []
+
+
+@pytest.mark.parametrize("released, kept, set_back", [(0.3999999999999999, 0.4, False), (0.404, 0.4, True)])
+def test_a_slider_is_set_back_only_if_it_showed_something_else(open_dashboard, released, kept, set_back):
+    # the browser's float of a step (start + k step) is not echoed back (the echo was a message of its own,
+    # before the result's); a value off the grid is put back on it
+    page, errors = open_dashboard()
+    show_tab(page, "Faults", "faults_source")
+    page.evaluate(JS_RECORD_VALUES, FA1)
+    release_slider(page, FA1, released)
+    wait_last(page, "faults_source", "fa1", kept)
+    wait_url(page, "fa1", kept)
+    change_fault(page, -0.1, FA2, "fa2")                              # the barrier
+    assert page.evaluate("window.__values") == ([released, kept] if set_back else [released])
+    assert slider(page, FA1)["value"] == pytest.approx(kept)
     assert errors == []
 
 
@@ -128,5 +156,24 @@ class TestOneMessage:
         messages = sorted({message for _, message in patches})
         assert len(messages) >= len(values), patches
         for message in messages[:len(values) - 1]:                      # each change: one message, each plot once
+            assert sorted(name for name, m in patches if m == message) == sorted(names), patches
+        assert errors == []
+
+    def test_the_link_comes_with_the_change(self, open_dashboard):
+        # the URL's new value is part of the change's one message, not a message of its own that the
+        # browser applies (and answers with its new address) while the run is being computed
+        page, errors = open_dashboard()
+        show_tab(page, "Faults", "faults_source")
+        names = ["outputs_source", "faults_source", "link"]
+        page.evaluate(JS_RECORD_PATCHES, names)
+        values = (0.42, 0.17)
+        for k, value in enumerate(values):
+            change_fault(page, value)
+            wait_url(page, "fa1", value)
+            page.wait_for_function("(n) => window.__patches.length >= n", arg=(k + 1) * len(names))
+        patches = page.evaluate("window.__patches")
+        messages = sorted({message for _, message in patches})
+        assert len(messages) == len(values), patches
+        for message in messages:
             assert sorted(name for name, m in patches if m == message) == sorted(names), patches
         assert errors == []
