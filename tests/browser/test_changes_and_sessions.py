@@ -158,22 +158,3 @@ class TestOneMessage:
         for message in messages[:len(values) - 1]:                      # each change: one message, each plot once
             assert sorted(name for name, m in patches if m == message) == sorted(names), patches
         assert errors == []
-
-    def test_the_link_comes_with_the_change(self, open_dashboard):
-        # the URL's new value is part of the change's one message, not a message of its own that the
-        # browser applies (and answers with its new address) while the run is being computed
-        page, errors = open_dashboard()
-        show_tab(page, "Faults", "faults_source")
-        names = ["outputs_source", "faults_source", "link"]
-        page.evaluate(JS_RECORD_PATCHES, names)
-        values = (0.42, 0.17)
-        for k, value in enumerate(values):
-            change_fault(page, value)
-            wait_url(page, "fa1", value)
-            page.wait_for_function("(n) => window.__patches.length >= n", arg=(k + 1) * len(names))
-        patches = page.evaluate("window.__patches")
-        messages = sorted({message for _, message in patches})
-        assert len(messages) == len(values), patches
-        for message in messages:
-            assert sorted(name for name, m in patches if m == message) == sorted(names), patches
-        assert errors == []

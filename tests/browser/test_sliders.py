@@ -47,7 +47,7 @@ def test_a_dragged_slider_writes_its_steps_value(open_dashboard):
         assert act(page, lambda: drag_slider(page, FA2, dx)) == "applied"
         value = url_params(page)["fa2"]
         assert len(value.split(".")[-1]) <= 2, value                      # on the 0.01 grid, as written
-        assert slider(page, FA2)["value"] == float(value)
+        assert slider(page, FA2)["value"] == pytest.approx(float(value), abs=1e-12)   # its float, not echoed
     assert errors == []
 
 
