@@ -34,11 +34,6 @@ JS_RECORD_PATCHES = """(names) => {
             log.push([name, message]);
             if (!open) { open = true; queueMicrotask(() => { message += 1; open = false; }); }
         };
-        if (name === "link") {                                     // the page's URL (Panel's Location)
-            const location = Array.from(doc.all_models).find((m) => m.properties.search && m.properties.href);
-            location.properties.search.change.connect(changed);
-            continue;
-        }
         const source = doc.get_model_by_name(name);
         source.properties.data.change.connect(changed);           // new data, or new values patched in
         source.patching.connect(changed);
