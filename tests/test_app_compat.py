@@ -3,12 +3,14 @@ object. A failure here after an upgrade names the workaround to revisit (measure
 bokeh 3.9.2)."""
 from __future__ import annotations
 
+import asyncio
 import hashlib
 import inspect
 import os
 import subprocess
 import sys
 import weakref
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import bokeh
@@ -462,8 +464,6 @@ def test_bokeh_makes_a_pull_reply_from_the_document_and_sends_its_cached_json_te
 
 
 def test_a_pooled_pages_pull_uses_the_reply_made_ahead_equal_to_a_fresh_one_and_only_once():
-    import asyncio
-
     from bokeh.protocol.messages.pull_doc_reply import pull_doc_reply
 
     from app.compat import reply_made_ahead, serialise_ahead
@@ -478,8 +478,6 @@ def test_a_pooled_pages_pull_uses_the_reply_made_ahead_equal_to_a_fresh_one_and_
 
 
 def test_a_reply_made_ahead_is_dropped_once_the_document_changed():
-    import asyncio
-
     from app.compat import reply_made_ahead, serialise_ahead
 
     doc = small_document()
@@ -498,15 +496,18 @@ class Socket:
         self.name, self.sent, self.write_lock = name, sent, Lock()
 
     async def write_message(self, message, binary: bool = False, locked: bool = True) -> None:
-        import asyncio
-
         self.sent.append(self.name)
         await asyncio.sleep(0)
 
 
-def test_replies_made_ahead_are_sent_one_after_the_other_in_the_order_of_the_pulls():
-    import asyncio
+def run_apart(coro):
+    """``asyncio.run(coro)`` on an event loop in a thread of its own (the browser tests leave one running
+    in the main thread)."""
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        return pool.submit(asyncio.run, coro).result()
 
+
+def test_replies_made_ahead_are_sent_one_after_the_other_in_the_order_of_the_pulls():
     from app.compat import reply_made_ahead, serialise_ahead
 
     async def pull_three() -> list[str]:
@@ -518,14 +519,12 @@ def test_replies_made_ahead_are_sent_one_after_the_other_in_the_order_of_the_pul
         await asyncio.gather(*(r.send(Socket(str(k), sent)) for k, r in enumerate(replies)))
         return sent
 
-    sent = asyncio.run(pull_three())
+    sent = run_apart(pull_three())
     assert len(sent) > 3 * 3                                  # header, metadata, content and buffers each
     assert sent == sorted(sent)                               # all of the first page's, then the second's, ...
 
 
 def test_the_pool_builds_no_page_while_a_students_update_is_pending_and_does_once_they_are_quiet(monkeypatch):
-    import asyncio
-
     from tornado.httpclient import AsyncHTTPClient
 
     from app.compat import POOL_IDLE, UPDATES_QUIET, _Pages
@@ -553,13 +552,11 @@ def test_the_pool_builds_no_page_while_a_students_update_is_pending_and_does_onc
         quiet[0] = UPDATES_QUIET                              # the students' updates are over: it builds
         await asyncio.wait_for(refill, 30)
 
-    asyncio.run(run())
+    run_apart(run())
     assert fetched == [("http://127.0.0.1:9/main", "127.0.0.1:5006")]
 
 
 def test_a_slow_students_reply_made_ahead_does_not_hold_back_the_next_ones():
-    import asyncio
-
     from app.compat import reply_made_ahead, serialise_ahead
 
     class Stuck(Socket):
@@ -578,5 +575,5 @@ def test_a_slow_students_reply_made_ahead_does_not_hold_back_the_next_ones():
         stuck.cancel()
         return sent
 
-    sent = asyncio.run(pull_two())
+    sent = run_apart(pull_two())
     assert sent[0] == "slow" and sent.count("slow") == 1 and sent.count("next") > 3
