@@ -345,22 +345,14 @@ class _Pages:
 # the pull comes; any change of the document since (its change callbacks) makes Bokeh's own pull
 # serialise it again.
 
-class _Changes:
-    """A document change callback that counts the changes."""
+class _PullAhead:
+    """A document's PULL-DOC-REPLY made ahead, and the document's change callback that spoils it."""
 
-    def __init__(self) -> None:
-        self.count = 0
+    def __init__(self, reply) -> None:
+        self.reply, self.changed = reply, False
 
     def __call__(self, event) -> None:
-        self.count += 1
-
-
-@dataclass
-class _PullAhead:
-    """A document's PULL-DOC-REPLY made ahead: valid while ``changes`` counts none."""
-
-    reply: object
-    changes: _Changes
+        self.changed = True
 
 
 _pulls_ahead: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -371,12 +363,12 @@ def serialise_ahead(doc: Document) -> None:
     :func:`reply_made_ahead`."""
     from bokeh.protocol.messages.pull_doc_reply import pull_doc_reply
 
-    changes = _Changes()
-    doc.on_change(changes)
+    ahead = _PullAhead(None)
+    doc.on_change(ahead)                                # a change while the reply is made spoils it too
     with handing_over_sooner():
-        reply = pull_doc_reply.create(None, doc)
-        reply.content_json                              # noqa: B018  (worked out now, kept by the message)
-    _pulls_ahead[doc] = _PullAhead(reply, changes)
+        ahead.reply = pull_doc_reply.create(None, doc)
+        ahead.reply.content_json                        # noqa: B018  (worked out now, kept by the message)
+    _pulls_ahead[doc] = ahead
 
 
 def reply_made_ahead(doc: Document, request_id: str, turns: asyncio.Lock):
@@ -388,8 +380,8 @@ def reply_made_ahead(doc: Document, request_id: str, turns: asyncio.Lock):
     ahead = _pulls_ahead.pop(doc, None)
     if ahead is None:
         return None
-    doc.remove_on_change(ahead.changes)
-    if ahead.changes.count:
+    doc.remove_on_change(ahead)
+    if ahead.changed:
         return None
     reply = ahead.reply
     reply.header["reqid"] = request_id

@@ -29,11 +29,11 @@ def padded(a: np.ndarray, n: int) -> np.ndarray:
     return out
 
 
-
 def beside_line(label, at: float | None, T_end: float) -> None:
     """Put ``label`` right of its vertical line at ``at``, or left of it when the line is late in the run,
     so that it is never cut at the plot's edge."""
     label.text_align, label.x_offset = ("right", -4) if at is not None and at > 0.7 * T_end else ("left", 4)
+
 
 class TimeSeriesView(pn.viewable.Viewer):
     """A figure over time fed from one named source; subclasses say what to plot."""
