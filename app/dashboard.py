@@ -124,6 +124,8 @@ class Dashboard(pn.viewable.Viewer):
         The link's values are read strictly (:func:`app.query.read_link`); those
         that are malformed, repeated or that the scenario rejects are skipped one
         by one and reported in the page, and the URL then shows the values kept.
+        The scenario's values enter the URL with each published result (a refused
+        value never does).
         """
         location = pn.state.location
         if location is None:
@@ -147,18 +149,32 @@ class Dashboard(pn.viewable.Viewer):
             """The URL's text of every synced value."""
             return {k: self._url_text(state if k == "auto_replan" else scenario, k) for k in parameters}
 
-        # before the syncs, which read the query as Panel does (leniently) and would apply it again
-        location.search = kept_link(location.search, shown())
-        location.sync(scenario, names, on_error=state.apply_each)
+        # before the sync, which reads the query as Panel does (leniently) and would apply it again
+        asked = location.search
+        location.search = kept_link(asked, shown())
         location.sync(state, ["auto_replan"])
         doc = pn.state.curdoc
 
-        def kept_values(*_events) -> None:
-            """The link shows the values kept, not refused ones (once the location is done with it)."""
-            query = {k: v for k, v in shown().items() if k in location.query_params and k in names}
-            location.update_query(**query)
+        def restated(event) -> None:
+            """The browser reports the address it was opened at (Panel's Location, as the page starts):
+            the link shows the values kept again, not the refused ones it was asked with."""
+            if event.new == asked and kept_link(asked, shown()) != asked:
+                doc.add_next_tick_callback(lambda: setattr(location, "search", kept_link(asked, shown())))
 
-        state.param.watch(lambda _e: doc.add_next_tick_callback(kept_values) if doc else kept_values(), "rejected")
+        if doc is not None:
+            location.param.watch(restated, "search")
+        written = {k: v for k, v in shown().items() if k in names}
+
+        def published(_event) -> None:
+            """The scenario's values changed since the last result go into the link with the result,
+            in its one message (a change of their own would be a message that waits for the run)."""
+            changed = {k: v for k, v in shown().items() if k in names and written[k] != v}
+            if changed:
+                written.update(changed)
+                location.update_query(**changed)
+
+        state.param.watch(published, "result")
+
 
     @staticmethod
     def _url_text(owner: param.Parameterized, name: str) -> str:

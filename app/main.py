@@ -18,8 +18,8 @@ if str(_FOLDER.parent) not in sys.path:
     sys.path.insert(0, str(_FOLDER.parent))
 __package__ = _FOLDER.name
 
-from .compat import (keep_design_modifiers, keep_stable_defaults, patch_css_from_the_index, serialise_set_values_only,
-                     skip_mathjax)
+from .compat import (keep_design_modifiers, keep_same_style_sheets, keep_stable_defaults, patch_css_from_the_index,
+                     serialise_set_values_only, skip_mathjax)
 from .dashboard import Dashboard
 from .memory import collect_after_session
 from .serve import arrange_pages
@@ -46,4 +46,6 @@ with doc.models.freeze() if doc is not None else contextlib.nullcontext():
     dashboard.sync_url()
     state.settle_first()                              # a small first run is sent with the page
     dashboard.template().servable()
+    if doc is not None:
+        keep_same_style_sheets(doc)                   # the browser's paints restyle the page only on a change
 pn.state.on_session_destroyed(collect_after_session)   # its garbage is collected soon after (app/memory.py)

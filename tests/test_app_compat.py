@@ -30,7 +30,8 @@ from panel.io.server import DocHandler
 from panel.io.state import set_curdoc, state
 from panel.reactive import Syncable
 
-from app.compat import MEASURED_ON, KeptStyleSheets, NoDebounce, collected_patches, locked_session, skip_mathjax
+from app.compat import (MEASURED_ON, SAME_STYLE_KEPT_JS, KeptStyleSheets, NoDebounce, collected_patches, keep_same_style_sheets,
+                        locked_session, skip_mathjax)
 from app.widgets import HTML, Alert, Markdown, ReleaseSlider
 from test_app_hold import locked, served_session
 
@@ -106,6 +107,33 @@ def test_panel_decides_on_mathjax_by_its_panel_use_mathjax(monkeypatch):
     monkeypatch.setattr(panel.io.resources, "_panel_use_mathjax", panel.io.resources._panel_use_mathjax)
     skip_mathjax()
     assert mathjax() == []
+
+
+# -- BokehJS's InlineStyleSheet (app.main): the shipped BokehJS, as the page runs it ------------------------
+BOKEH_JS = Path(bokeh.__file__).parent / "server" / "static" / "js" / "bokeh.js"
+
+
+def test_bokehjs_rewrites_a_renderers_style_sheet_on_every_paint_through_its_update():
+    js = BOKEH_JS.read_text()
+    start = js.index("class InlineStyleSheet extends StyleSheet {\n        constructor(css, id")   # core/dom's
+    sheet = js[start:js.index("class GlobalInlineStyleSheet", start)]
+    assert "_update(css) {\n            this.el.textContent = css;\n        }" in sheet      # the write skipped
+    assert "replace(css, styles) {\n            this._update(this._to_css(css, styles));" in sheet
+    paint = js[js.index("paint(ctx) {\n            // It would be better to update geometry"):]    # RendererView's
+    assert paint.index("this.update_position();") < paint.index("this._paint(ctx);")          # on each paint
+    position = paint[paint.index("update_position() {"):]
+    assert position.index("position.replace(`") < position.index("\n        }\n")            # a new text each time
+    assert "main.require = require;" in js                           # its modules, as Bokeh.require
+    assert '"core/dom":' in js
+
+
+def test_the_same_style_patch_runs_once_the_page_is_ready():
+    doc = Document()
+    keep_same_style_sheets(doc)
+    (callback,), = doc.callbacks.js_event_callbacks.values()
+    assert list(doc.callbacks.js_event_callbacks) == ["document_ready"]
+    assert callback.code == SAME_STYLE_KEPT_JS and "InlineStyleSheet.prototype" in callback.code
+    assert "callbacks" in doc.to_json().content                             # sent with the page
 
 
 # -- Panel's debounce (app.widgets.ReleaseSlider) ---------------------------------------------------------

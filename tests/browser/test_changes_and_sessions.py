@@ -34,6 +34,11 @@ JS_RECORD_PATCHES = """(names) => {
             log.push([name, message]);
             if (!open) { open = true; queueMicrotask(() => { message += 1; open = false; }); }
         };
+        if (name === "link") {                                     // the page's URL (Panel's Location)
+            const location = Array.from(doc.all_models).find((m) => m.properties.search && m.properties.href);
+            location.properties.search.change.connect(changed);
+            continue;
+        }
         const source = doc.get_model_by_name(name);
         source.properties.data.change.connect(changed);           // new data, or new values patched in
         source.patching.connect(changed);
@@ -45,6 +50,16 @@ JS_RECORD_VALUES = """(label) => {
     const slider = Array.from(doc.all_models).find((m) => m.title === label && 'value_throttled' in m);
     const log = window.__values = [];
     slider.properties.value.change.connect(() => log.push(slider.value));
+}"""
+
+JS_SAME_STYLE = """() => {
+    const Sheet = Bokeh.require("core/dom").InlineStyleSheet;      // BokehJS's own, as the page patched it
+    const sheet = new Sheet(":host { width: 1px; }");
+    const text = sheet.el.firstChild;
+    sheet.replace(":host { width: 1px; }");                         // what every paint does (app/compat.py)
+    const kept = sheet.el.firstChild === text;
+    sheet.replace(":host { width: 2px; }");
+    return [kept, sheet.el.textContent];
 }"""
 
 
@@ -85,6 +100,16 @@ def test_a_slider_is_set_back_only_if_it_showed_something_else(open_dashboard, r
     assert slider(page, FA1)["value"] == pytest.approx(kept)
     assert errors == []
 
+
+def test_a_style_sheet_given_the_text_it_has_is_not_written_again(open_dashboard):
+    # each renderer's paint gives its style sheet its text again; written, it made the browser restyle
+    # the page once per renderer (app/compat.keep_same_style_sheets)
+    page, errors = open_dashboard()
+    page.wait_for_function("window.__ftc_same_style_kept === true")
+    assert page.evaluate(JS_SAME_STYLE) == [True, ":host { width: 2px; }"]
+    show_tab(page, "Faults", "faults_source")
+    change_fault(page, 0.42)                                          # and the plots draw as before
+    assert errors == []
 
 def test_two_sessions_changed_at_once_stay_independent(open_dashboard):
     page_a, errors_a = open_dashboard()
@@ -151,5 +176,24 @@ class TestOneMessage:
         messages = sorted({message for _, message in patches})
         assert len(messages) >= len(values), patches
         for message in messages[:len(values) - 1]:                      # each change: one message, each plot once
+            assert sorted(name for name, m in patches if m == message) == sorted(names), patches
+        assert errors == []
+
+    def test_the_link_comes_with_the_change(self, open_dashboard):
+        # the URL's new value is part of the change's one message, not a message of its own that the
+        # browser applies (and answers with its new address) while the run is being computed
+        page, errors = open_dashboard()
+        show_tab(page, "Faults", "faults_source")
+        names = ["outputs_source", "faults_source", "link"]
+        page.evaluate(JS_RECORD_PATCHES, names)
+        values = (0.42, 0.17)
+        for k, value in enumerate(values):
+            change_fault(page, value)
+            wait_url(page, "fa1", value)
+            page.wait_for_function("(n) => window.__patches.length >= n", arg=(k + 1) * len(names))
+        patches = page.evaluate("window.__patches")
+        messages = sorted({message for _, message in patches})
+        assert len(messages) == len(values), patches
+        for message in messages:
             assert sorted(name for name, m in patches if m == message) == sorted(names), patches
         assert errors == []

@@ -28,7 +28,8 @@ def test_rejected_values_show_a_message(open_dashboard):
     wait_message(page, "Tf must be <= Tf_max")
     message = message_text(page)
     assert "Desired transfer time T_f [s]" in message                # said by its label
-    assert message.endswith("Back to Desired transfer time T_f [s] = 6.")   # and rolled back
+    assert message.startswith("Some values of the link were ignored")   # never applied, so
+    assert "must be in [0.1, 15] now" in message and "Back to" not in message   # nothing to roll back
     assert slider_value(page, TF) == "6"                              # the slider shows what is plotted
     assert slider(page, TF)["value"] == 6
     wait_url(page, "Tf", 6)                                           # the link shows what is kept
@@ -55,7 +56,7 @@ def test_link_beyond_the_range_is_rolled_back_and_the_page_stays_live(open_dashb
     assert "19.5" in message or "20.5" in message                     # what was asked
     assert "T_end = 20 s" in message                                  # the limit it broke
     assert "must be in [0.1, 15] now" in message                      # the range allowed
-    assert message.endswith(f"Back to {TF} = 6.")
+    assert message.startswith("Some values of the link were ignored") and "Back to" not in message
     assert slider(page, TF)["value"] == 6                             # the default, as plotted
     assert model_attrs(page, "outputs_arrival", "location")["location"] == pytest.approx(1 + 6)
     assert press_slider(page, FA1, "ArrowRight") == "applied"
