@@ -2,7 +2,8 @@
 
 One ``panel serve`` hosts both ``app/main.py`` and ``bench/floor_app.py`` (one
 throttled slider, one 20 000-point line). Headless Chromium drags a slider and
-releases it, ``REPEATS`` times per page; each latency runs from the
+releases it, ``REPEATS`` times per page in each of ``ROUNDS`` rounds that alternate the pages (a
+busier moment of the shared machine falls on every page alike); each latency runs from the
 ``pointerup`` of the release to the first animation frame after the last of
 the page's watched models has received its new data:
 
@@ -17,7 +18,8 @@ Then bursts: ``BURST`` values of the fault slider set at once (a fast drag, key
 repeat), against one value set the same way, each timed until the faults plot
 shows the last value (the page coalesces: only the newest is computed).
 
-Prints both medians and their ratio, and the burst's ratio to one change. Usage: ``python bench/bench_dashboard.py [--repeats N]``.
+Prints the medians and their ratios, and the burst's ratio to one change. Usage:
+``python bench/bench_dashboard.py [--repeats N] [--rounds R]``.
 """
 from __future__ import annotations
 
@@ -36,7 +38,7 @@ from playwright.sync_api import sync_playwright
 ROOT = Path(__file__).resolve().parents[1]
 SYSTEM_CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking"]
-REPEATS, WARMUP = 20, 3
+REPEATS, ROUNDS, WARMUP = 5, 4, 3     # 4 rounds of 5 releases: 20 a page
 BURST = 10
 DASHBOARD_MODELS = ["outputs_source", "inputs_source", "faults_source", "regions_contours"]   # the first screen
 DASHBOARD_TEXT = "ftc-status"            # the status line's HTML model, found by its content
@@ -200,39 +202,45 @@ def summary(name: str, ms: list[float]) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=REPEATS)
+    parser.add_argument("--repeats", type=int, default=REPEATS, help="slider releases per page and round")
+    parser.add_argument("--rounds", type=int, default=ROUNDS, help="rounds of the three pages, alternated")
     args = parser.parse_args()
     port = free_port()
     proc = start_server(port)
+    base = f"http://127.0.0.1:{port}"
+    pages = {"floor": (f"{base}/floor_app", FLOOR_MODELS, None, "Frequency"),
+             f"floor x{FIRST_SCREEN_PLOTS}": (f"{base}/floor_app?plots={FIRST_SCREEN_PLOTS}", FLOOR_SCREEN_MODELS,
+                                              None, "Frequency"),
+             "dashboard": (f"{base}/main", DASHBOARD_MODELS, DASHBOARD_TEXT, "Fault amplitude F_a,1")}
+    total = {name: [] for name in pages}
+    round_trip = {name: [] for name in pages}
     try:
         with sync_playwright() as p:
             exe = SYSTEM_CHROMIUM if os.path.exists(SYSTEM_CHROMIUM) else None
             browser = p.chromium.launch(executable_path=exe, args=CHROMIUM_ARGS)
-            base = f"http://127.0.0.1:{port}"
-            floor, floor_rt = measure(browser, f"{base}/floor_app", FLOOR_MODELS, None, "Frequency", args.repeats)
-            screen, screen_rt = measure(browser, f"{base}/floor_app?plots={FIRST_SCREEN_PLOTS}", FLOOR_SCREEN_MODELS,
-                                        None, "Frequency", args.repeats)
-            dash, dash_rt = measure(browser, f"{base}/main", DASHBOARD_MODELS, DASHBOARD_TEXT,
-                           "Fault amplitude F_a,1", args.repeats)
-            one, many = bursts(browser, f"{base}/main", max(5, args.repeats // 2))
+            for r in range(args.rounds):         # side by side: a busier moment of the machine falls on every page
+                for name in (list(pages) if r % 2 == 0 else list(pages)[::-1]):
+                    ms, rt = measure(browser, *pages[name], args.repeats)
+                    total[name] += ms
+                    round_trip[name] += rt
+            one, many = bursts(browser, f"{base}/main", max(5, args.repeats * args.rounds // 2))
             browser.close()
     finally:
         proc.terminate()
         proc.wait(timeout=15)
-    print("slider release -> every watched view updated in the browser")
-    print(summary("floor", floor))
-    print(summary(f"floor x{FIRST_SCREEN_PLOTS}", screen))
-    print(summary("dashboard", dash))
-    print(f"of which release -> first new data in the page (server and network): "
-          f"floor {statistics.median(floor_rt):.1f} ms, floor x{FIRST_SCREEN_PLOTS} {statistics.median(screen_rt):.1f} ms, "
-          f"dashboard {statistics.median(dash_rt):.1f} ms")
-    print(f"ratio dashboard / floor (medians): {statistics.median(dash) / statistics.median(floor):.2f}")
-    print(f"ratio floor x{FIRST_SCREEN_PLOTS} / floor (medians): {statistics.median(screen) / statistics.median(floor):.2f}"
-          f"   dashboard / floor x{FIRST_SCREEN_PLOTS}: {statistics.median(dash) / statistics.median(screen):.2f}")
+    median = {name: statistics.median(ms) for name, ms in total.items()}
+    screen = f"floor x{FIRST_SCREEN_PLOTS}"
+    print(f"slider release -> every watched view updated in the browser ({args.rounds} rounds of the pages, alternated)")
+    for name, ms in total.items():
+        print(summary(name, ms))
+    print("of which release -> first new data in the page (server and network): "
+          + ", ".join(f"{name} {statistics.median(rt):.1f} ms" for name, rt in round_trip.items()))
+    print(f"ratio dashboard / floor (medians): {median['dashboard'] / median['floor']:.2f}")
+    print(f"ratio {screen} / floor (medians): {median[screen] / median['floor']:.2f}"
+          f"   dashboard / {screen}: {median['dashboard'] / median[screen]:.2f}")
     print(summary("1 value", one))
     print(summary(f"{BURST} values", many))
     print(f"ratio {BURST} values at once / one value (medians): {statistics.median(many) / statistics.median(one):.2f}")
-
 
 if __name__ == "__main__":
     main()
