@@ -29,6 +29,7 @@ URL_EXCLUDE = frozenset({"name"})
 HEADER = "#0b3d62"
 COLUMN_MIN_WIDTH = 300          # below two such columns the views stack (a 1024 px projector keeps two)
 SIDEBAR_WIDTH = 320
+LINK_DELAY_MS = 300             # the link follows a result shown once the browser has drawn it
 TABS_LEFT = ("faults", "compare", "estimators")   # the tabs below the inputs
 
 
@@ -124,8 +125,8 @@ class Dashboard(pn.viewable.Viewer):
         The link's values are read strictly (:func:`app.query.read_link`); those
         that are malformed, repeated or that the scenario rejects are skipped one
         by one and reported in the page, and the URL then shows the values kept.
-        The scenario's values enter the URL with each published result (a refused
-        value never does).
+        The values of each result shown enter the URL :data:`LINK_DELAY_MS` after
+        it (a refused value never does).
         """
         location = pn.state.location
         if location is None:
@@ -145,9 +146,14 @@ class Dashboard(pn.viewable.Viewer):
         if values or refused:
             state.apply_each(values, refused)
 
+        def text(name: str, value) -> str:
+            """``value`` of parameter ``name`` as the URL writes it (JSON unless it serializes to text)."""
+            value = parameters[name].serialize(value)
+            return value if isinstance(value, str) else json.dumps(value)
+
         def shown() -> dict[str, str]:
             """The URL's text of every synced value."""
-            return {k: self._url_text(state if k == "auto_replan" else scenario, k) for k in parameters}
+            return {k: text(k, getattr(state if k == "auto_replan" else scenario, k)) for k in parameters}
 
         # before the sync, which reads the query as Panel does (leniently) and would apply it again
         asked = location.search
@@ -161,26 +167,27 @@ class Dashboard(pn.viewable.Viewer):
             if event.new == asked and kept_link(asked, shown()) != asked:
                 doc.add_next_tick_callback(lambda: setattr(location, "search", kept_link(asked, shown())))
 
-        if doc is not None:
-            location.param.watch(restated, "search")
         written = {k: v for k, v in shown().items() if k in names}
+        waiting = []
 
-        def published(_event) -> None:
-            """The scenario's values changed since the last result go into the link with the result,
-            in its one message (a change of their own would be a message that waits for the run)."""
-            changed = {k: v for k, v in shown().items() if k in names and written[k] != v}
+        def write_link() -> None:
+            """The values of the result shown that the link does not have yet go into it."""
+            waiting.clear()
+            drawn = state.result.values
+            changed = {k: t for k in names if (t := text(k, drawn[k])) != written[k]}
             if changed:
                 written.update(changed)
                 location.update_query(**changed)
 
-        state.param.watch(published, "result")
+        def published(_event) -> None:
+            """A result is shown: the link follows it LINK_DELAY_MS later, once the browser has drawn
+            it (sent with it, or before it, the browser's new address and its answer came first)."""
+            if not waiting:
+                waiting.append(doc.add_timeout_callback(write_link, LINK_DELAY_MS))
 
-
-    @staticmethod
-    def _url_text(owner: param.Parameterized, name: str) -> str:
-        """Parameter ``name`` of ``owner`` as the URL writes it (JSON unless it serializes to text)."""
-        value = owner.param[name].serialize(getattr(owner, name))
-        return value if isinstance(value, str) else json.dumps(value)
+        if doc is not None:
+            location.param.watch(restated, "search")
+            state.param.watch(published, "result")
 
     def __panel__(self):
         return self.main_area()

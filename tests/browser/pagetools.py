@@ -83,7 +83,10 @@ JS_RELEASE = """([label, values]) => {
     const slider = Array.from(doc.all_models).find((m) => m.title === label && 'value_throttled' in m);
     for (const v of values) { slider.value = v; slider.value_throttled = v; }
 }"""
-JS_URL_IS = "([k, v]) => Number(new URL(window.location.href).searchParams.get(k)) === v"
+JS_URL_IS = """([k, v]) => {                       // up to the binary noise of a slider's float (0.30000000000000004)
+    const text = new URL(window.location.href).searchParams.get(k);
+    return text !== null && Math.abs(Number(text) - v) <= 1e-9 * Math.max(1, Math.abs(v));
+}"""
 JS_TEXT_WIDTH = """([text, font]) => {
     const ctx = document.createElement("canvas").getContext("2d");
     ctx.font = font;
@@ -194,7 +197,7 @@ def wait_rows(page, name: str, n: int) -> None:
 
 
 def wait_url(page, key: str, value: float) -> None:
-    """Wait until the page's link says ``key=value``."""
+    """Wait until the page's link says ``key=value`` (the value the page shows, as a number)."""
     page.wait_for_function(JS_URL_IS, arg=[key, value])
 
 

@@ -179,9 +179,9 @@ class TestOneMessage:
             assert sorted(name for name, m in patches if m == message) == sorted(names), patches
         assert errors == []
 
-    def test_the_link_comes_with_the_change(self, open_dashboard):
-        # the URL's new value is part of the change's one message, not a message of its own that the
-        # browser applies (and answers with its new address) while the run is being computed
+    def test_the_link_follows_the_change_once_it_is_drawn(self, open_dashboard):
+        # the URL's new value comes after the change's one message, in a message of its own: sent before
+        # it or with it, the browser's new address (and its answer) came before the plots' redraw
         page, errors = open_dashboard()
         show_tab(page, "Faults", "faults_source")
         names = ["outputs_source", "faults_source", "link"]
@@ -193,7 +193,8 @@ class TestOneMessage:
             page.wait_for_function("(n) => window.__patches.length >= n", arg=(k + 1) * len(names))
         patches = page.evaluate("window.__patches")
         messages = sorted({message for _, message in patches})
-        assert len(messages) == len(values), patches
-        for message in messages:
-            assert sorted(name for name, m in patches if m == message) == sorted(names), patches
+        assert len(messages) == 2 * len(values), patches                 # each change: its plots, then its link
+        for plots, link in zip(messages[::2], messages[1::2]):
+            assert sorted(name for name, m in patches if m == plots) == sorted(names[:2]), patches
+            assert [name for name, m in patches if m == link] == ["link"], patches
         assert errors == []

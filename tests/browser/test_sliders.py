@@ -7,7 +7,7 @@ from playwright.sync_api import expect
 
 from pagetools import (FA1, FA2, TF, act, click_button, drag_slider, message_text, model_attrs, open_card, outcome,
                        press_slider, show_tab, shown, slider, slider_titles, source_column, type_value, url_params,
-                       wait_changed, wait_message)
+                       wait_changed, wait_message, wait_url)
 
 pytestmark = pytest.mark.browser
 
@@ -45,6 +45,7 @@ def test_a_dragged_slider_writes_its_steps_value(open_dashboard):
     page, errors = open_dashboard()
     for dx in (37, -61, 23):
         assert act(page, lambda: drag_slider(page, FA2, dx)) == "applied"
+        wait_url(page, "fa2", slider(page, FA2)["value"])                  # the link follows what is drawn
         value = url_params(page)["fa2"]
         assert len(value.split(".")[-1]) <= 2, value                      # on the 0.01 grid, as written
         assert slider(page, FA2)["value"] == pytest.approx(float(value), abs=1e-12)   # its float, not echoed
@@ -125,5 +126,6 @@ def test_a_number_box_shows_what_the_scenario_holds(open_dashboard):
         assert "whole number in [0, 4294967295]" in message_text(page)
         expect(box).to_have_value("0")                                  # the box shows what the scenario holds
     assert act(page, lambda: type_value(box, "7")) == "applied"
+    wait_url(page, "seed", 7)                                          # the link follows what is drawn
     assert box.input_value() == "7" and url_params(page)["seed"] == "7"
     assert errors == []
