@@ -168,11 +168,12 @@ class Dashboard(pn.viewable.Viewer):
                 doc.add_next_tick_callback(lambda: setattr(location, "search", kept_link(asked, shown())))
 
         written = {k: v for k, v in shown().items() if k in names}
-        waiting = []
+        link_due = False
 
         def write_link() -> None:
             """The values of the result shown that the link does not have yet go into it."""
-            waiting.clear()
+            nonlocal link_due
+            link_due = False
             drawn = state.result.values
             changed = {k: t for k in names if (t := text(k, drawn[k])) != written[k]}
             if changed:
@@ -182,8 +183,10 @@ class Dashboard(pn.viewable.Viewer):
         def published(_event) -> None:
             """A result is shown: the link follows it LINK_DELAY_MS later, once the browser has drawn
             it (sent with it, or before it, the browser's new address and its answer came first)."""
-            if not waiting:
-                waiting.append(doc.add_timeout_callback(write_link, LINK_DELAY_MS))
+            nonlocal link_due
+            if not link_due:
+                link_due = True
+                doc.add_timeout_callback(write_link, LINK_DELAY_MS)
 
         if doc is not None:
             location.param.watch(restated, "search")

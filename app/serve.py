@@ -28,8 +28,7 @@ from bokeh.util.token import generate_secret_key
 APP = Path(__file__).resolve().parent / "main.py"
 GUARD = Path(__file__).resolve().parent / "guard.py"
 DEFAULT_PORT = 5006
-CLASS_SIZE = 30             # students who may open the link at once, by default
-DEFAULT_POOL = CLASS_SIZE   # pages one process keeps built ahead by default (each holds a session's memory, ~9 MB)
+CLASS_SIZE = 30             # students who may open the link at once: pages built ahead by default (~9 MB each)
 PROCESS_COOKIE = "FTCPROC"  # HAProxy's cookie naming the process that built a student's page
 STARTUP_TIMEOUT = 300.0     # s for the processes to warm up (numba compiles on a first run)
 NO_NAME = ":="
@@ -123,7 +122,7 @@ def port_number(text: str) -> int:
     return port
 
 
-def pool_env(environ: Mapping[str, str], port: int, size: int = DEFAULT_POOL,
+def pool_env(environ: Mapping[str, str], port: int, size: int,
              public_port: int | None = None) -> dict[str, str]:
     """``environ`` telling the process serving on 127.0.0.1:``port`` to keep ``size`` pages
     built ahead (read by :func:`arrange_pages`), asked for as from 127.0.0.1:``public_port``
