@@ -369,13 +369,16 @@ class _Pages:
 # serialise it again.
 
 class _PullAhead:
-    """A document's PULL-DOC-REPLY made ahead, and the document's change callback that spoils it."""
+    """A document's PULL-DOC-REPLY made ahead, and the document's change callback that spoils it: a
+    change sent to browsers (a ``DocumentPatchedEvent``), not a session callback added or removed,
+    which the reply does not hold (the link's write a while after a result, app.dashboard)."""
 
     def __init__(self, reply) -> None:
         self.reply, self.changed = reply, False
 
     def __call__(self, event) -> None:
-        self.changed = True
+        if isinstance(event, DocumentPatchedEvent):
+            self.changed = True
 
 
 _pulls_ahead: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()

@@ -515,6 +515,20 @@ def test_a_reply_made_ahead_is_dropped_once_the_document_changed():
     assert not doc.callbacks.change_callbacks()
 
 
+def test_a_reply_made_ahead_outlives_a_session_callback_added_and_removed():
+    # a timeout callback (the link's write after a result) is no change of what the reply holds; counting
+    # it made every pooled page's pull serialise on the event loop (30 at once: page open p95 0.50 -> 2.87 s)
+    from bokeh.protocol.messages.pull_doc_reply import pull_doc_reply
+
+    from app.compat import reply_made_ahead, serialise_ahead
+
+    doc = small_document()
+    serialise_ahead(doc)
+    doc.remove_timeout_callback(doc.add_timeout_callback(lambda: None, 300))
+    reply = reply_made_ahead(doc, "pull-1", asyncio.Lock())
+    assert reply is not None and sent_form(reply) == sent_form(pull_doc_reply.create("pull-1", doc))
+
+
 class Socket:
     """Stands for a WSHandler in ``Message.send``: records what it is sent, a loop turn a message."""
 
