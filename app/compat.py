@@ -27,6 +27,8 @@ from bokeh.document.events import DocumentPatchedEvent
 from bokeh.models import CustomJS
 from bokeh.server.session import ServerSession
 
+from .views.sources import set_changed
+
 MEASURED_ON = {"panel": "1.9.6", "bokeh": "3.9.2"}
 
 
@@ -110,13 +112,14 @@ class KeptStyleSheets:
     worked out as for a pane on its own: the pane gains the template's three theme sheets, already on
     the page, which makes Bokeh walk the whole document again (on the event loop) and the browser
     load them again. This is upstream's ``_update`` without its
-    ``enable_streaming`` branch (the dashboard never streams) and without ``stylesheets``.
+    ``enable_streaming`` branch (the dashboard never streams) and without ``stylesheets``; of the other
+    properties, only those that changed are set (mostly the text alone).
     """
 
     def _update(self, ref: str, model) -> None:
         props = self._get_properties(model.document)
         props.pop("stylesheets", None)
-        model.update(**props)
+        set_changed(model, **props)
 
 
 # -- Bokeh's property defaults: a stable default worked out once per model class (a page's build and pull) --

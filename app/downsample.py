@@ -47,21 +47,26 @@ def minmax_decimate(t: np.ndarray, columns: dict[str, np.ndarray],
 def _minmax(y, buckets, width):
     """Per bucket of ``width`` samples of ``y`` (the last one cut at ``n``; past ``n``, the last
     sample): its minimum and maximum, the earlier first. NaN is skipped; an all-NaN bucket gives
-    NaN. One pass over the data."""
+    NaN. One pass over the data, with the comparisons alone in the loop (NaN fails both)."""
     n = len(y)
     out = np.empty(2 * buckets)
     for b in range(buckets):
         lo = min(b * width, n - 1)
         hi = max(min((b + 1) * width, n), lo + 1)
-        i_min = i_max = lo
+        i_min = i_max = -1
+        y_min, y_max = np.inf, -np.inf
         for i in range(lo, hi):
             v = y[i]
-            if np.isnan(v):
-                continue
-            if np.isnan(y[i_min]) or v < y[i_min]:
-                i_min = i
-            if np.isnan(y[i_max]) or v > y[i_max]:
-                i_max = i
+            if v < y_min:
+                y_min, i_min = v, i
+            if v > y_max:
+                y_max, i_max = v, i
+        if i_min < 0 or i_max < 0:                   # all NaN or all infinite: the first number, else NaN
+            first = lo
+            while first < hi - 1 and np.isnan(y[first]):
+                first += 1
+            i_min = first if i_min < 0 else i_min
+            i_max = first if i_max < 0 else i_max
         out[2 * b] = y[min(i_min, i_max)]
         out[2 * b + 1] = y[max(i_min, i_max)]
     return out

@@ -138,4 +138,6 @@ def update_range(rng: Range1d, lo: float, hi: float, shrink: float = 0.35) -> No
     fits = start <= lo and hi <= end
     if fits and (hi - lo) >= shrink * (end - start):
         return
-    rng.start, rng.end = nice_bounds(lo, hi)
+    start, end = nice_bounds(lo, hi)
+    if (start, end) != (rng.start, rng.end):
+        rng.update(start=start, end=end)

@@ -6,6 +6,8 @@ import gc
 import logging
 import time
 
+import numpy as np
+
 from ftc_core import Scenario
 
 log = logging.getLogger(__name__)
@@ -17,8 +19,8 @@ FULL_COLLECTION_AFTER = 100   # collections of the middle generation before a fu
 
 def warm_up() -> float:
     """Run short scenarios of every fault class through :func:`app.compute.compute`, with and
-    without replanning (every branch of the closed loop, the classification and the maps); later
-    calls return at once. Returns the seconds spent.
+    without replanning (every branch of the closed loop, the classification and the maps), and the
+    plots' decimation (:mod:`app.downsample`); later calls return at once. Returns the seconds spent.
 
     Then the cyclic garbage collector is set for a server: what the warm-up loaded is frozen
     (:func:`gc.freeze`) and a full collection waits for :data:`FULL_COLLECTION_AFTER` collections
@@ -28,11 +30,13 @@ def warm_up() -> float:
     if _warm:
         return 0.0
     from .compute import compute
+    from .downsample import minmax_decimate
 
     t0 = time.perf_counter()
     for fa1, ta1 in WARM_FAULTS:
         for replan in (False, True):
             compute(Scenario(fa1=fa1, ta1=ta1, fa2=0.0, replan=replan))   # a diverging run compiles too
+    minmax_decimate(np.arange(3.0), {"y": np.arange(3.0)}, max_points=2)   # the plots' decimation (not cached)
     _warm = True
     gc.collect()
     gc.freeze()

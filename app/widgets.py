@@ -6,13 +6,24 @@ import panel as pn
 from .compat import KeptStyleSheets, NoDebounce
 
 
+# The Bootstrap theme fades a slider handle's colour over 0.15 s when it is pressed and released. A
+# colour is not animated by the compositor: each frame of the fade restyles, paints and composites the
+# whole page again, in software without a GPU, on the cores that compute the released value's run.
+HANDLE_NO_FADE = ".noUi-handle { transition: none; }"
+
+
 class ReleaseSlider(NoDebounce, pn.widgets.FloatSlider):
-    """A float slider whose changes reach Python on the next tick.
+    """A float slider whose changes reach Python on the next tick, with a handle that changes colour
+    at once (:data:`HANDLE_NO_FADE`).
 
     The dashboard acts on the release only (``value_throttled``), a single
     event, so Panel's debounce would only add latency; the ``value`` updates
     sent while dragging have no watcher and cost next to nothing.
     """
+
+    def __init__(self, **params):
+        params["stylesheets"] = [*params.get("stylesheets", []), HANDLE_NO_FADE]
+        super().__init__(**params)
 
 
 class WholeNumberInput(pn.widgets.FloatInput):

@@ -1,16 +1,17 @@
 """A view's new data goes to the page as a patch of the changed columns when only values changed
-(app/views/sources.py): BokehJS then rebuilds no legend, and unchanged columns are not sent."""
+(app/views/sources.py): BokehJS then rebuilds no legend, and unchanged columns are not sent; a
+property is set only when its value changes."""
 from __future__ import annotations
 
 import numpy as np
 import panel as pn
 import pytest
 from bokeh.document import Document
-from bokeh.document.events import ColumnDataChangedEvent, ColumnsPatchedEvent
-from bokeh.models import ColumnDataSource
+from bokeh.document.events import ColumnDataChangedEvent, ColumnsPatchedEvent, ModelChangedEvent
+from bokeh.models import ColumnDataSource, Label
 
 from app.dashboard import Dashboard
-from app.views.sources import replace_data, same_values
+from app.views.sources import replace_data, same_values, set_changed
 
 
 def recorded(doc: Document) -> list:
@@ -67,6 +68,33 @@ def test_a_changed_legend_column_replaces_the_data():
     assert source.data["label"] == ["7 s (T_f)"]
 
 
+def test_a_source_that_stays_empty_is_not_sent():
+    source, events = source_in_doc({"x": [], "y": []})
+    replace_data(source, {"x": [], "y": []})
+    assert of(events, source) == []
+    replace_data(source, {"x": [1.0], "y": [2.0]})
+    assert [type(e) for e in of(events, source)] == [ColumnDataChangedEvent]
+
+
+def test_only_the_properties_that_change_are_set(monkeypatch):
+    label = Label(x=1.0, y=2.0, text="t_r", visible=False)
+    doc = Document()
+    doc.add_root(label)
+    events = recorded(doc)
+    given = []
+    validate = type(label).lookup("text").property.prepare_value
+    monkeypatch.setattr(type(label).lookup("text").property, "prepare_value",
+                        lambda owner, name, value: given.append(value) or validate(owner, name, value))
+    set_changed(label, x=1, y=2.0, text="t_r")                   # the same values: 1 == 1.0 for a number
+    assert events == [] and given == []
+    set_changed(label, x=3.5, text="t_r")
+    assert [(e.attr, e.new) for e in events if isinstance(e, ModelChangedEvent)] == [("x", 3.5)] and given == []
+    with pytest.raises(ValueError, match="visible"):            # a flag is not a number: 0 is not False,
+        set_changed(label, visible=0)                           # and Bokeh still validates what is set
+    set_changed(label, text="arrival")
+    assert label.text == "arrival" and given == ["arrival"]
+
+
 def test_same_values_compares_ragged_cells_and_nan():
     assert same_values([np.array([1.0, np.nan])], [np.array([1.0, np.nan])])
     assert not same_values([np.array([1.0, 2.0])], [np.array([1.0, 2.0, 3.0])])
@@ -113,3 +141,23 @@ def test_a_run_of_another_length_replaces_the_time_series(dashboard):
     d.state.update(Ts=0.02)                                         # fewer samples than a plot keeps
     assert [type(e) for e in of(events, d.outputs.source)] == [ColumnDataChangedEvent]
     assert len(d.outputs.source.data["t"]) == len(d.state.result.sim.t)
+
+
+def test_the_fault_free_contour_is_traced_again_only_when_it_can_move(dashboard, monkeypatch):
+    # it depends on the start, the limits and T_f, not on the faults (at the defaults, the T_f contour
+    # is bounded by u2: a smaller S2 moves it)
+    import app.views.regions as regions
+
+    d, events = dashboard
+    traced = []
+    trace = regions.level_lines
+    monkeypatch.setattr(regions, "level_lines", lambda F1, F2, T_min, levels: traced.append(T_min) or trace(
+        F1, F2, T_min, levels))
+    d.state.update(fa1=0.42)
+    assert not any(T is d.state.result.region.T_min_fault_free for T in traced)
+    assert of(events, d.regions.fault_free) == []
+    drawn = [list(xs) for xs in d.regions.fault_free.data["xs"]]
+    d.state.update(S2=d.state.scenario.S2 - 0.1)
+    assert any(T is d.state.result.region.T_min_fault_free for T in traced)
+    assert of(events, d.regions.fault_free) != []
+    assert [list(xs) for xs in d.regions.fault_free.data["xs"]] != drawn

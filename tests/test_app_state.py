@@ -6,6 +6,9 @@ import panel as pn
 import param
 import pytest
 from bokeh.document import Document
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 from bokeh.models import Range1d
 from panel.io.state import set_curdoc
 
@@ -332,6 +335,36 @@ def test_minmax_decimate_keeps_extremes():
     assert np.all(np.isnan(cols["nan"]))
     short_t, short = minmax_decimate(t[:10], {"y": y[:10]})
     assert len(short_t) == 10 and np.array_equal(short["y"], y[:10])
+
+
+def _bucket_extremes(y: np.ndarray, max_points: int) -> np.ndarray:
+    """What min-max decimation keeps, written plainly: per bucket the first minimum and the first
+    maximum of its numbers (NaN skipped), the earlier first; an all-NaN bucket gives NaN."""
+    n, buckets = len(y), max_points // 2
+    if n <= max_points:
+        return y
+    width = -(-n // buckets)
+    out = []
+    for b in range(buckets):
+        lo = min(b * width, n - 1)
+        seg = y[lo:max(min((b + 1) * width, n), lo + 1)]
+        idx = np.flatnonzero(~np.isnan(seg))
+        if idx.size == 0:
+            out += [np.nan, np.nan]
+            continue
+        i_min, i_max = idx[np.argmin(seg[idx])], idx[np.argmax(seg[idx])]
+        out += [seg[min(i_min, i_max)], seg[max(i_min, i_max)]]
+    return np.array(out)
+
+
+@settings(max_examples=200, deadline=None)
+@given(arrays(np.float64, st.integers(11, 300),
+              elements=st.one_of(st.floats(-1e3, 1e3), st.sampled_from([np.nan, np.inf, -np.inf, 0.0]))),
+       st.integers(2, 10).map(lambda k: 2 * k))
+def test_minmax_decimate_keeps_each_buckets_first_extremes_in_order(y, max_points):
+    t = np.arange(len(y), dtype=float)
+    _, cols = minmax_decimate(t, {"y": y}, max_points=max_points)
+    assert np.array_equal(cols["y"], _bucket_extremes(y, max_points), equal_nan=True)
 
 
 def test_badge_says_what_replanning_did(state):

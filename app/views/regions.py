@@ -14,7 +14,7 @@ from ..compute import RegionMap, Result
 from ..state import DashboardState
 from ..style import (CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, INFEASIBLE, NEUTRAL, add_hover, explained,
                        legend_glyph, make_figure, style_legend)
-from .sources import replace_data
+from .sources import replace_data, set_changed
 
 # T_f ... T_f,max: hues apart from the class colours, visible on light and dark backgrounds
 LEVEL_PALETTE = ("#2c7fb8", "#7b61ff", "#b15fc9", "#e377c2")
@@ -155,6 +155,7 @@ class RegionsView(pn.viewable.Viewer):
         # it moves the target as well, so that two quick clicks end at the second point
         p.on_event(Tap, self._on_tap)
         p.on_event(DoubleTap, self._on_tap)
+        self._free_drawn = None            # the fault-free T_min and level whose contour the source holds
         family = self.state.scenario.family if self.state.result is None else self.state.result.values["family"]
         self._layout = explained(pn.pane.Bokeh(p, sizing_mode="stretch_width"), text=regions_explanation(family))
         self.caption = self._layout[-1]
@@ -180,11 +181,11 @@ class RegionsView(pn.viewable.Viewer):
         F1, F2 = region.F1, region.F2
         p = self.figure
         self.caption.object = regions_explanation(region.family)
-        p.x_range.start, p.x_range.end = float(F1[0]), float(F1[-1])
-        p.y_range.start, p.y_range.end = float(F2[0]), float(F2[-1])
+        set_changed(p.x_range, start=float(F1[0]), end=float(F1[-1]))
+        set_changed(p.y_range, start=float(F2[0]), end=float(F2[-1]))
         top = max(region.levels)
         shade = np.where(region.T_min <= top, region.T_min, np.nan).astype(np.float32)
-        self.mapper.low, self.mapper.high = 0.0, top
+        set_changed(self.mapper, low=0.0, high=float(top))
         self.shading.data = {"image": [shade], "x": [F1[0]], "y": [F2[0]],
                              "dw": [F1[-1] - F1[0]], "dh": [F2[-1] - F2[0]]}
         lines = level_lines(F1, F2, region.T_min, region.levels)
@@ -193,38 +194,34 @@ class RegionsView(pn.viewable.Viewer):
         target = (v["F1_target"], v["F2_target"])
         # away from the start, the target and the target's class label (above or below it)
         above = (target[0], target[1] + (-0.1 if target[1] > F2[0] + 0.85 * (F2[-1] - F2[0]) else 0.1) * (F2[-1] - F2[0]))
-        self.level_text.data = level_labels(lines, [(v["F1_start"], v["F2_start"]), target, above],
-                                            (F1[0], F2[0]), (F1[-1] - F1[0], F2[-1] - F2[0]))
-        free = level_lines(F1, F2, region.T_min_fault_free, region.levels[:1])
-        replace_data(self.fault_free, {"xs": free["xs"], "ys": free["ys"]})
+        replace_data(self.level_text, level_labels(lines, [(v["F1_start"], v["F2_start"]), target, above],
+                                                        (F1[0], F2[0]), (F1[-1] - F1[0], F2[-1] - F2[0])))
+        free = (region.T_min_fault_free, region.levels[0])       # the same array while the limits stay (app.compute)
+        if self._free_drawn is None or free[0] is not self._free_drawn[0] or free[1] != self._free_drawn[1]:
+            lines_free = level_lines(F1, F2, region.T_min_fault_free, region.levels[:1])
+            replace_data(self.fault_free, {"xs": lines_free["xs"], "ys": lines_free["ys"]})
+            self._free_drawn = free
         replace_data(self.start, {"x": [v["F1_start"]], "y": [v["F2_start"]]})
         cls = c.fault_class if c.plan_feasible else INFEASIBLE
-        self.target.data = {"x": [v["F1_target"]], "y": [v["F2_target"]], "color": [CLASS_COLORS[cls]],
-                            "marker": [CLASS_MARKERS[cls]], "label": [cls]}
-        self.target_label.x, self.target_label.y = target
-        self.target_label.text = cls
+        replace_data(self.target, {"x": [v["F1_target"]], "y": [v["F2_target"]], "color": [CLASS_COLORS[cls]],
+                                   "marker": [CLASS_MARKERS[cls]], "label": [cls]})
         # keep the label inside the plot, also at 1024 px where "dynamically severe" takes most of its
         # width: beside the marker near the sides, centred above (or below) it in the middle
         at = (target[0] - F1[0]) / (F1[-1] - F1[0])
         top = target[1] > F2[0] + 0.85 * (F2[-1] - F2[0])
         align, dx = ("left", 14) if at < 0.33 else ("right", -16) if at > 0.67 else ("center", 0)
-        self.target_label.text_align, self.target_label.x_offset = align, dx
-        if align == "center":
-            self.target_label.y_offset = -38 if top else 14
-        else:
-            self.target_label.y_offset = -30 if top else 8
+        dy = (-38 if top else 14) if align == "center" else (-30 if top else 8)
+        set_changed(self.target_label, x=target[0], y=target[1], text=cls, text_align=align, x_offset=dx, y_offset=dy)
         if c.new_target is not None:
             nx, ny = (float(a) for a in c.new_target)
-            self.new_target.data = {"x": [nx], "y": [ny]}
-            self.arrow.x_start, self.arrow.y_start = v["F1_target"], v["F2_target"]
-            self.arrow.x_end, self.arrow.y_end = nx, ny
-            self.arrow.visible = True
+            replace_data(self.new_target, {"x": [nx], "y": [ny]})
+            set_changed(self.arrow, x_start=v["F1_target"], y_start=v["F2_target"], x_end=nx, y_end=ny, visible=True)
         else:
-            self.new_target.data = {"x": [], "y": []}
-            self.arrow.visible = False
+            replace_data(self.new_target, {"x": [], "y": []})
+            set_changed(self.arrow, visible=False)
         Fa, lo, hi = region.Fa_hat, region.u_min, region.u_max
-        p.title.text = f"Regions, F̂a = ({Fa[0]:+.2f}, {Fa[1]:+.2f})"
-        self.limits.text = f"u1* \u2208 [{lo[0]:+.2f}, {hi[0]:+.2f}], u2* \u2208 [{lo[1]:+.2f}, {hi[1]:+.2f}]"
+        set_changed(p.title, text=f"Regions, F̂a = ({Fa[0]:+.2f}, {Fa[1]:+.2f})")
+        set_changed(self.limits, text=f"u1* \u2208 [{lo[0]:+.2f}, {hi[0]:+.2f}], u2* \u2208 [{lo[1]:+.2f}, {hi[1]:+.2f}]")
 
     def __panel__(self):
         return self._layout

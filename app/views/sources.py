@@ -1,9 +1,10 @@
-"""Sending a view's new data to the page: only the columns whose values changed, in place."""
+"""Sending a view's new data to the page: only the columns and the properties whose values changed."""
 from __future__ import annotations
 
 from collections.abc import Collection
 
 import numpy as np
+from bokeh.model import Model
 from bokeh.models import ColumnDataSource
 
 
@@ -33,7 +34,7 @@ def replace_data(source: ColumnDataSource, data: dict, *, legend_columns: Collec
 
     If ``data`` has the source's columns and length, the columns whose values changed are patched
     in place, all in one patch (an unchanged column, such as the time axis of a run as long as the
-    one before, is not sent; nothing is sent if nothing changed): BokehJS then updates the glyphs
+    one before, is not sent; nothing is sent if nothing changed, or if the source stays empty): BokehJS then updates the glyphs
     without a change of the source, on which it would rebuild every legend that lists one of the
     source's renderers. Otherwise, or if a column in ``legend_columns`` changed, ``data`` replaces
     the source's data.
@@ -50,6 +51,8 @@ def replace_data(source: ColumnDataSource, data: dict, *, legend_columns: Collec
     """
     old = source.data
     n = len(next(iter(data.values()), ()))
+    if n == 0 and set(old) == set(data) and not any(len(c) for c in old.values()):
+        return                                   # empty before and after: nothing to send
     if not (n > 0 and set(old) == set(data) and all(_patchable(old[k], v) for k, v in data.items())):
         source.data = data
         return
@@ -58,3 +61,25 @@ def replace_data(source: ColumnDataSource, data: dict, *, legend_columns: Collec
         source.data = data
     elif changed:
         source.patch({k: [(slice(0, n), v)] for k, v in changed.items()})
+
+
+def _unchanged(old, new) -> bool:
+    """Whether a property holding ``old`` would be given the same value ``new``."""
+    if isinstance(old, bool) is not isinstance(new, bool):     # True == 1, yet a flag is not a number
+        return False
+    try:
+        return bool(old == new)
+    except (TypeError, ValueError):             # an array, or a value without a plain equality
+        return False
+
+
+def set_changed(model: Model, **props) -> None:
+    """Set those of ``props`` that differ from the values ``model`` holds.
+
+    Bokeh validates every value it is given, the same as before or not, and most annotations of a
+    view keep their place and text from one run to the next: a redraw's property sets are then
+    mostly comparisons.
+    """
+    changed = {k: v for k, v in props.items() if not _unchanged(getattr(model, k), v)}
+    if changed:
+        model.update(**changed)

@@ -17,7 +17,7 @@ from ..state import DashboardState
 from ..style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, add_hover, explained, legend_glyph,
                        make_figure, style_legend, update_range)
 from ..words import comparison_words
-from .sources import replace_data
+from .sources import replace_data, set_changed
 
 DIVERGED_COLOR = "#a50026"
 
@@ -32,7 +32,8 @@ def padded(a: np.ndarray, n: int) -> np.ndarray:
 def beside_line(label, at: float | None, T_end: float) -> None:
     """Put ``label`` right of its vertical line at ``at``, or left of it when the line is late in the run,
     so that it is never cut at the plot's edge."""
-    label.text_align, label.x_offset = ("right", -4) if at is not None and at > 0.7 * T_end else ("left", 4)
+    align, offset = ("right", -4) if at is not None and at > 0.7 * T_end else ("left", 4)
+    set_changed(label, text_align=align, x_offset=offset)
 
 
 class TimeSeriesView(pn.viewable.Viewer):
@@ -82,8 +83,9 @@ class TimeSeriesView(pn.viewable.Viewer):
         """Full-resolution series of ``result`` for :meth:`columns`."""
         raise NotImplementedError
 
-    def annotate(self, result: Result) -> None:
-        """Update annotations and ranges after the data (optional)."""
+    def annotate(self, result: Result, shown: dict[str, np.ndarray]) -> None:
+        """Update annotations and ranges after the data (optional); ``shown``: the decimated
+        :meth:`series` drawn (empty unless :meth:`shows`), which keep each curve's extremes."""
 
     def shows(self, result: Result) -> bool:
         """Whether the view has data for ``result`` (else it stays empty)."""
@@ -101,6 +103,7 @@ class TimeSeriesView(pn.viewable.Viewer):
         if result.sim is self._drawn:
             return
         self._drawn = result.sim
+        cols = {}
         if self.shows(result):
             t, cols = minmax_decimate(result.sim.t, self.series(result))
             # float32 halves what goes over the websocket; plenty for pixels and tooltips
@@ -108,12 +111,13 @@ class TimeSeriesView(pn.viewable.Viewer):
         elif len(self.source.data["t"]):
             self.source.data = {k: np.array([], dtype=np.float32) for k in self.source.data}
         at = result.sim.diverged_at if self.shows(result) else None
-        self.diverged.visible = self.diverged_label.visible = at is not None
+        set_changed(self.diverged, visible=at is not None)
+        set_changed(self.diverged_label, visible=at is not None)
         if at is not None:
-            self.diverged.location = self.diverged_label.x = float(at)
-            self.diverged_label.text = f"diverged at {at:.2f} s"
+            set_changed(self.diverged, location=float(at))
+            set_changed(self.diverged_label, x=float(at), text=f"diverged at {at:.2f} s")
             beside_line(self.diverged_label, at, float(result.values["T_end"]))
-        self.annotate(result)
+        self.annotate(result, cols)
 
     def __panel__(self):
         return self._layout
@@ -198,27 +202,28 @@ class OutputsView(TimeSeriesView):
                 "F1_ref": sim.reference[:, 0], "F2_ref": sim.reference[:, 1],
                 "F1_orig": orig[:, 0], "F2_orig": orig[:, 1]}
 
-    def annotate(self, result):
+    def annotate(self, result, shown):
         sim, c = result.sim, result.classification
         for r in self.original:
-            r.visible = result.replanned
+            set_changed(r, visible=result.replanned)
         for item in self.figure.legend[0].items:                  # no legend entry for what is not drawn
             if any(r in self.original for r in item.renderers):
-                item.visible = result.replanned
+                set_changed(item, visible=result.replanned)
         t_r = c.t_r if c.t_r is not None else None
-        self.t_r.visible = self.t_r_label.visible = t_r is not None
-        arrival = sim.ref.arrival
+        set_changed(self.t_r, visible=t_r is not None)
+        set_changed(self.t_r_label, visible=t_r is not None)
+        arrival = float(sim.ref.arrival)
         if t_r is not None:
-            self.t_r.location = self.t_r_label.x = float(t_r)
+            set_changed(self.t_r, location=float(t_r))
+            set_changed(self.t_r_label, x=float(t_r))
         # the labels stand at different heights, on boxes over the lines
         for label, at in ((self.t_r_label, t_r), (self.arrival_label, arrival)):
             beside_line(label, at, float(result.values["T_end"]))
-        self.arrival.location = self.arrival_label.x = arrival
-        self.arrival_label.text = f"arrival {arrival:.1f} s"
-        self.arrival.visible = self.arrival_label.visible = True
-        lo, hi = _finite_bounds(sim.x[:, [0, 2]], sim.reference)
+        set_changed(self.arrival, location=arrival, visible=True)
+        set_changed(self.arrival_label, x=arrival, text=f"arrival {arrival:.1f} s", visible=True)
+        lo, hi = _finite_bounds(*(shown[k] for k in ("F1", "F2", "F1_ref", "F2_ref")))
         update_range(self.figure.y_range, lo, hi)
-        self.x_range.start, self.x_range.end = 0.0, float(result.values["T_end"])
+        set_changed(self.x_range, start=0.0, end=float(result.values["T_end"]))
 
 
 class InputsView(TimeSeriesView):
@@ -247,9 +252,8 @@ class InputsView(TimeSeriesView):
         sim = result.sim
         return {"u1": sim.u[:, 0], "u2": sim.u[:, 1], "u1_free": sim.u_free[:, 0], "u2_free": sim.u_free[:, 1]}
 
-    def annotate(self, result):
-        sim = result.sim
-        _show_limits(self.limits, self.figure, result.values, sim.u, sim.u_free)
+    def annotate(self, result, shown):
+        _show_limits(self.limits, self.figure, result.values, *shown.values())
 
 
 class FaultsView(TimeSeriesView):
@@ -279,10 +283,10 @@ class FaultsView(TimeSeriesView):
         return {"fa1": sim.fault[:, 0], "fa2": sim.fault[:, 1],
                 "fa1_hat": sim.fault_estimate[:, 0], "fa2_hat": sim.fault_estimate[:, 1]}
 
-    def annotate(self, result):
-        sim = result.sim
-        lo, hi = _finite_bounds(sim.fault, np.clip(sim.fault_estimate, -2 * abs(sim.fault).max() - 0.1,
-                                                   2 * abs(sim.fault).max() + 0.1), [0.0])
+    def annotate(self, result, shown):
+        true = (shown["fa1"], shown["fa2"])
+        clip = 2 * max(abs(a).max() for a in true) + 0.1                 # a transient of the estimate is not zoomed on
+        lo, hi = _finite_bounds(*true, *(np.clip(shown[k], -clip, clip) for k in ("fa1_hat", "fa2_hat")), [0.0])
         update_range(self.figure.y_range, lo, hi)
 
 
@@ -316,11 +320,7 @@ class ComparisonView(TimeSeriesView):
         return {"u1_with": sim.u_free[:, 0], "u2_with": sim.u_free[:, 1],
                 "u1_without": padded(base.u_free[:, 0], n), "u2_without": padded(base.u_free[:, 1], n)}
 
-    def annotate(self, result):
-        curves = (result.sim.u_free, result.unadapted.u_free) if result.replanned else ()
-        _show_limits(self.limits, self.figure, result.values, *curves)
+    def annotate(self, result, shown):
+        _show_limits(self.limits, self.figure, result.values, *shown.values())
         self.caption.object = comparison_words(result)
-        if result.replanned:
-            self.figure.title.text = self.title
-        else:
-            self.figure.title.text = "Press \u201cApply replanning\u201d to compare"
+        set_changed(self.figure.title, text=self.title if result.replanned else "Press \u201cApply replanning\u201d to compare")

@@ -6,8 +6,8 @@ import pytest
 from playwright.sync_api import expect
 
 from pagetools import (FA1, FA2, TF, act, click_button, drag_slider, message_text, model_attrs, open_card, outcome,
-                       press_slider, show_tab, shown, slider, slider_titles, source_column, type_value, url_params,
-                       wait_changed, wait_message, wait_url)
+                       press_slider, show_tab, shown, slider, slider_handle, slider_titles, source_column, type_value,
+                       url_params, wait_changed, wait_message, wait_url)
 
 pytestmark = pytest.mark.browser
 
@@ -49,6 +49,24 @@ def test_a_dragged_slider_writes_its_steps_value(open_dashboard):
         value = url_params(page)["fa2"]
         assert len(value.split(".")[-1]) <= 2, value                      # on the 0.01 grid, as written
         assert slider(page, FA2)["value"] == pytest.approx(float(value), abs=1e-12)   # its float, not echoed
+    assert errors == []
+
+
+def test_a_pressed_handle_changes_colour_at_once(open_dashboard):
+    # the theme faded the handle's colour over 0.15 s after a release: each frame of the fade repainted and
+    # composited the whole page, on the cores that compute the released value's run (app.widgets)
+    page, errors = open_dashboard()
+    handle = slider_handle(page, FA1)
+    handle.scroll_into_view_if_needed()
+    colour = lambda: handle.evaluate("el => getComputedStyle(el).backgroundColor")
+    running = lambda: handle.evaluate("el => el.getAnimations().length")
+    at_rest = colour()
+    box = handle.bounding_box()
+    page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    page.mouse.down()
+    assert colour() != at_rest and running() == 0                  # the pressed colour, already there
+    page.mouse.up()
+    assert colour() == at_rest and running() == 0
     assert errors == []
 
 
