@@ -20,6 +20,7 @@ from .sources import replace_data, set_changed
 LEVEL_PALETTE = ("#2c7fb8", "#7b61ff", "#b15fc9", "#e377c2")
 BACKGROUND = Blues256[40:230]                                      # T_min shading, short = dark
 MOVE_COLOR = "#CC79A7"                                             # arrow to the proposed target
+COORD_DECIMALS = 4       # of a contour's points [rad/s]: 1e-4 of a plane about 2 rad/s wide, below a pixel
 LABEL_WIDTH = 0.1        # share of the plot's width that a contour label "12.5 s" takes at 1024 px, right of its point
 SHORT_NAMES = dict(zip(CLASS_NAMES, ("accommodable", "dyn. severe", "severe")))   # legend: fits 2 columns
 FAMILY_WORDS = {"bezier": "Bézier transfer (9)", "quintic": "C2 quintic transfer"}   # Scenario.family
@@ -68,7 +69,9 @@ def level_labels(lines: dict[str, list], avoid: list[tuple[float, float]], corne
 
 
 def level_lines(F1: np.ndarray, F2: np.ndarray, T_min: np.ndarray, levels) -> dict[str, list]:
-    """Boundaries ``T_min = level`` as multi-line data (one row per piece).
+    """Boundaries ``T_min = level`` as multi-line data (one row per piece, its coordinates a list of
+    :data:`COORD_DECIMALS`-decimal numbers: Bokeh sends each array as a binary buffer of its own, two
+    websocket frames, and a region map has a dozen pieces).
 
     ``inf`` (unreachable) is replaced by a value above every level, so the
     boundary of the unreachable set is drawn where it meets the region.
@@ -84,9 +87,9 @@ def level_lines(F1: np.ndarray, F2: np.ndarray, T_min: np.ndarray, levels) -> di
             label = f"{level:.3g} s (T_f,max)"
         else:
             label = f"{level:.3g} s"
-        for piece in gen.lines(level):
-            xs.append(piece[:, 0])
-            ys.append(piece[:, 1])
+        for piece in gen.lines(level):           # as numbers in the message, not one binary buffer each
+            xs.append(np.round(piece[:, 0], COORD_DECIMALS).tolist())
+            ys.append(np.round(piece[:, 1], COORD_DECIMALS).tolist())
             labels.append(label)
             colors.append(LEVEL_PALETTE[round(k * (len(LEVEL_PALETTE) - 1) / max(len(levels) - 1, 1))])
             widths.append(3.5 if k == 0 else 2.0)
