@@ -45,10 +45,10 @@ class Admission:
     def probe(self, values: dict) -> FrozenScenario:
         """The scenario with ``values``, checked (:func:`app.compute.check_page`: what the computation
         takes without checking again); raise ``ValueError`` or ``TypeError`` if it is refused (a
-        parameter's range, a combination of :meth:`Scenario.validate`, the page's budget)."""
-        probe = self.scenario.copy()
-        probe.param.update(**values)
-        return check_page(probe)
+        parameter's range, a combination of :meth:`Scenario.validate`, the page's budget). Built as a
+        :class:`FrozenScenario`, which checks each value as the scenario would, without a scenario's
+        construction (most of a probe's time)."""
+        return check_page(FrozenScenario({**self.scenario.values(), **values}))
 
     def fitting(self, values: dict) -> tuple[dict, dict[str, Refused]]:
         """The values that the scenario accepts together (all of them if it can; else grown one

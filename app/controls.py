@@ -116,8 +116,10 @@ class ScenarioWidgets:
                         del updates["value"], updates["value_throttled"]
                 elif isinstance(w, pn.widgets.Toggle):
                     updates["label"] = toggle_label(Scenario.param[n].label, values[n])
-                with param.edit_constant(w):
-                    w.param.update(**updates)
+                updates = {k: v for k, v in updates.items() if getattr(w, k) != v}   # mostly none: checked once
+                if updates:
+                    with param.edit_constant(w):
+                        w.param.update(**updates)
         finally:
             self._syncing = False
 
