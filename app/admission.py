@@ -12,7 +12,7 @@ from collections.abc import Callable
 import numpy as np
 import param
 
-from .compute import check_page
+from .compute import check_values
 from .ranges import on_step, slider_range
 from .widgets import whole_number
 from ftc_core import FrozenScenario, Scenario
@@ -45,10 +45,9 @@ class Admission:
     def probe(self, values: dict) -> FrozenScenario:
         """The scenario with ``values``, checked (:func:`app.compute.check_page`: what the computation
         takes without checking again); raise ``ValueError`` or ``TypeError`` if it is refused (a
-        parameter's range, a combination of :meth:`Scenario.validate`, the page's budget). Built as a
-        :class:`FrozenScenario`, which checks each value as the scenario would, without a scenario's
-        construction (most of a probe's time)."""
-        return check_page(FrozenScenario({**self.scenario.values(), **values}))
+        parameter's range, a combination of :meth:`Scenario.validate`, the page's budget), without
+        building a scenario (:func:`app.compute.check_values`)."""
+        return check_values({**self.scenario.values(), **values})
 
     def fitting(self, values: dict) -> tuple[dict, dict[str, Refused]]:
         """The values that the scenario accepts together (all of them if it can; else grown one

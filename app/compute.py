@@ -247,6 +247,12 @@ def check_page(scenario: Scenario | FrozenScenario) -> FrozenScenario:
     return scenario.frozen(PAGE_RULES)
 
 
+def check_values(values: dict) -> FrozenScenario:
+    """The checked, frozen scenario of ``values`` (every parameter), as :func:`check_page` of a
+    scenario holding them would return it, without building the scenario."""
+    return FrozenScenario(values, PAGE_RULES)
+
+
 def _checked(scenario: Scenario | FrozenScenario) -> FrozenScenario:
     """``scenario`` itself if it is frozen (it was checked when it was built, by :func:`check_page` on
     the page), else :func:`check_page` of it."""

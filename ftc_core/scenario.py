@@ -258,13 +258,22 @@ class FrozenScenario(Mapping):
     parameters are given (a record may hold some values only). :meth:`Scenario.frozen` checks the
     rules only. A mapping, not a ``Scenario``: a ``Scenario`` costs about a millisecond to build
     (``param``'s constructor), a few percent of a run; this costs a few microseconds per value.
+
+    Parameters
+    ----------
+    values : mapping
+        Parameter values by name (``name`` is ignored).
+    rules : tuple of Rule, optional
+        The combination rules to check instead of :attr:`Scenario.rules` (an application's own, which
+        extend them, as :meth:`Scenario.frozen` takes).
     """
 
     __slots__ = ("_values",)
 
-    def __init__(self, values: Mapping):
+    def __init__(self, values: Mapping, rules: tuple[Rule, ...] | None = None):
         values = {k: _checked_value(k, v) for k, v in values.items() if k != "name"}
-        Scenario.check(values, tuple(r for r in Scenario.rules if all(n in values for n in r.names)))
+        rules = Scenario.rules if rules is None else rules
+        Scenario.check(values, tuple(r for r in rules if all(n in values for n in r.names)))
         object.__setattr__(self, "_values", values)
 
     @classmethod

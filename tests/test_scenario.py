@@ -197,6 +197,23 @@ def test_a_frozen_scenario_of_a_bad_value_raises_what_assignment_raises(name, va
         assert isinstance(got.value, ParameterError) and got.value.names == (name,)
 
 
+def test_a_frozen_scenario_checks_the_rules_it_is_given_as_frozen_does():
+    # an application's rules extend the library's (app.compute.PAGE_RULES adds a work budget)
+    from ftc_core import FrozenScenario
+    from ftc_core.rules import ratio_rule
+
+    budget = Scenario.rules + (ratio_rule("T_end", "Ts", 10_000, slack=1e-9, message=lambda v: "over the budget"),)
+    values = {**Scenario.defaults(), "T_end": 30.0}                 # 30 000 samples at the default Ts
+    FrozenScenario(values)                                          # the library's rules allow it
+    with pytest.raises(ParameterError) as expected:
+        Scenario(**values).frozen(budget)
+    with pytest.raises(ParameterError) as got:
+        FrozenScenario(values, budget)
+    assert str(got.value) == str(expected.value) and got.value.names == ("T_end", "Ts")
+    with pytest.raises(ParameterError, match="T_f,max"):           # the library's rules come first
+        FrozenScenario({**values, "Tf_max": 5.0}, budget)
+
+
 def test_a_frozen_scenario_stores_values_as_a_scenario_does():
     import pickle
 
