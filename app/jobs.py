@@ -17,6 +17,7 @@ from collections.abc import Callable, Hashable
 from dataclasses import dataclass
 from typing import Any
 
+import numba
 from bokeh.document import Document
 
 from .post import SessionPost
@@ -58,7 +59,8 @@ class FairPool:
     A free thread takes the waiting job of the least recently served session that is not running
     one (a session's jobs never run concurrently, each waits its turn). Cheap jobs (cost up to
     ``light_cost``) and heavy ones have ``workers`` threads each, so that a cheap job never waits
-    for a heavy one; the heavy ones' threads run at :data:`HEAVY_NICE`, on what CPU is left.
+    for a heavy one; the heavy ones' threads run at :data:`HEAVY_NICE`, on what CPU is left. A job's
+    numba kernels run on its thread alone: the pool is the parallel loop.
 
     Parameters
     ----------
@@ -101,6 +103,10 @@ class FairPool:
             return time.monotonic() - self._last_end
 
     def _serve(self, heavy: bool) -> None:
+        # the pool is the parallel loop: a job's parallel kernels (the region map) run on its own thread.
+        # On more threads they would compete with the other jobs and the event loop for the cores, and
+        # OpenMP's idle threads spin for milliseconds after each kernel (docs/performance.md)
+        numba.set_num_threads(1)                        # this thread's kernels only
         if heavy and hasattr(os, "setpriority"):
             try:
                 os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), HEAVY_NICE)   # this thread only

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import threading
 
+import numba
+
 from app.jobs import LIGHT_COST, FairPool, Job, LatestJob, run_cost
 from ftc_core import Scenario
 
@@ -64,6 +66,17 @@ def test_sessions_are_served_round_robin():
     rec.release("a1")
     rec.wait_ended("a2", "a3", "b1", "c1")
     assert rec.started == ["a1", "b1", "c1", "a2", "a3"]     # first come first served: a1 a2 a3 b1 c1
+
+
+def test_a_jobs_parallel_kernels_run_on_its_own_thread():
+    # the pool is the parallel loop: more kernel threads would compete with the other jobs and spin idle
+    pool, seen, done = FairPool(workers=1), [], threading.Event()
+    before = numba.get_num_threads()
+    for cost in (0.0, HEAVY):                                     # a cheap job's thread and a heavy one's
+        done.clear()
+        pool.submit(Job(lambda: (seen.append(numba.get_num_threads()), done.set()), "a", cost))
+        assert done.wait(WAIT)
+    assert seen == [1, 1] and numba.get_num_threads() == before    # the caller's threads are its own
 
 
 def test_a_sessions_jobs_never_run_concurrently():
