@@ -103,9 +103,8 @@ class FairPool:
             return time.monotonic() - self._last_end
 
     def _serve(self, heavy: bool) -> None:
-        # the pool is the parallel loop: a job's parallel kernels (the region map) run on its own thread.
-        # On more threads they would compete with the other jobs and the event loop for the cores, and
-        # OpenMP's idle threads spin for milliseconds after each kernel (docs/performance.md)
+        # the pool is the parallel loop: a job's parallel kernels (the region map) run on its own thread;
+        # on more, each job's kernels would compete with the other jobs' and the event loop for the cores
         numba.set_num_threads(1)                        # this thread's kernels only
         if heavy and hasattr(os, "setpriority"):
             try:
