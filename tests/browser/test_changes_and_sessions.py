@@ -163,10 +163,11 @@ class TestOneMessage:
     def test_a_change_is_drawn_from_one_message(self, open_dashboard):
         # every plot of a change arrives in one patch (Bokeh alone sends each change as its own message,
         # some thirty, and the browser draws frames between them), the regions with the time series;
-        # the last change is the barrier of the ones before
+        # the last change is the barrier of the ones before (the target, which keeps its place and class
+        # here, is not sent again: app.views.sources)
         page, errors = open_dashboard()
         show_tab(page, "Faults", "faults_source")
-        names = ["outputs_source", "inputs_source", "faults_source", "regions_contours", "regions_target"]
+        names = ["outputs_source", "inputs_source", "faults_source", "regions_contours"]
         page.evaluate(JS_RECORD_PATCHES, names)
         values = (0.42, 0.17, 0.33, 0.21)
         for k, value in enumerate(values):
