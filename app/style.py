@@ -10,6 +10,8 @@ from bokeh.plotting import figure
 
 import ftc_core
 
+from .views.sources import set_changed
+
 # Okabe-Ito colours, distinguishable with the common colour-vision deficiencies
 ACTUATOR_COLORS = ("#0072B2", "#D55E00")          # actuator / output 1, 2
 ESTIMATE_COLORS = ("#56B4E9", "#E69F00")          # estimates of the faults 1, 2
@@ -139,5 +141,4 @@ def update_range(rng: Range1d, lo: float, hi: float, shrink: float = 0.35) -> No
     if fits and (hi - lo) >= shrink * (end - start):
         return
     start, end = nice_bounds(lo, hi)
-    if (start, end) != (rng.start, rng.end):
-        rng.update(start=start, end=end)
+    set_changed(rng, start=start, end=end)

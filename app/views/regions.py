@@ -224,7 +224,8 @@ class RegionsView(pn.viewable.Viewer):
             set_changed(self.arrow, visible=False)
         Fa, lo, hi = region.Fa_hat, region.u_min, region.u_max
         set_changed(p.title, text=f"Regions, F̂a = ({Fa[0]:+.2f}, {Fa[1]:+.2f})")
-        set_changed(self.limits, text=f"u1* \u2208 [{lo[0]:+.2f}, {hi[0]:+.2f}], u2* \u2208 [{lo[1]:+.2f}, {hi[1]:+.2f}]")
+        set_changed(self.limits, text=f"u1* \u2208 [{lo[0]:+.2f}, {hi[0]:+.2f}], "
+                                      f"u2* \u2208 [{lo[1]:+.2f}, {hi[1]:+.2f}]")
 
     def __panel__(self):
         return self._layout

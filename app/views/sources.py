@@ -34,9 +34,9 @@ def replace_data(source: ColumnDataSource, data: dict, *, legend_columns: Collec
 
     If ``data`` has the source's columns and length, the columns whose values changed are patched
     in place, all in one patch (an unchanged column, such as the time axis of a run as long as the
-    one before, is not sent; nothing is sent if nothing changed, or if the source stays empty): BokehJS then updates the glyphs
-    without a change of the source, on which it would rebuild every legend that lists one of the
-    source's renderers. Otherwise, or if a column in ``legend_columns`` changed, ``data`` replaces
+    one before, is not sent; nothing is sent if nothing changed, or if the source stays empty):
+    BokehJS then updates the glyphs without a change of the source, on which it would rebuild every
+    legend that lists one of the source's renderers. Otherwise, or if a column in ``legend_columns`` changed, ``data`` replaces
     the source's data.
 
     Parameters

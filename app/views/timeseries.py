@@ -323,4 +323,5 @@ class ComparisonView(TimeSeriesView):
     def annotate(self, result, shown):
         _show_limits(self.limits, self.figure, result.values, *shown.values())
         self.caption.object = comparison_words(result)
-        set_changed(self.figure.title, text=self.title if result.replanned else "Press \u201cApply replanning\u201d to compare")
+        waiting = "Press \u201cApply replanning\u201d to compare"
+        set_changed(self.figure.title, text=self.title if result.replanned else waiting)
