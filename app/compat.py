@@ -284,23 +284,43 @@ log = logging.getLogger(__name__)
 # * the GETs are built one at a time, in arrival order, and a build waits (at most PULL_GRACE s)
 #   until the page before it has pulled its document;
 # * optionally a few pages are built ahead while no page has been asked for in POOL_IDLE s, and
-#   handed out to plain requests (no query).
+#   handed out to plain requests (no query), each with its session token made again as it is handed
+#   out (:func:`fresh_token`): a token lives 5 minutes (``--session-token-expiration``), a class may
+#   come an hour after the server started, and a page waits in the pool for it without being rebuilt.
 
 PULL_GRACE = 0.5        # s a build waits for the page before it to fetch its document
 POOL_HEADER = "X-Ftc-Pool"
 POOL_IDLE = 2.0         # s without a page request before a pooled page is built
 UPDATES_QUIET = 0.1     # s without a student's update (a job, then its publication on the loop) before one is built
 POOL_TIMEOUT = 600.0    # s a page built ahead may wait behind the students' pages
-POOL_MARGIN = 60.0      # s of a pooled page's token lifetime kept for the student to connect
+
+
+def fresh_token(session: ServerSession, application) -> str:
+    """``session``'s token made again, its payload kept and its lifetime counted from now, as
+    Panel's ``DocHandler.get`` makes one for a session it hands out again (``reuse_sessions``):
+    the token in a page built ahead would have expired while the page waited for its student
+    (Panel's websocket refuses an expired token even for a session that exists)."""
+    from bokeh.util.token import generate_jwt_token, get_token_payload
+
+    payload = dict(get_token_payload(session.token))
+    payload.pop("session_expiry", None)
+    return generate_jwt_token(session.id, secret_key=application.secret_key, signed=application.sign_sessions,
+                              expiration=application.session_token_expiration, extra_payload=payload)
 
 
 @dataclass
 class _Ready:
-    """A page built ahead: its HTML, its session (kept alive meanwhile) and when it was built."""
+    """A page built ahead: its HTML and its session (kept alive meanwhile), whose token the HTML
+    holds once (Bokeh's ``RenderItem``, ``"token":"..."``)."""
 
     html: bytes
-    session: object
-    built: float
+    session: ServerSession
+
+    def handed_out(self, application) -> bytes:
+        """The page's HTML with a token made now (:func:`fresh_token`); the session may expire
+        again, as any other once its page is sent."""
+        self.session.unblock_expiration()
+        return self.html.replace(self.session.token.encode(), fresh_token(self.session, application).encode(), 1)
 
 
 class _Pages:
@@ -318,17 +338,11 @@ class _Pages:
         self.last_request = 0.0
         self.refilling = False
         self.ahead = None                               # the session of the page being built ahead
-        self.lifetime = 300.0                           # s, Bokeh's default token expiration
         self.updates_quiet: t.Callable[[], float] = lambda: float("inf")   # s since the students' latest update
 
     def take(self) -> _Ready | None:
-        """The oldest pooled page still within its token's lifetime (older ones are dropped)."""
-        while self.pool:
-            ready = self.pool.popleft()
-            ready.session.unblock_expiration()
-            if time.monotonic() - ready.built < self.lifetime - POOL_MARGIN:
-                return ready
-        return None
+        """The oldest pooled page, if any."""
+        return self.pool.popleft() if self.pool else None
 
     async def refill(self) -> None:
         """Build pages ahead, one at a time, whenever no page has been asked for in POOL_IDLE s
@@ -345,9 +359,6 @@ class _Pages:
                 if quiet < POOL_IDLE or self.lock.locked() or self.updates_quiet() < UPDATES_QUIET:
                     await asyncio.sleep(max(POOL_IDLE - quiet, 0.05))
                     continue
-                for ready in [r for r in self.pool if time.monotonic() - r.built > self.lifetime - POOL_MARGIN]:
-                    self.pool.remove(ready)
-                    ready.session.unblock_expiration()
                 headers = {POOL_HEADER: self.secret, **({"Host": self.host} if self.host else {})}
                 response = await client.fetch(self.url, headers=headers, raise_error=False,
                                               request_timeout=POOL_TIMEOUT)
@@ -355,7 +366,11 @@ class _Pages:
                 if response.code != 200 or session is None:
                     log.warning("building a page ahead failed (%s %s); the pool stops", response.code, response.reason)
                     return
-                self.pool.append(_Ready(response.body, session, time.monotonic()))
+                if response.body.count(session.token.encode()) != 1:
+                    session.unblock_expiration()
+                    log.warning("a page built ahead does not hold its session token once; the pool stops")
+                    return
+                self.pool.append(_Ready(response.body, session))
                 log.info("a page built ahead: %d of %d ready", len(self.pool), self.size)
         finally:
             client.close()
@@ -514,7 +529,7 @@ def serve_pages_in_order(pool: int = 0, url: str = "", host: str = "",
                 self.set_header("Cache-Control", "no-store")
                 self.set_header(POOL_HEADER, "built ahead")        # says so (tests, benchmarks); never the secret
                 self.set_header("Content-Type", "text/html")
-                self.write(ready.html)
+                self.write(ready.handed_out(self.application))
                 if PAGES.size:
                     IOLoop.current().add_callback(PAGES.refill)
                 return
@@ -525,7 +540,6 @@ def serve_pages_in_order(pool: int = 0, url: str = "", host: str = "",
             if session is None:                         # a redirect or a refusal: nothing built
                 return
             if internal:
-                PAGES.lifetime = self.application.session_token_expiration
                 session.block_expiration()              # Bokeh drops a session unused for 15 s
                 try:
                     await asyncio.get_running_loop().run_in_executor(BUILDER, serialise_ahead, session.document)

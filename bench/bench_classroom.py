@@ -302,6 +302,7 @@ class Student(Client):
     html_bytes: int = 0
     doc_bytes: int = 0               # the pulled document and the patches that bring the plots
     n_models: int = 0
+    built_ahead: bool = False        # the page came from the server's pool (its ``X-Ftc-Pool`` header)
     _t0: float = 0.0
 
     async def run(self, base: str, delay: float, seconds: float, period: float) -> None:
@@ -355,6 +356,7 @@ class Student(Client):
         finally:
             http.close()
         self.html_bytes = len(page.body)
+        self.built_ahead = page.headers.get("X-Ftc-Pool") == "built ahead"
         token = re.search(r'"token":\s*"([^"]+)"', page.body.decode()).group(1)
         # as a browser does: the page's cookies go with its websocket (HAProxy's names the process; app/guard.py
         # binds the session to the browser's)
@@ -705,15 +707,16 @@ async def arrive(serving: Serving, arrival: str, n: int, spread: float, inside: 
 def class_report(rows: list[Arrival]) -> None:
     """The table of page-open times, CPU per page and in-class update latency, then the ratios of
     each configuration to the first ("before") one with the same number of processes."""
-    print(f"{'serving':<22} | {'arrival':<13} | {'page open [s]':^20} | lost | {'server CPU':^10} | "
+    print(f"{'serving':<22} | {'arrival':<13} | {'page open [s]':^20} | lost | ahead | {'server CPU':^10} | "
           f"{'in-class update [ms]':^20}")
-    print(f"{'':<22} | {'':<13} | {'p50':>6} {'p95':>6} {'max':>6} |      | {'per page':>10} | "
+    print(f"{'':<22} | {'':<13} | {'p50':>6} {'p95':>6} {'max':>6} |      |       | {'per page':>10} | "
           f"{'p50':>6} {'p95':>6} {'n':>6} {'t/o':>4}")
     for r in rows:
         opens, lat = r.opens(), [1000 * x for x in r.in_class()]
         lost = sum(s.open_time is None for s in r.students)
         print(f"{r.serving:<22} | {r.arrival:<13} | {quantile(opens, 0.5):>6.2f} {quantile(opens, 0.95):>6.2f} "
-              f"{max(opens, default=float('nan')):>6.2f} | {lost:>4} | {r.cpu / len(r.students):>9.2f}s | "
+              f"{max(opens, default=float('nan')):>6.2f} | {lost:>4} | {sum(s.built_ahead for s in r.students):>5} | "
+              f"{r.cpu / len(r.students):>9.2f}s | "
               f"{quantile(lat, 0.5):>6.0f} {quantile(lat, 0.95):>6.0f} {len(lat):>6} "
               f"{sum(c.timeouts for c in r.inside):>4}")
     for r in rows:

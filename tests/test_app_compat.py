@@ -619,3 +619,61 @@ def test_a_slow_students_reply_made_ahead_does_not_hold_back_the_next_ones():
 
     sent = run_apart(pull_two())
     assert sent[0] == "slow" and sent.count("slow") == 1 and sent.count("next") > 3
+
+
+# -- a pooled page's session token made again as it is handed out (app.compat) ----------------------------
+
+class TokenApp:
+    """What :func:`fresh_token` reads of Bokeh's ``BokehTornado``: its secret and token lifetime."""
+
+    secret_key, sign_sessions, session_token_expiration = b"a" * 32, True, 300
+
+
+def signed_session(expiration: int) -> ServerSession:
+    from bokeh.util.token import generate_jwt_token, generate_session_id
+
+    session_id = generate_session_id(secret_key=TokenApp.secret_key, signed=True)
+    token = generate_jwt_token(session_id, secret_key=TokenApp.secret_key, signed=True, expiration=expiration,
+                               extra_payload={"headers": {}, "cookies": {}, "arguments": {"x": [b"1"]}})
+    return ServerSession(session_id, small_document(), token=token)
+
+
+def test_panels_websocket_refuses_an_expired_token_of_a_session_that_exists():
+    # why a page built ahead cannot keep the token it was built with: the pool outlives it
+    session = signed_session(expiration=-1)
+    with pytest.raises(RuntimeError, match="expired"):
+        panel.io.server._validate_token_for_resign(session.token, TokenApp.secret_key, True)
+    assert "_validate_token_for_resign(" in inspect.getsource(panel.io.server.WSHandler._async_open)
+
+
+def test_a_served_page_holds_its_session_token_once_in_its_render_item():
+    from bokeh.resources import Resources
+
+    session = signed_session(expiration=300)
+    html = panel.io.server.server_html_page_for_session(session, Resources(mode="cdn"), "a page")
+    assert html.count(session.token) == 1 and f'"token":"{session.token}"' in html.replace(" ", "")
+    assert "token = session.token" in inspect.getsource(DocHandler.get)     # a new session's page: its own token
+
+
+def test_a_page_built_ahead_is_handed_out_with_a_token_made_now_for_the_same_session():
+    import time
+
+    from bokeh.util.token import check_token_signature, get_session_id, get_token_payload
+
+    from app.compat import _Ready
+
+    session = signed_session(expiration=-600)                # built long before its student came
+    session.block_expiration()
+    html = f'<script>{{"token":"{session.token}","roots":{{}}}}</script>'.encode()
+    before = time.time()
+    handed = _Ready(html, session).handed_out(TokenApp).decode()
+    token = handed.split('"token":"', 1)[1].split('"', 1)[0]
+    assert handed == html.decode().replace(session.token, token) and token != session.token
+    assert check_token_signature(token, secret_key=TokenApp.secret_key, signed=True)
+    assert get_session_id(token) == session.id
+    payload, old = get_token_payload(token), get_token_payload(session.token)
+    assert before + 300 - 1 <= payload.pop("session_expiry") <= time.time() + 300
+    old.pop("session_expiry")
+    assert payload == old
+    panel.io.server._validate_token_for_resign(token, TokenApp.secret_key, True)    # Panel's websocket takes it
+    assert not session.expiration_blocked                    # from now on it may expire as any other

@@ -126,6 +126,26 @@ def test_a_page_built_ahead_opens_for_its_student_and_no_other_browser(tmp_path)
         assert any(m.get("attributes", {}).get("title") == "Fault amplitude F_a,1" for m in models.values())
 
 
+TOKEN_LIFETIME = 15    # s, --session-token-expiration of the next test (Bokeh's default: 300 s)
+
+
+@pytest.mark.server
+def test_a_page_built_ahead_outlives_the_token_it_was_built_with(tmp_path):
+    """A class may come long after the pool was built: a page built ahead is handed out with a token
+    made then (app.compat.fresh_token), which its websocket accepts; the pool keeps the page meanwhile."""
+    from bokeh.util.token import get_token_payload
+
+    port, log = free_port(), tmp_path / "panel.log"
+    env = pool_env(classroom_env(os.environ), port, size=1)
+    args = [*classroom_args("127.0.0.1", port, address="127.0.0.1"), "--session-token-expiration", str(TOKEN_LIFETIME)]
+    with panel_serve(args, port, log, env) as base:
+        pooled_page(base, log)                                  # the next one is built 2 s later, then waits
+        time.sleep(TOKEN_LIFETIME + 5)
+        token, cookie = pooled_page(base, log)
+        assert get_token_payload(token)["session_expiry"] >= time.time() + TOKEN_LIFETIME - 5
+        assert "ACK" in (first_message(base, token, base, {"Cookie": cookie}) or "closed")
+
+
 @pytest.mark.server
 def test_pages_are_built_ahead_behind_haproxy_too(tmp_path):
     """With ``PROCS=2`` each process keeps its pages built ahead: it asks for them as from the proxy's
