@@ -317,9 +317,7 @@ class _Ready:
     session: ServerSession
 
     def handed_out(self, application) -> bytes:
-        """The page's HTML with a token made now (:func:`fresh_token`); the session may expire
-        again, as any other once its page is sent."""
-        self.session.unblock_expiration()
+        """The page's HTML with a token made now (:func:`fresh_token`)."""
         return self.html.replace(self.session.token.encode(), fresh_token(self.session, application).encode(), 1)
 
 
@@ -339,10 +337,33 @@ class _Pages:
         self.refilling = False
         self.ahead = None                               # the session of the page being built ahead
         self.updates_quiet: t.Callable[[], float] = lambda: float("inf")   # s since the students' latest update
+        self.handed: dict[str, object] = {}             # session id -> its timeout, of the pages handed out not pulled yet
 
     def take(self) -> _Ready | None:
         """The oldest pooled page, if any."""
         return self.pool.popleft() if self.pool else None
+
+    def hand_out(self, ready: _Ready, application) -> bytes:
+        """``ready``'s HTML for its student (:meth:`_Ready.handed_out`); its session stays kept
+        until the student's page pulls the document, at most the token's lifetime: Bokeh drops a
+        session without a connection whose last one ended 15 s ago, and for a page built ahead
+        that is its build, so the check every 17 s could drop it between the page and its
+        websocket (whose token then made a new session, unlike the page's roots)."""
+        from tornado.ioloop import IOLoop
+
+        self.handed[ready.session.id] = IOLoop.current().call_later(
+            application.session_token_expiration, self.pulled_by_student, ready.session)
+        return ready.handed_out(application)
+
+    def pulled_by_student(self, session: ServerSession) -> None:
+        """Let a page handed out expire as any other once unused: its student pulled it, or its
+        token's lifetime is over (a no-op for any other session)."""
+        from tornado.ioloop import IOLoop
+
+        timeout = self.handed.pop(session.id, None)
+        if timeout is not None:
+            IOLoop.current().remove_timeout(timeout)
+            session.unblock_expiration()
 
     async def refill(self) -> None:
         """Build pages ahead, one at a time, whenever no page has been asked for in POOL_IDLE s
@@ -529,7 +550,7 @@ def serve_pages_in_order(pool: int = 0, url: str = "", host: str = "",
                 self.set_header("Cache-Control", "no-store")
                 self.set_header(POOL_HEADER, "built ahead")        # says so (tests, benchmarks); never the secret
                 self.set_header("Content-Type", "text/html")
-                self.write(ready.handed_out(self.application))
+                self.write(PAGES.hand_out(ready, self.application))
                 if PAGES.size:
                     IOLoop.current().add_callback(PAGES.refill)
                 return
@@ -566,6 +587,7 @@ def serve_pages_in_order(pool: int = 0, url: str = "", host: str = "",
             reply = None
         if reply is None:
             reply = await pull(cls, message, connection)
+        PAGES.pulled_by_student(connection.session)
         if (event := PAGES.pulled.get(connection.session.id)) is not None:
             event.set()
         return reply

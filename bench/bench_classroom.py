@@ -669,6 +669,8 @@ class Arrival:
     inside: list[Student]
     cpu: float                       # the server's CPU time [s] from the first GET until it is idle again
     window: tuple[float, float]      # perf_counter() of the first GET and of the last page open
+    busy: float = float("nan")       # share of the machine's cores in use during that window
+    others: float = float("nan")     # CPU [s] of that window used by neither the server nor this script
 
     def opens(self) -> list[float]:
         return [c.open_time for c in self.students if c.open_time is not None]
@@ -689,28 +691,31 @@ async def arrive(serving: Serving, arrival: str, n: int, spread: float, inside: 
         await asyncio.sleep(0.2)
     if inside:
         await asyncio.sleep(POOL_REFILL)                # the pages taken by those inside are built again
-    cpu0, t0 = serving.cpu(), time.perf_counter()
+    cpu0, t0, (busy0, total0), own0 = serving.cpu(), time.perf_counter(), machine_jiffies(), time.process_time()
     students = [Student(stay_until=hold, open_timeout=CLASS_OPEN_TIMEOUT) for _ in range(n)]
     tasks += [asyncio.ensure_future(s.run(base, spread * k / n, 0.0, 1.0)) for k, s in enumerate(students)]
     while any(s.open_time is None and s.error is None for s in students):
         await asyncio.sleep(0.1)
-    t1 = time.perf_counter()
+    t1, (busy1, total1), own1, window_cpu = (time.perf_counter(), machine_jiffies(), time.process_time(),
+                                             serving.cpu() - cpu0)
     for s in in_class + students:
         s.stay_until = 0.0
     for task in tasks:
         task.cancel()
     await asyncio.gather(*tasks, return_exceptions=True)
     await wait_quiet(serving, limit=180.0)           # the pool built again
-    return Arrival(serving.label, arrival, students, in_class, serving.cpu() - cpu0, (t0, t1))
+    others = (busy1 - busy0) / os.sysconf("SC_CLK_TCK") - window_cpu - (own1 - own0)
+    return Arrival(serving.label, arrival, students, in_class, serving.cpu() - cpu0, (t0, t1),
+                   (busy1 - busy0) / max(total1 - total0, 1), others)
 
 
 def class_report(rows: list[Arrival]) -> None:
     """The table of page-open times, CPU per page and in-class update latency, then the ratios of
     each configuration to the first ("before") one with the same number of processes."""
     print(f"{'serving':<22} | {'arrival':<13} | {'page open [s]':^20} | lost | ahead | {'server CPU':^10} | "
-          f"{'in-class update [ms]':^20}")
+          f"{'in-class update [ms]':^20} | {'meanwhile':^12}")
     print(f"{'':<22} | {'':<13} | {'p50':>6} {'p95':>6} {'max':>6} |      |       | {'per page':>10} | "
-          f"{'p50':>6} {'p95':>6} {'n':>6} {'t/o':>4}")
+          f"{'p50':>6} {'p95':>6} {'n':>6} {'t/o':>4} | busy  others")
     for r in rows:
         opens, lat = r.opens(), [1000 * x for x in r.in_class()]
         lost = sum(s.open_time is None for s in r.students)
@@ -718,7 +723,9 @@ def class_report(rows: list[Arrival]) -> None:
               f"{max(opens, default=float('nan')):>6.2f} | {lost:>4} | {sum(s.built_ahead for s in r.students):>5} | "
               f"{r.cpu / len(r.students):>9.2f}s | "
               f"{quantile(lat, 0.5):>6.0f} {quantile(lat, 0.95):>6.0f} {len(lat):>6} "
-              f"{sum(c.timeouts for c in r.inside):>4}")
+              f"{sum(c.timeouts for c in r.inside):>4} | {100 * r.busy:>3.0f}% {r.others:>6.1f}s")
+    print("meanwhile: from the first GET to the last page open, the share of the machine's cores in use, and the CPU "
+          "of processes other than the server and this script (another user's, Chromium left over)")
     for r in rows:
         errors = collections.Counter(c.error for c in r.students + r.inside if c.error)
         for error, count in errors.items():

@@ -663,7 +663,6 @@ def test_a_page_built_ahead_is_handed_out_with_a_token_made_now_for_the_same_ses
     from app.compat import _Ready
 
     session = signed_session(expiration=-600)                # built long before its student came
-    session.block_expiration()
     html = f'<script>{{"token":"{session.token}","roots":{{}}}}</script>'.encode()
     before = time.time()
     handed = _Ready(html, session).handed_out(TokenApp).decode()
@@ -676,4 +675,47 @@ def test_a_page_built_ahead_is_handed_out_with_a_token_made_now_for_the_same_ses
     old.pop("session_expiry")
     assert payload == old
     panel.io.server._validate_token_for_resign(token, TokenApp.secret_key, True)    # Panel's websocket takes it
-    assert not session.expiration_blocked                    # from now on it may expire as any other
+
+
+def test_bokeh_drops_an_unconnected_session_by_the_time_since_its_last_connection_unless_blocked():
+    # a page built ahead had no connection since its build: once handed out, the next check (every 17 s)
+    # would drop it before its student's websocket came, unless it is kept until then (app.compat._Pages)
+    from bokeh.server.contexts import ApplicationContext
+
+    source = inspect.getsource(ApplicationContext._cleanup_sessions)
+    assert "session.connection_count == 0" in source and "session.milliseconds_since_last_unsubscribe >" in source
+    assert "not session.expiration_blocked" in source
+    assert "self._last_unsubscribe_time = current_time()" in inspect.getsource(ServerSession.__init__)
+
+
+def test_a_page_handed_out_is_kept_until_its_student_pulls_it_then_may_expire():
+    from app.compat import _Pages, _Ready
+
+    async def hand_out_then_pull() -> list[bool]:
+        pages, session = _Pages(), signed_session(expiration=300)
+        session.block_expiration()                             # as the pool keeps it
+        pages.hand_out(_Ready(f'"token":"{session.token}"'.encode(), session), TokenApp)
+        kept = [session.expiration_blocked]
+        pages.pulled_by_student(session)
+        pages.pulled_by_student(session)                       # a second pull: nothing more to release
+        pages.pulled_by_student(signed_session(expiration=300))     # not a page handed out: a no-op
+        return [*kept, session.expiration_blocked, bool(pages.handed)]
+
+    assert run_apart(hand_out_then_pull()) == [True, False, False]
+
+
+def test_a_page_handed_out_and_never_pulled_may_expire_once_its_token_has():
+    from app.compat import _Pages, _Ready
+
+    class ShortLived(TokenApp):
+        session_token_expiration = 0.05
+
+    async def hand_out_and_wait() -> list[bool]:
+        pages, session = _Pages(), signed_session(expiration=300)
+        session.block_expiration()
+        pages.hand_out(_Ready(f'"token":"{session.token}"'.encode(), session), ShortLived)
+        kept = session.expiration_blocked
+        await asyncio.sleep(0.3)
+        return [kept, session.expiration_blocked, bool(pages.handed)]
+
+    assert run_apart(hand_out_and_wait()) == [True, False, False]

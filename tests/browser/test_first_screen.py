@@ -147,6 +147,31 @@ def test_a_page_built_ahead_outlives_the_token_it_was_built_with(tmp_path):
 
 
 @pytest.mark.server
+def test_a_page_built_ahead_is_kept_until_its_websocket_pulls_it(tmp_path):
+    """Bokeh drops a session that has had no connection for a while (here after 0.1 s, checked every
+    0.1 s), and a page built ahead has had none since its build: handed out, it is kept until its
+    student's websocket pulls the document, which is the one whose roots the page holds."""
+    port, log = free_port(), tmp_path / "panel.log"
+    env = pool_env(classroom_env(os.environ), port, size=1)
+    args = [*classroom_args("127.0.0.1", port, address="127.0.0.1"),
+            "--check-unused-sessions", "100", "--unused-session-lifetime", "100"]
+    with panel_serve(args, port, log, env) as base:
+        deadline = time.monotonic() + 10 * TIMEOUT
+        while True:
+            time.sleep(3.0)
+            with urllib.request.urlopen(f"{base}/main", timeout=TIMEOUT) as r:
+                html, pooled = r.read().decode(), r.headers.get(POOL_HEADER)
+                cookie = "; ".join(c.split(";", 1)[0] for c in r.headers.get_all("Set-Cookie") or [])
+            if pooled == "built ahead":
+                break
+            assert time.monotonic() < deadline, log.read_text()[-3000:]
+        time.sleep(1.0)                                         # ten checks for unused sessions
+        reply, _ = in_thread(pull_reply(base, re.search(r'"token":\s*"([^"]+)"', html).group(1), cookie))
+        roots = [root["id"] for root in reply.content["doc"]["roots"]]
+        assert roots and all(f'"{root}"' in html for root in roots)
+
+
+@pytest.mark.server
 def test_pages_are_built_ahead_behind_haproxy_too(tmp_path):
     """With ``PROCS=2`` each process keeps its pages built ahead: it asks for them as from the proxy's
     address, which app/guard.py answers (it refused the process's own); a student opens one through
