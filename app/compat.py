@@ -338,6 +338,7 @@ class _Pages:
         self.ahead = None                               # the session of the page being built ahead
         self.updates_quiet: t.Callable[[], float] = lambda: float("inf")   # s since the students' latest update
         self.handed: dict[str, object] = {}             # session id -> its timeout, of the pages handed out not pulled yet
+        self.after_build: t.Callable[[], None] = lambda: None       # once a page built ahead is in the pool
 
     def take(self) -> _Ready | None:
         """The oldest pooled page, if any."""
@@ -392,6 +393,7 @@ class _Pages:
                     log.warning("a page built ahead does not hold its session token once; the pool stops")
                     return
                 self.pool.append(_Ready(response.body, session))
+                self.after_build()
                 log.info("a page built ahead: %d of %d ready", len(self.pool), self.size)
         finally:
             client.close()
@@ -515,11 +517,13 @@ def _build_off_the_loop(application_class) -> None:
 
 
 def serve_pages_in_order(pool: int = 0, url: str = "", host: str = "",
-                         updates_quiet: t.Callable[[], float] | None = None) -> None:
+                         updates_quiet: t.Callable[[], float] | None = None,
+                         after_build: t.Callable[[], None] | None = None) -> None:
     """Build the pages of this process in arrival order, each sent before the next build starts;
     with ``pool`` > 0, also keep that many pages built ahead (fetched from ``url``, this server's
     page, with the ``Host`` header ``host`` if given) for requests without a query, while
-    ``updates_quiet()`` (seconds since the students' latest update) is at least UPDATES_QUIET.
+    ``updates_quiet()`` (seconds since the students' latest update) is at least UPDATES_QUIET,
+    calling ``after_build()`` once each is in the pool.
     Idempotent; a no-op outside ``panel serve``."""
     from bokeh.server.session import ServerSession
     from panel.io.application import Application
@@ -528,6 +532,8 @@ def serve_pages_in_order(pool: int = 0, url: str = "", host: str = "",
 
     if updates_quiet is not None:
         PAGES.updates_quiet = updates_quiet
+    if after_build is not None:
+        PAGES.after_build = after_build
     if pool and not PAGES.size:
         PAGES.size, PAGES.url, PAGES.host = pool, url, host
         IOLoop.current().add_callback(PAGES.refill)

@@ -134,12 +134,14 @@ def pool_env(environ: Mapping[str, str], port: int, size: int,
 def arrange_pages(environ: Mapping[str, str] = os.environ) -> None:
     """In a serving process: build pages in arrival order, and keep the pool that
     :func:`pool_env` asked for (none without it), built while the students' updates leave the
-    worker pool quiet."""
+    worker pool quiet, each frozen once built (:func:`app.memory.keep_long_lived`)."""
     from .compat import serve_pages_in_order
     from .jobs import WORKERS
+    from .memory import keep_long_lived
 
     serve_pages_in_order(pool=int(environ.get("FTC_POOL", "0") or 0), url=environ.get("FTC_POOL_URL", ""),
-                         host=environ.get("FTC_POOL_HOST", ""), updates_quiet=WORKERS.quiet_for)
+                         host=environ.get("FTC_POOL_HOST", ""), updates_quiet=WORKERS.quiet_for,
+                         after_build=keep_long_lived)
 
 
 def backend_args(host: str, port: int, backend_port: int) -> list[str]:

@@ -10,6 +10,8 @@ import numpy as np
 
 from ftc_core import Scenario
 
+from .memory import settle
+
 log = logging.getLogger(__name__)
 _warm = False
 # (F_a1, T_a1): accommodable, dynamically severe, severe with a new target, severe without one
@@ -38,8 +40,7 @@ def warm_up() -> float:
             compute(Scenario(fa1=fa1, ta1=ta1, fa2=0.0, replan=replan))   # a diverging run compiles too
     minmax_decimate(np.arange(3.0), {"y": np.arange(3.0)}, max_points=2)   # the plots' decimation (not cached)
     _warm = True
-    gc.collect()
-    gc.freeze()
+    settle()                                          # what the warm-up loaded is frozen (app.memory)
     young, middle, _ = gc.get_threshold()
     gc.set_threshold(young, middle, FULL_COLLECTION_AFTER)
     spent = time.perf_counter() - t0

@@ -5,6 +5,14 @@ The script starts ``panel serve app/main.py`` itself, with the options of
 127.0.0.1 on a free port. All traffic stays on the loopback interface, and
 every phase is bounded in time.
 
+By default, **a class arriving** (issue 19): for one process and for two behind HAProxy (``--procs``),
+each with its pool of pages built ahead, 1 student; 30 evenly over 30 s; 30 at once, the last two
+beside 5 students already in who move a slider every second. Per arrival: page open p50 / p95 /
+max, the pages lost, how many came from the pool (*ahead*), the server's CPU per page, the in-class
+update p50 / p95, and meanwhile the share of the machine's cores in use and the CPU of other
+processes (another user's load, which spreads the runs). ``--before DIR`` runs a checkout of the
+code before side by side. ``--phases`` runs the phases below instead.
+
 * **Protocol-level students** (``--students``, default 1, 10, 30), all in
   one asyncio loop of this process so that they cost the server's CPU next
   to nothing. Each fetches the page (HTTP GET: the server builds the

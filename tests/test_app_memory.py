@@ -102,3 +102,46 @@ def test_bokeh_takes_it_as_a_session_destroyed_callback():
     from bokeh.document import Document
 
     Document().on_session_destroyed(memory.collect_after_session)
+
+
+@pytest.fixture
+def thawed():
+    """The collector's frozen objects thawed after the test (a settle freezes the test process's heap)."""
+    yield
+    gc.unfreeze()
+
+
+class Page:
+    pass
+
+
+def frozen_cycle() -> weakref.ref:
+    """A closed reference cycle (a session's document and views) that was alive, and frozen, as a page
+    built ahead is."""
+    page = Page()
+    page.me = page
+    memory.keep_long_lived()
+    return weakref.ref(page)
+
+
+def test_a_collection_while_students_work_skips_what_is_frozen(monkeypatch, thawed):
+    monkeypatch.setattr(memory.WORKERS, "quiet_for", lambda: 0.0)       # a student's run in flight
+    monkeypatch.setattr(memory, "_ended_since_settle", 1)
+    ref = frozen_cycle()
+    memory.release()
+    assert ref() is not None                           # the pool's pages were not walked: no pause
+    monkeypatch.setattr(memory.WORKERS, "quiet_for", lambda: memory.IDLE_S)
+    memory.release()                                   # the students idle: the whole heap, once
+    assert ref() is None and gc.get_freeze_count() > 0 and memory._ended_since_settle == 0
+
+
+def test_sessions_ended_while_students_work_are_collected_after_settle_after(loop, monkeypatch, thawed):
+    monkeypatch.setattr(memory.WORKERS, "quiet_for", lambda: 0.0)
+    monkeypatch.setattr(memory, "_ended_since_settle", 0)
+    ref = frozen_cycle()
+    for _ in range(memory.SETTLE_AFTER):               # they end apart, each collection as late as allowed
+        memory.collect_after_session(None)
+        assert ref() is not None
+        loop.fire()
+    assert ref() is None and memory._ended_since_settle == 0
+

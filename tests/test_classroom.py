@@ -158,6 +158,7 @@ def test_haproxy_accepts_the_config(tmp_path):
 
 
 def test_pool_env_is_read_by_the_serving_process(monkeypatch):
+    from app import memory
     from app.jobs import WORKERS
 
     env = serve.pool_env({"PATH": "/bin"}, 40001, 4)
@@ -168,9 +169,10 @@ def test_pool_env_is_read_by_the_serving_process(monkeypatch):
     serve.arrange_pages(env)
     serve.arrange_pages({})
     quiet = WORKERS.quiet_for                              # built ahead while the students' updates are quiet
+    frozen = memory.keep_long_lived                         # and frozen once built
     assert calls == [{"pool": 4, "url": "http://127.0.0.1:40001/main", "host": "127.0.0.1:40001",
-                      "updates_quiet": quiet},
-                     {"pool": 0, "url": "", "host": "", "updates_quiet": quiet}]
+                      "updates_quiet": quiet, "after_build": frozen},
+                     {"pool": 0, "url": "", "host": "", "updates_quiet": quiet, "after_build": frozen}]
 
 
 def test_main_with_procs_serves_behind_the_proxy(monkeypatch, capsys):

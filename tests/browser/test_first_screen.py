@@ -85,24 +85,24 @@ def test_the_comparison_built_when_first_shown_draws_the_run_of_then(open_dashbo
     assert errors == []
 
 
-def fetch_page(url: str) -> tuple[str, str, str | None]:
-    """The session token of the page at ``url``, the cookie it set, and its ``X-Ftc-Pool`` header (a page
-    built ahead says so, app/compat.py)."""
+def fetch_page(url: str) -> tuple[str, str, str | None, str]:
+    """The session token of the page at ``url``, the cookie it set, its ``X-Ftc-Pool`` header (a page
+    built ahead says so, app/compat.py) and its HTML."""
     with urllib.request.urlopen(url, timeout=TIMEOUT) as r:
         cookie = "; ".join(c.split(";", 1)[0] for c in r.headers.get_all("Set-Cookie") or [])
-        token = re.search(r'"token":\s*"([^"]+)"', r.read().decode()).group(1)
-        return token, cookie, r.headers.get(POOL_HEADER)
+        html = r.read().decode()
+        return re.search(r'"token":\s*"([^"]+)"', html).group(1), cookie, r.headers.get(POOL_HEADER), html
 
 
-def pooled_page(base: str, log) -> tuple[str, str]:
-    """The token and cookie of a page built ahead, asked for until the pool has one (it builds once no
-    page was asked for in 2 s)."""
+def pooled_page(base: str, log) -> tuple[str, str, str]:
+    """The token, cookie and HTML of a page built ahead, asked for until the pool has one (it builds
+    once no page was asked for in 2 s)."""
     deadline = time.monotonic() + 10 * TIMEOUT
     while True:
         time.sleep(3.0)
-        token, cookie, pooled = fetch_page(f"{base}/main")
+        token, cookie, pooled, html = fetch_page(f"{base}/main")
         if pooled == "built ahead":
-            return token, cookie
+            return token, cookie, html
         assert time.monotonic() < deadline, log.read_text()[-3000:]
 
 
@@ -113,8 +113,8 @@ def test_a_page_built_ahead_opens_for_its_student_and_no_other_browser(tmp_path)
     port, log = free_port(), tmp_path / "panel.log"
     env = pool_env(classroom_env(os.environ), port, size=1)
     with panel_serve(classroom_args("127.0.0.1", port, address="127.0.0.1"), port, log, env) as base:
-        token, cookie = pooled_page(base, log)
-        other_token, other, pooled = fetch_page(f"{base}/main?fa1=0.3")   # a link: built for its browser
+        token, cookie, _ = pooled_page(base, log)
+        other_token, other, pooled, _ = fetch_page(f"{base}/main?fa1=0.3")   # a link: built for its browser
         assert pooled is None
         assert first_message(base, token, base, {"Cookie": other}) is None    # another browser: refused
         assert "ACK" in (first_message(base, token, base, {"Cookie": cookie}) or "closed")   # its student: served
@@ -141,7 +141,7 @@ def test_a_page_built_ahead_outlives_the_token_it_was_built_with(tmp_path):
     with panel_serve(args, port, log, env) as base:
         pooled_page(base, log)                                  # the next one is built 2 s later, then waits
         time.sleep(TOKEN_LIFETIME + 5)
-        token, cookie = pooled_page(base, log)
+        token, cookie, _ = pooled_page(base, log)
         assert get_token_payload(token)["session_expiry"] >= time.time() + TOKEN_LIFETIME - 5
         assert "ACK" in (first_message(base, token, base, {"Cookie": cookie}) or "closed")
 
@@ -156,17 +156,9 @@ def test_a_page_built_ahead_is_kept_until_its_websocket_pulls_it(tmp_path):
     args = [*classroom_args("127.0.0.1", port, address="127.0.0.1"),
             "--check-unused-sessions", "100", "--unused-session-lifetime", "100"]
     with panel_serve(args, port, log, env) as base:
-        deadline = time.monotonic() + 10 * TIMEOUT
-        while True:
-            time.sleep(3.0)
-            with urllib.request.urlopen(f"{base}/main", timeout=TIMEOUT) as r:
-                html, pooled = r.read().decode(), r.headers.get(POOL_HEADER)
-                cookie = "; ".join(c.split(";", 1)[0] for c in r.headers.get_all("Set-Cookie") or [])
-            if pooled == "built ahead":
-                break
-            assert time.monotonic() < deadline, log.read_text()[-3000:]
+        token, cookie, html = pooled_page(base, log)
         time.sleep(1.0)                                         # ten checks for unused sessions
-        reply, _ = in_thread(pull_reply(base, re.search(r'"token":\s*"([^"]+)"', html).group(1), cookie))
+        reply, _ = in_thread(pull_reply(base, token, cookie))
         roots = [root["id"] for root in reply.content["doc"]["roots"]]
         assert roots and all(f'"{root}"' in html for root in roots)
 
@@ -178,7 +170,7 @@ def test_pages_are_built_ahead_behind_haproxy_too(tmp_path):
     the proxy."""
     log = tmp_path / "serve.log"
     with serve_behind_proxy(log, pool=1) as base:
-        token, cookie = pooled_page(base, log)
+        token, cookie, _ = pooled_page(base, log)
         assert "ACK" in (first_message(base, token, base, {"Cookie": cookie}) or "closed")
 
 
