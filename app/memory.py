@@ -7,10 +7,10 @@ most one per :data:`MIN_INTERVAL_S`, then returns free pages to the system (glib
 ``malloc_trim``, where there is one).
 
 A full collection walks every object the collector tracks, and holds the interpreter meanwhile:
-with thirty pages built ahead (a million objects) 0.74-0.96 s, during which every student's
-answer waited (bench/bench_classroom.py). So what lives long is frozen (:func:`gc.freeze`): what
-the warm-up loaded, and each page built ahead once built (:func:`keep_long_lived`); a collection
-then walks only what came after (0 ms with the pool frozen). A frozen session's garbage waits for
+with thirty pages built ahead (a million objects) every student's answer waited for it
+(docs/performance.md). So what lives long is frozen (:func:`gc.freeze`): what the warm-up loaded,
+and each page built ahead once built (:func:`keep_long_lived`); a collection then walks only what
+came after. A frozen session's garbage waits for
 :func:`settle` (thaw, collect everything, freeze what lives), run once no student's run has run
 for :data:`IDLE_S`, or once :data:`SETTLE_AFTER` sessions have ended while students work
 (some 9 MB each meanwhile).
