@@ -26,6 +26,8 @@ from bokeh.document import Document
 from bokeh.document.events import DocumentPatchedEvent
 from bokeh.models import CustomJS
 from bokeh.server.session import ServerSession
+from bokeh.util.token import generate_jwt_token, get_token_payload
+from tornado.ioloop import IOLoop
 
 from .views.sources import set_changed
 
@@ -300,8 +302,6 @@ def fresh_token(session: ServerSession, application) -> str:
     Panel's ``DocHandler.get`` makes one for a session it hands out again (``reuse_sessions``):
     the token in a page built ahead would have expired while the page waited for its student
     (Panel's websocket refuses an expired token even for a session that exists)."""
-    from bokeh.util.token import generate_jwt_token, get_token_payload
-
     payload = dict(get_token_payload(session.token))
     payload.pop("session_expiry", None)
     return generate_jwt_token(session.id, secret_key=application.secret_key, signed=application.sign_sessions,
@@ -350,8 +350,6 @@ class _Pages:
         session without a connection whose last one ended 15 s ago, and for a page built ahead
         that is its build, so the check every 17 s could drop it between the page and its
         websocket (whose token then made a new session, unlike the page's roots)."""
-        from tornado.ioloop import IOLoop
-
         self.handed[ready.session.id] = IOLoop.current().call_later(
             application.session_token_expiration, self.pulled_by_student, ready.session)
         return ready.handed_out(application)
@@ -359,8 +357,6 @@ class _Pages:
     def pulled_by_student(self, session: ServerSession) -> None:
         """Let a page handed out expire as any other once unused: its student pulled it, or its
         token's lifetime is over (a no-op for any other session)."""
-        from tornado.ioloop import IOLoop
-
         timeout = self.handed.pop(session.id, None)
         if timeout is not None:
             IOLoop.current().remove_timeout(timeout)
@@ -528,7 +524,6 @@ def serve_pages_in_order(pool: int = 0, url: str = "", host: str = "",
     from bokeh.server.session import ServerSession
     from panel.io.application import Application
     from panel.io.server import DocHandler, bind_request_user
-    from tornado.ioloop import IOLoop
 
     if updates_quiet is not None:
         PAGES.updates_quiet = updates_quiet

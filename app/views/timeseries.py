@@ -209,7 +209,7 @@ class OutputsView(TimeSeriesView):
         for item in self.figure.legend[0].items:                  # no legend entry for what is not drawn
             if any(r in self.original for r in item.renderers):
                 set_changed(item, visible=result.replanned)
-        t_r = c.t_r if c.t_r is not None else None
+        t_r = c.t_r
         set_changed(self.t_r, visible=t_r is not None)
         set_changed(self.t_r_label, visible=t_r is not None)
         arrival = float(sim.ref.arrival)
