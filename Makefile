@@ -5,13 +5,16 @@
 #                    (PROCS=N: N processes behind HAProxy, for N cores, one lecture in Redis, each restarted when it
 #                    exits; POOL=K pages built ahead each; default 30 in all)
 #                    and the lecturer's link; LESSON=FILE: a lesson to lead (lessons/lecturers-guide.toml)
-#   make test        run the whole test suite (core, slow, real-browser and server tests): what CI runs;
+#   make test        run the whole test suite (core, slow, real-browser and server tests, then the stock-mode
+#                    subset, make test-stock): what CI runs;
 #                    about 25 minutes on 2 cores; installs HAProxy, Redis and Chromium with apt-get (as root) if
 #                    missing, and axe-core with npm
 #   make test-core   the quick headless tests (no browser, no server, nothing marked slow): about a minute and
 #                    a half on two free cores (94 s measured), several minutes on a busy machine (6 min at load 13)
 #   make test-slow   the slow headless tests (docs build, notebooks, wheel build, campaigns in processes)
 #   make test-browser the real-browser and server tests
+#   make test-stock  the browser tests marked stock, the page in stock mode (FTC_STOCK=1: no performance patch,
+#                    no pool; docs/design.md): the first step of a Panel or Bokeh upgrade; make test runs it too
 #   make docs        build the docs site into site/ (MkDocs, every warning an error)
 PYTHON ?= python3
 VENV   := .venv
@@ -21,7 +24,7 @@ PROCS  ?= 1
 POOL   ?=
 LESSON ?=
 
-.PHONY: dashboard classroom proxy broker docs test test-core test-slow test-browser figures screenshots bench clean-cache browser axe
+.PHONY: dashboard classroom proxy broker docs test test-core test-slow test-browser test-stock figures screenshots bench clean-cache browser axe
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -54,6 +57,7 @@ docs: $(STAMP)
 
 test: $(STAMP) browser axe proxy broker
 	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest --stock      # the tests marked stock again, the page in stock mode (FTC_STOCK=1)
 
 test-core: $(STAMP) broker
 	$(BIN)/python -m pytest -m "not browser and not server and not slow"
@@ -63,6 +67,9 @@ test-slow: $(STAMP)
 
 test-browser: $(STAMP) browser axe proxy broker
 	$(BIN)/python -m pytest -m "browser or server"
+
+test-stock: $(STAMP) browser axe proxy broker
+	$(BIN)/python -m pytest --stock
 
 figures: $(STAMP)
 	$(BIN)/python -m ftc_core.figures

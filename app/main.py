@@ -18,15 +18,15 @@ if str(_FOLDER.parent) not in sys.path:
     sys.path.insert(0, str(_FOLDER.parent))
 __package__ = _FOLDER.name
 
-from .compat import (keep_design_modifiers, keep_same_style_sheets, keep_stable_defaults, patch_css_from_the_index,
-                     serialise_set_values_only, skip_mathjax)
+from .classroom import arrange_pages
+from .compat import (accessible_views, keep_design_modifiers, keep_same_style_sheets, keep_stable_defaults,
+                     patch_css_from_the_index, serialise_set_values_only, skip_mathjax)
 from .connection import watch_connection
-from .compat_aria import accessible_views
 from .dashboard import Dashboard
 from .lecture import hall
 from .memory import collect_after_session
-from .serve import arrange_pages
 from .state import DashboardState
+from .stock import stock_mode
 from .warmup import warm_up
 
 
@@ -40,16 +40,19 @@ def lecture_page(dashboard: Dashboard):
     return LecturePage(dashboard, hall.store(), hall.lesson(), hall.record, hall.students_url())
 
 
+PATCHED = not stock_mode()                            # FTC_STOCK=1: Panel's and Bokeh's own code (app/stock.py)
 warm_up()
-arrange_pages()                                       # arrival order; pages built ahead (app.compat)
+if PATCHED:
+    arrange_pages()                                   # arrival order; pages built ahead (app.classroom)
 pn.extension()
-skip_mathjax()                                        # the notation is Unicode: no TeX to typeset
-keep_stable_defaults()                                # Bokeh's and Panel's rework of each page done once
-keep_design_modifiers()
-serialise_set_values_only()                           # a page's pull and HTML on the event loop: cheaper
-patch_css_from_the_index()
-# the page's model graph is checked by the tests (tests/test_app_compat.py), not again on each build
-settings.perform_document_validation.set_value(False)
+if PATCHED:
+    skip_mathjax()                                    # the notation is Unicode: no TeX to typeset
+    keep_stable_defaults()                            # Bokeh's and Panel's rework of each page done once
+    keep_design_modifiers()
+    serialise_set_values_only()                       # a page's pull and HTML on the event loop: cheaper
+    patch_css_from_the_index()
+    # the page's model graph is checked by the tests (tests/test_app_compat.py), not again on each build
+    settings.perform_document_validation.set_value(False)
 
 doc = pn.state.curdoc
 # the document's model graph is walked once, when the page is complete, not on each of its roots
@@ -62,7 +65,8 @@ with doc.models.freeze() if doc is not None else contextlib.nullcontext():
     lecture = lecture_page(dashboard)                 # None on a server without a lecturer's key
     dashboard.template(top=lecture.slot if lecture is not None else None).servable()
     if doc is not None:
-        keep_same_style_sheets(doc)                   # the browser's paints restyle the page only on a change
+        if PATCHED:
+            keep_same_style_sheets(doc)               # the browser's paints restyle the page only on a change
         watch_connection(doc)                         # a lost connection said at once, the page back by itself
-        accessible_views(doc)                         # names, roles, tab keys, focus kept (app/aria.js)
+        accessible_views(doc)                         # names, roles, tab keys, focus kept (app/compat/aria.js)
 pn.state.on_session_destroyed(collect_after_session)   # its garbage is collected soon after (app/memory.py)

@@ -130,23 +130,10 @@ def port_number(text: str) -> int:
 def pool_env(environ: Mapping[str, str], port: int, size: int,
              public_port: int | None = None) -> dict[str, str]:
     """``environ`` telling the process serving on 127.0.0.1:``port`` to keep ``size`` pages
-    built ahead (read by :func:`arrange_pages`), asked for as from 127.0.0.1:``public_port``
+    built ahead (read by :func:`app.classroom.arrange_pages`), asked for as from 127.0.0.1:``public_port``
     (the proxy's port, which a process behind it answers, :mod:`app.guard`; default ``port``)."""
     return {**environ, "FTC_POOL": str(size), "FTC_POOL_URL": f"http://127.0.0.1:{port}/main",
             "FTC_POOL_HOST": f"127.0.0.1:{public_port or port}"}
-
-
-def arrange_pages(environ: Mapping[str, str] = os.environ) -> None:
-    """In a serving process: build pages in arrival order, and keep the pool that
-    :func:`pool_env` asked for (none without it), built while the students' updates leave the
-    worker pool quiet, each frozen once built (:func:`app.memory.keep_long_lived`)."""
-    from .compat import serve_pages_in_order
-    from .jobs import WORKERS
-    from .memory import keep_long_lived
-
-    serve_pages_in_order(pool=int(environ.get("FTC_POOL", "0") or 0), url=environ.get("FTC_POOL_URL", ""),
-                         host=environ.get("FTC_POOL_HOST", ""), updates_quiet=WORKERS.quiet_for,
-                         after_build=keep_long_lived)
 
 
 def backend_args(host: str, port: int, backend_port: int) -> list[str]:
@@ -164,7 +151,7 @@ def proxy_config(port: int, backends: Sequence[int], address: str = "0.0.0.0") -
     students already in); the cookie :data:`PROCESS_COOKIE` set on the page sends its websocket,
     and the student's later pages, to the same process. A websocket goes to the process that
     built its page, whatever that cookie says: each page's response names its session
-    (:data:`app.compat.SESSION_HEADER`, removed on its way out), which HAProxy keeps with the
+    (:data:`app.classroom.SESSION_HEADER`, removed on its way out), which HAProxy keeps with the
     process for :data:`SESSION_KEPT_S`, and finds again in the session token that the websocket
     sends (its second subprotocol, a JWT whose payload has ``session_id``). Two tabs opened at
     the same moment by a browser without the cookie may get their pages from two processes, and
@@ -174,7 +161,7 @@ def proxy_config(port: int, backends: Sequence[int], address: str = "0.0.0.0") -
     of a static file: no session is built); one that does not answer twice is left out, and its
     students' next page goes to another process (``option redispatch``), until it answers again.
     """
-    from .compat import SESSION_HEADER
+    from .classroom import SESSION_HEADER
 
     token = "req.hdr(Sec-WebSocket-Protocol,2),field(1,.),ub64dec,json_query('$.session_id')"
     sessions = "\n".join(f"    use-server p{k} if {{ var(txn.ftc_session),table_server_id(panel) eq {k} }}"

@@ -1,4 +1,5 @@
-"""Widgets and text panes tuned for the dashboard (the Panel internals they override: :mod:`app.compat`)."""
+"""Widgets and text panes tuned for the dashboard (the Panel internals they override: :mod:`app.compat`;
+none in stock mode, ``FTC_STOCK=1``: :mod:`app.stock`)."""
 from __future__ import annotations
 
 import html
@@ -8,7 +9,9 @@ import panel as pn
 import param
 
 from .compat import KeptStyleSheets, NoDebounce
+from .stock import stock_mode
 from .style import TEXT_STYLE
+from .views.sources import set_changed
 
 
 # The Bootstrap theme fades a slider handle's colour over 0.15 s when it is pressed and released. A
@@ -20,7 +23,10 @@ HANDLE_FOR_FINGERS = ("@media (pointer: coarse), (max-width: 900px) { :host { --
                       "--handle-height: 28px !important; --slider-size: 12px !important; } }")
 
 
-class ReleaseSlider(NoDebounce, pn.widgets.FloatSlider):
+PATCHED = not stock_mode()
+
+
+class ReleaseSlider(*((NoDebounce,) if PATCHED else ()), pn.widgets.FloatSlider):
     """A float slider whose changes reach Python on the next tick, with a handle that changes colour
     at once (:data:`HANDLE_NO_FADE`).
 
@@ -54,15 +60,22 @@ def whole_number(value, label: str, lo: int, hi: int) -> int:
     return int(value)
 
 
-class HTML(KeptStyleSheets, pn.pane.HTML):
+class TextPane(*((KeptStyleSheets,) if PATCHED else ())):
+    """A text pane whose updates keep its style sheets and set only the properties that changed (in
+    stock mode, Panel's own update)."""
+
+    _set_properties = staticmethod(set_changed)
+
+
+class HTML(TextPane, pn.pane.HTML):
     """``pn.pane.HTML`` whose text updates keep its style sheets."""
 
 
-class Markdown(KeptStyleSheets, pn.pane.Markdown):
+class Markdown(TextPane, pn.pane.Markdown):
     """``pn.pane.Markdown`` whose text updates keep its style sheets."""
 
 
-class Alert(KeptStyleSheets, pn.pane.Alert):
+class Alert(TextPane, pn.pane.Alert):
     """``pn.pane.Alert`` whose text updates keep its style sheets."""
 
 

@@ -221,14 +221,14 @@ def test_installed_once_and_idempotent():
     """In a process of its own: the patches stay out of this one, whose canaries read upstream."""
     code = """
 import inspect
-from app import compat
+from app.classroom import serve_pages_in_order
 from bokeh.server.session import ServerSession
 from panel.io.application import Application
 from panel.io.server import DocHandler
 upstream = DocHandler.get
-compat.serve_pages_in_order()
+serve_pages_in_order()
 get, initialize = DocHandler.get, Application.initialize_document
-compat.serve_pages_in_order()
+serve_pages_in_order()
 assert get is not upstream and DocHandler.get is get and Application.initialize_document is initialize
 assert isinstance(inspect.getattr_static(ServerSession, "pull"), classmethod)
 """
@@ -299,6 +299,15 @@ def test_design_modifiers_are_made_from_the_design_the_viewables_class_and_the_t
     assert hasattr(inspect.getattr_static(Viewable, "_instantiate_design").__func__, "cache_info")  # one theme each
 
 
+def test_panel_says_whether_it_runs_in_pyodide_by_state_is_pyodide():
+    """``keep_design_modifiers`` keys its answers on whether the page is served, worked out as
+    ``Design._get_modifiers`` itself does from ``state._is_pyodide`` and ``state.curdoc``."""
+    from panel.theme.base import Design
+
+    assert state._is_pyodide is False                         # a Python server, not a browser's Pyodide
+    assert "state._is_pyodide" in inspect.getsource(Design._get_modifiers)
+
+
 def test_design_modifiers_are_worked_out_once_and_answered_as_before():
     in_own_process("""
 import panel as pn
@@ -357,6 +366,25 @@ def test_bokeh_serialises_a_model_from_its_query_of_values_without_defaults():
     assert "properties_with_values(include_defaults=settings.serialize_include_defaults())" in inspect.getsource(
         HasProps.to_serializable)
     assert not bokeh.settings.settings.serialize_include_defaults()
+
+
+def test_a_model_keeps_its_set_values_and_its_unstable_defaults_read_in_their_own_dicts():
+    """``serialise_set_values_only`` selects the properties to read from ``HasProps._property_values`` (the
+    values set), ``._unstable_default_values`` (a mutable default once read: a list, a dict) and the
+    theme's; it walks ``properties(_with_props=True)``, the names in the class's order."""
+    from bokeh.core.has_props import HasProps
+    from bokeh.models import Div
+
+    div = Div(text="set")
+    assert div._property_values == {"text": "set"}
+    assert "css_classes" in div._unstable_default_values and "css_classes" not in div._property_values   # a list
+    assert "width" not in div._unstable_default_values and "width" not in div._property_values          # stable
+    div.css_classes = ["set too"]                             # once set, a value of its own
+    assert div._property_values["css_classes"] == ["set too"] and "css_classes" not in div._unstable_default_values
+    names = div.properties(_with_props=True)
+    assert isinstance(names, dict) and list(names) == list(Div.properties(_with_props=True))
+    assert set(names) == div.properties() and "text" in names
+    assert "_with_props" in inspect.signature(HasProps.properties).parameters
 
 
 def test_a_page_serialises_as_before_reading_only_what_is_sent():
@@ -442,7 +470,7 @@ def test_style_sheets_are_found_in_the_documents_index_and_rewritten_as_before(m
 
 # -- the interpreter's switch interval while a page is built (app.compat) ------------------------------
 def test_a_build_hands_the_interpreter_over_sooner_and_only_while_it_runs():
-    from app.compat import BUILD_SWITCH_INTERVAL, handing_over_sooner
+    from app.classroom import BUILD_SWITCH_INTERVAL, handing_over_sooner
 
     idle = sys.getswitchinterval()
     assert BUILD_SWITCH_INTERVAL < idle
@@ -452,8 +480,9 @@ def test_a_build_hands_the_interpreter_over_sooner_and_only_while_it_runs():
     with pytest.raises(RuntimeError), handing_over_sooner():
         raise RuntimeError("a failed build")
     assert sys.getswitchinterval() == idle
-    assert "with handing_over_sooner():" in inspect.getsource(__import__("app.compat", fromlist=["x"])
-                                                             ._build_off_the_loop)
+    from app.classroom import order
+
+    assert "build_documents_in(BUILDER, handing_over_sooner)" in inspect.getsource(order.serve_pages_in_order)
 
 
 # -- a pooled page's PULL-DOC-REPLY made ahead, sent in turn (app.compat) -------------------------------
@@ -494,7 +523,7 @@ def test_bokeh_makes_a_pull_reply_from_the_document_and_sends_its_cached_json_te
 def test_a_pooled_pages_pull_uses_the_reply_made_ahead_equal_to_a_fresh_one_and_only_once():
     from bokeh.protocol.messages.pull_doc_reply import pull_doc_reply
 
-    from app.compat import reply_made_ahead, serialise_ahead
+    from app.classroom import reply_made_ahead, serialise_ahead
 
     doc = small_document()
     serialise_ahead(doc)
@@ -506,7 +535,7 @@ def test_a_pooled_pages_pull_uses_the_reply_made_ahead_equal_to_a_fresh_one_and_
 
 
 def test_a_reply_made_ahead_is_dropped_once_the_document_changed():
-    from app.compat import reply_made_ahead, serialise_ahead
+    from app.classroom import reply_made_ahead, serialise_ahead
 
     doc = small_document()
     serialise_ahead(doc)
@@ -520,7 +549,7 @@ def test_a_reply_made_ahead_outlives_a_session_callback_added_and_removed():
     # it made every pooled page's pull serialise on the event loop (30 at once: page open p95 0.50 -> 2.87 s)
     from bokeh.protocol.messages.pull_doc_reply import pull_doc_reply
 
-    from app.compat import reply_made_ahead, serialise_ahead
+    from app.classroom import reply_made_ahead, serialise_ahead
 
     doc = small_document()
     serialise_ahead(doc)
@@ -550,7 +579,7 @@ def run_apart(coro):
 
 
 def test_replies_made_ahead_are_sent_one_after_the_other_in_the_order_of_the_pulls():
-    from app.compat import reply_made_ahead, serialise_ahead
+    from app.classroom import reply_made_ahead, serialise_ahead
 
     async def pull_three() -> list[str]:
         sent: list[str] = []
@@ -569,7 +598,8 @@ def test_replies_made_ahead_are_sent_one_after_the_other_in_the_order_of_the_pul
 def test_the_pool_builds_no_page_while_a_students_update_is_pending_and_does_once_they_are_quiet(monkeypatch):
     from tornado.httpclient import AsyncHTTPClient
 
-    from app.compat import POOL_IDLE, UPDATES_QUIET, _Pages
+    from app.classroom.policy import POOL_IDLE, UPDATES_QUIET
+    from app.classroom.pool import _Pages
 
     fetched: list[str] = []
 
@@ -599,7 +629,7 @@ def test_the_pool_builds_no_page_while_a_students_update_is_pending_and_does_onc
 
 
 def test_a_slow_students_reply_made_ahead_does_not_hold_back_the_next_ones():
-    from app.compat import reply_made_ahead, serialise_ahead
+    from app.classroom import reply_made_ahead, serialise_ahead
 
     class Stuck(Socket):
         async def write_message(self, message, binary: bool = False, locked: bool = True) -> None:
@@ -660,7 +690,7 @@ def test_a_page_built_ahead_is_handed_out_with_a_token_made_now_for_the_same_ses
 
     from bokeh.util.token import check_token_signature, get_session_id, get_token_payload
 
-    from app.compat import _Ready
+    from app.classroom.pool import _Ready
 
     session = signed_session(expiration=-600)                # built long before its student came
     html = f'<script>{{"token":"{session.token}","roots":{{}}}}</script>'.encode()
@@ -679,7 +709,7 @@ def test_a_page_built_ahead_is_handed_out_with_a_token_made_now_for_the_same_ses
 
 def test_bokeh_drops_an_unconnected_session_by_the_time_since_its_last_connection_unless_blocked():
     # a page built ahead had no connection since its build: once handed out, the next check (every 17 s)
-    # would drop it before its student's websocket came, unless it is kept until then (app.compat._Pages)
+    # would drop it before its student's websocket came, unless it is kept until then (app.classroom.pool._Pages)
     from bokeh.server.contexts import ApplicationContext
 
     source = inspect.getsource(ApplicationContext._cleanup_sessions)
@@ -689,7 +719,7 @@ def test_bokeh_drops_an_unconnected_session_by_the_time_since_its_last_connectio
 
 
 def test_a_page_handed_out_is_kept_until_its_student_pulls_it_then_may_expire():
-    from app.compat import _Pages, _Ready
+    from app.classroom.pool import _Pages, _Ready
 
     async def hand_out_then_pull() -> list[bool]:
         pages, session = _Pages(), signed_session(expiration=300)
@@ -705,7 +735,7 @@ def test_a_page_handed_out_is_kept_until_its_student_pulls_it_then_may_expire():
 
 
 def test_a_page_handed_out_and_never_pulled_may_expire_once_its_token_has():
-    from app.compat import _Pages, _Ready
+    from app.classroom.pool import _Pages, _Ready
 
     class ShortLived(TokenApp):
         session_token_expiration = 0.05
@@ -719,6 +749,23 @@ def test_a_page_handed_out_and_never_pulled_may_expire_once_its_token_has():
         return [kept, session.expiration_blocked, bool(pages.handed)]
 
     assert run_apart(hand_out_and_wait()) == [True, False, False]
+
+
+def test_panel_binds_a_request_to_its_user_with_bind_request_user():
+    """``app.compat.hand_over`` gives a page built ahead to its student with Panel's
+    ``panel.io.server.bind_request_user(request, user)``, which keeps the user as the request's
+    ``_panel_session_user`` (Panel's undocumented API; no public one binds a session to a user)."""
+    from types import SimpleNamespace
+
+    from app.compat import hand_over, session_user
+
+    assert list(inspect.signature(panel.io.server.bind_request_user).parameters) == ["request", "user"]
+    request = SimpleNamespace(arguments={}, cookies={}, headers={}, path="/main", uri="/main", query="")
+    panel.io.server.bind_request_user(request, "digest-1")
+    assert request._panel_session_user == "digest-1"
+    doc = SimpleNamespace(session_context=SimpleNamespace(request=request))
+    hand_over(SimpleNamespace(document=doc), "digest-2")
+    assert session_user(doc) == "digest-2"
 
 
 def test_session_user_is_the_user_panel_binds_the_session_to():

@@ -1,4 +1,4 @@
-"""Canaries of app/compat_aria.py (app/aria.js) against the shipped BokehJS and Panel: the modules and
+"""Canaries of app/compat/aria.py (app/compat/aria.js) against the shipped BokehJS and Panel: the modules and
 methods the script wraps are there, with the fields it reads; the script runs once the page is ready."""
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import panel
 from bokeh.document import Document
 
 from app.compat import MEASURED_ON
-from app.compat_aria import ARIA_JS, accessible_views
+from app.compat.aria import ARIA_JS, accessible_views
 
 JS = Path(bokeh.__file__).parent / "server" / "static" / "js"
 
@@ -50,7 +50,7 @@ def test_bokehjs_tab_headers_are_divs_without_roles_or_keys():
     headers = src[src.index("_update_headers() {"):src.index("change_active(i) {")]
     assert "(0, dom_1.div)({ class: [tabs.tab, i == active ? tabs.active : null], tabIndex: 0 }" in headers
     assert "this.header_els = headers;" in headers and "this.headers_wrapper_el.append(...headers);" in headers
-    assert "role" not in headers and "keydown" not in headers           # what app/aria.js adds
+    assert "role" not in headers and "keydown" not in headers           # what app/compat/aria.js adds
     assert "update_active() {" in src and "change_active(i) {" in src
     assert '"models/layouts/tabs":' in (JS / "bokeh.js").read_text()
 

@@ -1,4 +1,4 @@
-"""The pool of pages built ahead waits for the students' updates (app.serve, app.jobs, app.compat)."""
+"""The pool of pages built ahead waits for the students' updates (app.serve, app.jobs, app.classroom)."""
 from __future__ import annotations
 
 import threading

@@ -18,7 +18,7 @@ from panel.command.serve import Serve
 from tornado.httputil import HTTPHeaders, HTTPInputError, parse_cookie
 
 from app import serve
-from app.compat import SESSION_HEADER
+from app.classroom import SESSION_HEADER
 from app.lecture import hall
 
 IP_ADDR = ("3: docker0    inet 172.17.0.1/16 brd 172.17.255.255 scope global docker0\\       valid_lft forever\n"
@@ -165,15 +165,16 @@ def test_haproxy_accepts_the_config(tmp_path):
 
 def test_pool_env_is_read_by_the_serving_process(monkeypatch):
     from app import memory
+    from app.classroom import arrange_pages
     from app.jobs import WORKERS
 
     env = serve.pool_env({"PATH": "/bin"}, 40001, 4)
     assert env["PATH"] == "/bin" and env["FTC_POOL"] == "4"
     assert env["FTC_POOL_URL"] == "http://127.0.0.1:40001/main"
     calls = []
-    monkeypatch.setattr("app.compat.serve_pages_in_order", lambda **kw: calls.append(kw))
-    serve.arrange_pages(env)
-    serve.arrange_pages({})
+    monkeypatch.setattr("app.classroom.order.serve_pages_in_order", lambda **kw: calls.append(kw))
+    arrange_pages(env)
+    arrange_pages({})
     quiet = WORKERS.quiet_for                              # built ahead while the students' updates are quiet
     frozen = memory.keep_long_lived                         # and frozen once built
     assert calls == [{"pool": 4, "url": "http://127.0.0.1:40001/main", "host": "127.0.0.1:40001",

@@ -18,6 +18,7 @@ def assert_clean(page, where: str) -> None:
     assert found == [], f"{where}:\n{report(found)}"
 
 
+@pytest.mark.stock
 @pytest.mark.parametrize("theme", ["default", "dark"])
 def test_the_main_view_and_every_tab_have_no_serious_violation(open_dashboard, theme):
     page, errors = open_dashboard(f"?theme={theme}")

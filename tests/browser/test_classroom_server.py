@@ -266,6 +266,7 @@ def test_foreign_websocket_origin_is_refused(classroom_server):
     assert refused.value.code == 403
 
 
+@pytest.mark.stock
 @pytest.mark.browser
 def test_dashboard_works_with_the_classroom_options(open_url, classroom_server):
     base, _ = classroom_server
@@ -337,6 +338,7 @@ def connected(base: str, token: str, cookie: str):
         thread.join(TIMEOUT)
 
 
+@pytest.mark.stock
 def test_another_browser_cannot_join_a_session(classroom_server):
     base, _ = classroom_server
     token, cookie = open_page(f"{base}/main")

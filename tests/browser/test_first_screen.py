@@ -10,7 +10,7 @@ import urllib.request
 
 import pytest
 
-from app.compat import POOL_HEADER
+from app.classroom import POOL_HEADER
 from app.serve import classroom_args, classroom_env, pool_env
 from conftest import free_port, panel_serve, serve_behind_proxy
 from pagetools import act, click_button, press_slider, show_tab, source_column
@@ -87,7 +87,7 @@ def test_the_comparison_built_when_first_shown_draws_the_run_of_then(open_dashbo
 
 def fetch_page(url: str) -> tuple[str, str, str | None, str]:
     """The session token of the page at ``url``, the cookie it set, its ``X-Ftc-Pool`` header (a page
-    built ahead says so, app/compat.py) and its HTML."""
+    built ahead says so, app/classroom/order.py) and its HTML."""
     with urllib.request.urlopen(url, timeout=TIMEOUT) as r:
         cookie = "; ".join(c.split(";", 1)[0] for c in r.headers.get_all("Set-Cookie") or [])
         html = r.read().decode()

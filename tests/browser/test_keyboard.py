@@ -60,6 +60,7 @@ def assert_ring(f: dict) -> None:
     assert best >= NON_TEXT_MIN, f
 
 
+@pytest.mark.stock
 @pytest.mark.parametrize("theme", ["default", "dark"])
 def test_a_lesson_without_a_mouse(open_dashboard, theme):
     page, errors = open_dashboard(f"?theme={theme}")

@@ -155,6 +155,7 @@ def all_html(page) -> str:
     }""")
 
 
+@pytest.mark.stock
 def test_follow_explore_alone_and_follow_again(lecture):
     """Students follow the lecturer's slider (sliders and URL); one explores alone and keeps its own
     scenario, then follows again and jumps to the lecturer's; a late student joins at the current state;
@@ -186,6 +187,7 @@ def test_follow_explore_alone_and_follow_again(lecture):
     assert url_params(lecturer)["fa1"] == url_params(b)["fa1"] == "0.25"
 
 
+@pytest.mark.stock
 def test_a_poll_hides_counts_changed_votes_and_reveals(lecture, lecture_server, assets_dir):
     """A *Which class?* poll hides the class on every following page; three votes, one changed, are
     counted exactly on the lecturer's page; the closed poll is in the CSV before the reveal, which shows

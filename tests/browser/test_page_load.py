@@ -18,6 +18,7 @@ JS_LEGEND = """(name) => {
 }"""
 
 
+@pytest.mark.stock
 def test_page_loads_without_console_errors(open_dashboard, assets_dir):
     page, errors = open_dashboard()
     assert "ACCOMMODABLE" in badge_text(page)

@@ -32,6 +32,7 @@ def test_a_preset_loads_with_its_note_until_a_slider_moves(open_dashboard, asset
     assert errors == []
 
 
+@pytest.mark.stock
 def test_figs_6_7_preset_replans_from_any_state(open_dashboard):
     # issue 7, item 7: from the defaults, with FTC off, and after another replanned run
     page, errors = open_dashboard()
@@ -60,6 +61,7 @@ def test_figs_6_7_preset_replans_from_any_state(open_dashboard):
     assert errors == []
 
 
+@pytest.mark.stock
 def test_replan_button_changes_badge_and_reference(open_dashboard, assets_dir):
     page, errors = open_dashboard()
     assert act(page, lambda: click_button(page, "Dynamically severe")) == "applied"

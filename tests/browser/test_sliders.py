@@ -25,6 +25,7 @@ DIVERGING_ENDS = {(FA2, "End"), ("Loss of effectiveness of u1 (from T_a,1)", "En
                   ("Saturation S1 of u1", "Home"), ("Saturation S2 of u2", "Home")}
 
 
+@pytest.mark.stock
 def test_fault_slider_changes_plotted_data(open_dashboard):
     page, errors = open_dashboard()
     fault = source_column(page, "faults_source", "fa1")
@@ -70,6 +71,7 @@ def test_a_pressed_handle_changes_colour_at_once(open_dashboard):
     assert errors == []
 
 
+@pytest.mark.stock
 def test_slider_end_is_accepted_and_the_page_stays_live(open_dashboard):
     page, errors = open_dashboard()
     tf = slider(page, TF)

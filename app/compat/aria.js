@@ -1,4 +1,4 @@
-// The page's accessibility fences in BokehJS (app/compat_aria.py; bokeh 3.9.2, panel 1.9.6).
+// The page's accessibility fences in BokehJS (app/compat/aria.py; bokeh 3.9.2, panel 1.9.6).
 // BokehJS gives no slider handle, spin button or tab header an accessible name or role, and a button
 // it re-renders (a new label, disabled) loses the keyboard focus; no public option or hook changes
 // that, so the views' prototypes are wrapped here, and the views already drawn are done once.

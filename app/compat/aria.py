@@ -1,14 +1,14 @@
 """The accessibility fences in BokehJS: slider handles and spin buttons named, tab headers as ARIA tabs,
-focus kept by a re-rendered button (``app/aria.js``, run in the page once it is ready).
+focus kept by a re-rendered button (``app/compat/aria.js``, run in the page once it is ready).
 
 Measured on bokeh 3.9.2 and panel 1.9.6 (:data:`app.compat.MEASURED_ON`). BokehJS draws a slider's
 handles (noUiSlider's ``div role="slider"``) without a name, the up and down buttons of a number box
 (``Spinner``) without text, and the tab headers as plain ``div``\\ s that a click alone opens; a button
 whose label or ``disabled`` changes is drawn anew and the keyboard focus drops to the page's body.
-No option or public hook names them, so ``app/aria.js`` wraps ``AbstractSliderView.render``,
+No option or public hook names them, so ``aria.js`` wraps ``AbstractSliderView.render``,
 ``SpinnerView._render_input``, ``TabsView._update_headers``/``update_active`` and
 ``AbstractButtonView.render`` (from ``Bokeh.require``), and does the views already drawn once;
-``tests/test_app_compat.py`` checks those methods in the shipped BokehJS, and the browser tests the page.
+``tests/test_app_compat_aria.py`` checks those methods in the shipped BokehJS, and the browser tests the page.
 """
 from __future__ import annotations
 

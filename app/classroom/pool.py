@@ -1,0 +1,119 @@
+"""The pool of pages built ahead, of one serving process, and its refill.
+
+While no page has been asked for in POOL_IDLE s and no student's update has run in UPDATES_QUIET s, a
+few pages are built ahead (this server's own page, fetched with the pool's secret header) and handed
+out to plain requests (no query), each with its session token made again as it is handed out
+(:func:`app.compat.fresh_token`): a token lives 5 minutes (``--session-token-expiration``), a class
+may come an hour after the server started, and a page waits in the pool for it without being rebuilt.
+"""
+from __future__ import annotations
+
+import asyncio
+import logging
+import secrets
+import time
+import typing as t
+from collections import deque
+from dataclasses import dataclass
+
+from bokeh.server.session import ServerSession
+from tornado.ioloop import IOLoop
+
+from ..compat import holds_its_token_once, with_fresh_token
+from .policy import POOL_HEADER, POOL_IDLE, POOL_TIMEOUT, UPDATES_QUIET
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class _Ready:
+    """A page built ahead: its HTML and its session (kept alive meanwhile), whose token the HTML
+    holds once (Bokeh's ``RenderItem``, ``"token":"..."``)."""
+
+    html: bytes
+    session: ServerSession
+
+    def handed_out(self, application) -> bytes:
+        """The page's HTML with a token made now (:func:`app.compat.fresh_token`)."""
+        return with_fresh_token(self.html, self.session, application)
+
+class _Pages:
+    """The build queue and the pool of pages built ahead, of one serving process."""
+
+    def __init__(self) -> None:
+        self.lock = asyncio.Lock()                      # FIFO: waiters are woken in arrival order
+        self.sending = asyncio.Lock()                   # the replies made ahead, one at a time
+        self.pulled: dict[str, asyncio.Event] = {}
+        self.pool: deque[_Ready] = deque()
+        self.size = 0
+        self.url = ""
+        self.host = ""                                  # the Host of the pool's requests ("": the url's)
+        self.secret = secrets.token_hex(16)
+        self.last_request = 0.0
+        self.refilling = False
+        self.ahead = None                               # the session of the page being built ahead
+        self.updates_quiet: t.Callable[[], float] = lambda: float("inf")   # s since the students' latest update
+        self.handed: dict[str, object] = {}             # session id -> its timeout, of the pages handed out not pulled yet
+        self.after_build: t.Callable[[], None] = lambda: None       # once a page built ahead is in the pool
+
+    def take(self) -> _Ready | None:
+        """The oldest pooled page, if any."""
+        return self.pool.popleft() if self.pool else None
+
+    def hand_out(self, ready: _Ready, application) -> bytes:
+        """``ready``'s HTML for its student (:meth:`_Ready.handed_out`); its session stays kept
+        until the student's page pulls the document, at most the token's lifetime: Bokeh drops a
+        session without a connection whose last one ended 15 s ago, and for a page built ahead
+        that is its build, so the check every 17 s could drop it between the page and its
+        websocket (whose token then made a new session, unlike the page's roots)."""
+        self.handed[ready.session.id] = IOLoop.current().call_later(
+            application.session_token_expiration, self.pulled_by_student, ready.session)
+        return ready.handed_out(application)
+
+    def pulled_by_student(self, session: ServerSession) -> None:
+        """Let a page handed out expire as any other once unused: its student pulled it, or its
+        token's lifetime is over (a no-op for any other session)."""
+        timeout = self.handed.pop(session.id, None)
+        if timeout is not None:
+            IOLoop.current().remove_timeout(timeout)
+            session.unblock_expiration()
+
+    async def refill(self) -> None:
+        """Build pages ahead, one at a time, whenever no page has been asked for in POOL_IDLE s
+        and no student's update has run in UPDATES_QUIET s (a build would slow it)."""
+        from tornado.httpclient import AsyncHTTPClient
+
+        if self.refilling:
+            return
+        self.refilling = True
+        client = AsyncHTTPClient(force_instance=True)
+        try:
+            while len(self.pool) < self.size:
+                quiet = time.monotonic() - self.last_request
+                if quiet < POOL_IDLE or self.lock.locked() or self.updates_quiet() < UPDATES_QUIET:
+                    await asyncio.sleep(max(POOL_IDLE - quiet, 0.05))
+                    continue
+                headers = {POOL_HEADER: self.secret, **({"Host": self.host} if self.host else {})}
+                response = await client.fetch(self.url, headers=headers, raise_error=False,
+                                              request_timeout=POOL_TIMEOUT)
+                session, self.ahead = self.ahead, None
+                if response.code != 200 or session is None:
+                    log.warning("building a page ahead failed (%s %s); the pool stops", response.code, response.reason)
+                    return
+                if not holds_its_token_once(response.body, session):
+                    session.unblock_expiration()
+                    log.warning("a page built ahead does not hold its session token once; the pool stops")
+                    return
+                self.pool.append(_Ready(response.body, session))
+                self.after_build()
+                log.info("a page built ahead: %d of %d ready", len(self.pool), self.size)
+        finally:
+            client.close()
+            self.refilling = False
+
+
+# -- Bokeh's PULL-DOC-REPLY: a pooled page's reply serialised ahead (its student's open, on the loop) --
+
+
+PAGES = _Pages()
+"""This process's build queue and pool."""
