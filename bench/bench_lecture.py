@@ -6,7 +6,7 @@ bound to 127.0.0.1 on a free port; all traffic on loopback, every wait bounded).
 
 * **the lecturer** opens the lecturer's link (``/main?lecturer=KEY``: the server sets the browser's
   cookie and sends it on to ``/main``), then its page, as a browser does (GET, websocket with the
-  page's cookies, PULL-DOC, ``document_ready``: :class:`bench_classroom.Student`);
+  page's cookies, PULL-DOC, ``document_ready``: :class:`bench_classroom_client.Student`);
 * **followers**, protocol-level students (the same client, all in this process's one event loop,
   so they cost the server next to nothing but their sessions), open ``/main`` while the lecture is
   live: they follow the lecturer by default. First ``--sizes``' first number of them (30), then
@@ -53,7 +53,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from app.lecture import launch  # noqa: E402
 from app.serve import wait_ready  # noqa: E402
-from bench_classroom import (STARTUP_TIMEOUT, UPDATE_TIMEOUT, Student, cpu_seconds, free_port,  # noqa: E402
+from bench_classroom_client import (STARTUP_TIMEOUT, UPDATE_TIMEOUT, Student, cpu_seconds, free_port,  # noqa: E402
                              machine_jiffies, new_value, send_events, start_server, stop_server, updates_source)
 
 GAP = 1.0                   # s of quiet between two changes (the pages' regions settle)

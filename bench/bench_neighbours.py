@@ -2,8 +2,8 @@
 
 Serves this tree and a git revision (``--before``, default ``main``, checked out with ``git
 worktree`` into a temporary folder and removed after) one after the other, each with ``panel
-serve`` and the classroom options on 127.0.0.1 (:func:`bench_classroom.start_server`). On each,
-one protocol-level student (:class:`bench_classroom.Student`) moves *Fault amplitude F_a,1* every
+serve`` and the classroom options on 127.0.0.1 (:func:`bench_classroom_client.start_server`). On each,
+one protocol-level student (:class:`bench_classroom_client.Student`) moves *Fault amplitude F_a,1* every
 ``--period`` s for ``--seconds`` s, first alone, then beside ``--heavy`` students who opened
 ``/main?Ts=0.0003&T_end=60&T_win=0.6&estimator=savgol`` and move the same slider every
 ``--heavy-period`` s. Prints the ordinary student's p50/p95 per phase and tree, side by side, the
@@ -22,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from bench_classroom import ROOT, Student, quantile, start_server, stop_server
+from bench_classroom_client import ROOT, Student, quantile, start_server, stop_server
 from bench_dashboard import free_port
 
 HEAVY_PAGE = "/main?Ts=0.0003&T_end=60&T_win=0.6&estimator=savgol"   # the heaviest the page allows

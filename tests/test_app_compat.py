@@ -1,4 +1,4 @@
-"""Canaries of app/compat.py: every Panel or Bokeh private name the dashboard uses, on the real upstream
+"""Canaries of app/compat/ (the fence): every Panel or Bokeh private name the dashboard uses, on the real upstream
 object. A failure here after an upgrade names the workaround to revisit (measured on panel 1.9.6,
 bokeh 3.9.2)."""
 from __future__ import annotations
@@ -790,3 +790,21 @@ def test_session_user_is_the_user_panel_binds_the_session_to():
     assert not panel.io.server.session_user_allowed(session, SimpleNamespace(_panel_session_user="digest-1"))
     assert session_user(None) is None and session_user(SimpleNamespace(session_context=None)) is None
     assert pn.state.user is None                                  # what the page cannot use instead
+
+
+# -- the fence stands alone: nothing in app/compat/ imports another module of the app ---------------------------
+def test_the_fence_imports_no_other_module_of_the_app():
+    """The parts that use an adapter (the views, app.hold, app.classroom) import the fence, not the other way
+    round: every import in app/compat/ is of the fence itself (``from .x``), of the standard library or upstream;
+    local imports inside functions included."""
+    import ast
+
+    fence = ROOT / "app" / "compat"
+    above = []
+    for path in sorted(fence.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and (node.level > 1 or (node.module or "").split(".")[0] in ("app", "ftc_dashboard")):
+                above.append(f"{path.name}:{node.lineno}")
+            elif isinstance(node, ast.Import) and any(a.name.split(".")[0] in ("app", "ftc_dashboard") for a in node.names):
+                above.append(f"{path.name}:{node.lineno}")
+    assert len(list(fence.glob("*.py"))) >= 7 and above == []

@@ -8,7 +8,7 @@ pages built ahead for a class arriving together (performance only: stock mode, `
 * :mod:`.pull_ahead` -- a pooled page's PULL-DOC-REPLY made in the build thread, sent in turn;
 * :mod:`.arrange` -- what ``ftc-classroom`` asks of each process (:func:`arrange_pages`, from :func:`app.serve.pool_env`).
 
-It reaches Panel's and Bokeh's internals only through :mod:`app.compat.server`.
+It reaches Panel's and Bokeh's internals only through the fence, :mod:`app.compat` (``server``, ``owner``).
 """
 from __future__ import annotations
 

@@ -56,7 +56,7 @@ JS_SAME_STYLE = """() => {
     const Sheet = Bokeh.require("core/dom").InlineStyleSheet;      // BokehJS's own, as the page patched it
     const sheet = new Sheet(":host { width: 1px; }");
     const text = sheet.el.firstChild;
-    sheet.replace(":host { width: 1px; }");                         // what every paint does (app/compat.py)
+    sheet.replace(":host { width: 1px; }");                         // what every paint does (app/compat/page.py)
     const kept = sheet.el.firstChild === text;
     sheet.replace(":host { width: 2px; }");
     return [kept, sheet.el.textContent];

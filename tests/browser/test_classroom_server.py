@@ -40,7 +40,7 @@ from conftest import ROOT, free_port, panel_serve
 from pagetools import FA1, act, drag_slider, source_column, wait_changed
 
 sys.path.insert(0, str(ROOT / "bench"))
-from bench_classroom import run_students, walk_models  # noqa: E402  (the benchmark's protocol client)
+from bench_classroom_client import run_students, walk_models  # noqa: E402  (the benchmark's protocol client)
 
 pytestmark = pytest.mark.server
 TIMEOUT = 60
