@@ -2,8 +2,10 @@
 performance patches of :mod:`app.compat` and no pool of pages built ahead (:mod:`app.classroom`).
 
 The fences that the page's behaviour needs stay: a held block's changes as one patch (:mod:`app.hold`:
-Panel's own hold can lose a patch), the session's owner (:mod:`app.lecture`) and the accessibility
-script (:mod:`app.compat.aria`). A Panel or Bokeh upgrade runs the browser suite in stock mode first
+Panel's own hold can lose a patch), the session's owner (:mod:`app.lecture`), the text panes' update
+(:class:`app.compat.KeptStyleSheets`: Panel's own points a hidden tab's loading.css at its CDN, which a
+classroom without internet cannot load; stock mode found it) and the accessibility script
+(:mod:`app.compat.aria`). A Panel or Bokeh upgrade runs the browser suite in stock mode first
 (``pytest --stock -m stock``, docs/design.md): what fails there is the upgrade, not a patch.
 """
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """Widgets and text panes tuned for the dashboard (the Panel internals they override: :mod:`app.compat`;
-none in stock mode, ``FTC_STOCK=1``: :mod:`app.stock`)."""
+in stock mode, ``FTC_STOCK=1`` (:mod:`app.stock`), the slider's debounce is Panel's own)."""
 from __future__ import annotations
 
 import html
@@ -60,9 +60,10 @@ def whole_number(value, label: str, lo: int, hi: int) -> int:
     return int(value)
 
 
-class TextPane(*((KeptStyleSheets,) if PATCHED else ())):
-    """A text pane whose updates keep its style sheets and set only the properties that changed (in
-    stock mode, Panel's own update)."""
+class TextPane(KeptStyleSheets):
+    """A text pane whose updates keep its style sheets and set only the properties that changed; in stock
+    mode too: Panel's own update of a pane in a tab not shown points the page's loading.css at Panel's CDN,
+    which a classroom without internet cannot load (found by ``pytest --stock``, docs/design.md)."""
 
     _set_properties = staticmethod(set_changed)
 

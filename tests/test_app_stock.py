@@ -51,7 +51,7 @@ def main_py(stock: str) -> str:
 
 
 def test_stock_mode_installs_no_performance_patch_and_the_default_installs_each():
-    assert main_py("1") == "patched:  validated: True slider: False text: False"
+    assert main_py("1") == "patched:  validated: True slider: False text: True"   # text: not only performance
     assert main_py("0") == ("patched: css,default,get,init,mathjax,modifiers,pull,query validated: False "
                             "slider: True text: True")
 
