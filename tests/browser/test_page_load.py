@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from pagetools import TWO_SEVERE, badge_text, screenshot_page, show_tab, source_column, source_image
+from app.stock import stock_mode
 
 pytestmark = pytest.mark.browser
 
@@ -23,7 +24,9 @@ def test_page_loads_without_console_errors(open_dashboard, assets_dir):
     page, errors = open_dashboard()
     assert "ACCOMMODABLE" in badge_text(page)
     scripts = page.evaluate("Array.from(document.scripts).map((s) => s.src)")
-    assert any("bokeh.min.js" in s for s in scripts) and not any("mathjax" in s for s in scripts)   # 1.8 MB spared
+    assert any("bokeh.min.js" in s for s in scripts)
+    # 1.8 MB spared by app.compat.skip_mathjax, a performance patch: stock mode (app/stock.py) sends Panel's bundle
+    assert any("mathjax" in s for s in scripts) is stock_mode()
     columns = {"outputs_source": "t", "inputs_source": "t", "faults_source": "t", "regions_contours": "xs",
                "regions_shading": "image", "regions_target": "x"}
     for name, column in columns.items():
