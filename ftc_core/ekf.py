@@ -182,7 +182,7 @@ def pack_filter(xh: np.ndarray, P: np.ndarray, Q: np.ndarray, R: np.ndarray,
     return np.concatenate([np.ravel(a) for a in (xh, P, Q, R, work)]).astype(float)
 
 
-def _unpack_into(state: np.ndarray, xh: np.ndarray, P: np.ndarray, work: np.ndarray) -> None:
+def unpack_filter(state: np.ndarray, xh: np.ndarray, P: np.ndarray, work: np.ndarray) -> None:
     """Copy ``x_hat``, ``P`` and the workspace of a packed ``state`` back into the arrays."""
     xh[:] = state[_X: _P]
     P[:] = state[_P: _Q].reshape(P.shape)
@@ -270,7 +270,7 @@ def ekf_step(mc, xh, P, Q, R, work, y1: float, y2: float, y3: float, u1: float, 
     ``work``: :func:`filter_workspace`."""
     state = pack_filter(xh, P, Q, R, work)
     ekf_packed_step(mc, state, y1, y2, y3, u1, u2, Ts)
-    _unpack_into(state, xh, P, work)
+    unpack_filter(state, xh, P, work)
 
 
 @njit(cache=True, error_model="numpy")
@@ -278,17 +278,3 @@ def model_derivatives(mc, xh, u1: float, u2: float) -> tuple:
     """``(F1', F2') = (x1', x3')`` of (2) at the estimate ``xh`` (faults included) with the input ``u``."""
     d1, _, d3 = rhs(mc, xh[0], xh[1], xh[2], u1, u2, xh[3], xh[4])
     return d1, d3
-
-
-def ekf_record(mc, y, u_prev, xh, P, Q, R, work, Ts: float, rest: int) -> np.ndarray:
-    """Run the filter over a record, ``(n, 2)`` fault estimates: ``rest`` samples of
-    ``(y[0], u_prev[0])`` first (the record taken at rest before it starts), then ``y[k]`` with
-    the input ``u_prev[k]`` held before it; ``xh`` and ``P`` end at the last sample's.
-    ``work``: :func:`filter_workspace`."""
-    from .recursive import Kind, recursive_record   # the seam imports this module
-
-    state = pack_filter(xh, P, Q, R, work)
-    fh = recursive_record(Kind.EKF, mc, state, np.asarray(y, dtype=float), np.asarray(u_prev, dtype=float),
-                          Ts, rest)
-    _unpack_into(state, xh, P, work)
-    return fh

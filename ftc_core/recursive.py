@@ -20,7 +20,7 @@ from enum import IntEnum
 import numpy as np
 from numba import njit
 
-from .ekf import KalmanFaultEstimator, ekf_packed_step
+from .ekf import KalmanFaultEstimator, ekf_packed_step, pack_filter, unpack_filter
 from .model import PAPER_BODY, RigidBody
 
 N_INPUTS = 5                   # what a step reads: y1, y2, y3 at k and u1, u2 held over the last sample
@@ -149,4 +149,17 @@ def recursive_record(kind, mc, state, y, u_prev, Ts: float, rest: int) -> np.nda
         f1, f2, _, _ = recursive_step(kind, mc, state, y[i, 0], y[i, 1], y[i, 2], u_prev[i, 0], u_prev[i, 1], Ts)
         if k >= 0:
             fh[k, 0], fh[k, 1] = f1, f2
+    return fh
+
+
+def ekf_record(mc, y, u_prev, xh, P, Q, R, work, Ts: float, rest: int) -> np.ndarray:
+    """Run the filter over a record, ``(n, 2)`` fault estimates: ``rest`` samples of
+    ``(y[0], u_prev[0])`` first (the record taken at rest before it starts), then ``y[k]`` with
+    the input ``u_prev[k]`` held before it; ``xh`` and ``P`` end at the last sample's.
+    ``work``: :func:`~ftc_core.ekf.filter_workspace`. Here, not in :mod:`ftc_core.ekf`: the seam
+    imports the filter's step, so the filter cannot import the seam (no import cycle)."""
+    state = pack_filter(xh, P, Q, R, work)
+    fh = recursive_record(Kind.EKF, mc, state, np.asarray(y, dtype=float), np.asarray(u_prev, dtype=float),
+                          Ts, rest)
+    unpack_filter(state, xh, P, work)
     return fh

@@ -4,11 +4,11 @@ import pytest
 from scipy.signal import lti, step
 
 from ftc_core import Scenario, estimate_faults, simulate
-from ftc_core.ekf import (HALF_RISE, KalmanFaultEstimator, ekf_record, ekf_step, filter_workspace, jacobian,
-                          kalman_estimator)
+from ftc_core.ekf import HALF_RISE, KalmanFaultEstimator, ekf_step, filter_workspace, jacobian, kalman_estimator
 from ftc_core.fault_estimation import fault_estimator
 from ftc_core.model import PAPER_BODY
 from ftc_core.plant import rhs
+from ftc_core.recursive import ekf_record
 
 P = PAPER_BODY.coef
 TS, TW = 1e-3, 0.1

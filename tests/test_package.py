@@ -18,20 +18,39 @@ import ftc_core
 PACKAGE = Path(ftc_core.__file__).parent
 
 
-def _imports() -> dict[str, set[str]]:
-    """Module -> the ftc_core modules it imports at its top level (a subpackage counts as one)."""
+def _runtime_nodes(tree: ast.AST):
+    """Every node of ``tree`` (as :func:`ast.walk`) but the bodies of ``if TYPE_CHECKING:``."""
+    for node in ast.iter_child_nodes(tree):
+        if isinstance(node, ast.If) and isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING":
+            yield from (n for child in node.orelse for n in (child, *_runtime_nodes(child)))
+            continue
+        yield node
+        yield from _runtime_nodes(node)
+
+
+def _imports(package: Path = PACKAGE) -> dict[str, set[str]]:
+    """Module -> the ftc_core modules it imports (a subpackage counts as one), at its top level or inside a
+    function (an import deferred to call time is still a cycle): every ``import`` and ``from`` node, relative
+    or absolute, but those under ``if TYPE_CHECKING:`` (never run)."""
     graph = {}
-    for path in PACKAGE.rglob("*.py"):
-        rel = path.relative_to(PACKAGE).with_suffix("").parts
+    for path in package.rglob("*.py"):
+        rel = path.relative_to(package).with_suffix("").parts
         name = rel[0]
         deps = graph.setdefault(name, set())
-        for node in ast.parse(path.read_text()).body:
-            if not (isinstance(node, ast.ImportFrom) and node.level):
+        for node in _runtime_nodes(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                targets = [a.name.split(".")[1] for a in node.names if a.name.startswith("ftc_core.")]
+            elif isinstance(node, ast.ImportFrom) and node.level:
+                up = len(rel) - node.level          # 0: ftc_core itself, 1: inside the subpackage
+                if up > 0:
+                    targets = [rel[0]]
+                else:                               # "from .x import y", or "from . import x, y"
+                    targets = [node.module.split(".")[0]] if node.module else [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("ftc_core."):
+                targets = [node.module.split(".")[1]]
+            else:
                 continue
-            up = len(rel) - node.level              # 0: ftc_core itself, 1: inside the subpackage
-            target = (node.module or "").split(".")[0] if up == 0 else rel[0]
-            if target and target != name:
-                deps.add(target)
+            deps.update(t for t in targets if t != name)
     return graph
 
 
@@ -55,6 +74,18 @@ def test_no_import_cycle():
     assert graph["simulation"] >= {"plant", "faults", "model"} and "classification" not in graph["simulation"]
     # only the users of the core: the package, the figures and the campaigns
     assert {m for m, deps in graph.items() if "run" in deps} == {"__init__", "figures", "campaign"}
+
+
+def test_the_import_graph_sees_imports_inside_functions_but_not_type_checking_ones(tmp_path):
+    # issue 34: ekf.py imported recursive.py inside ekf_record (recursive.py imports ekf.py at its top level),
+    # a cycle a top-level-only reading missed
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "a.py").write_text("from .b import x\n")
+    (tmp_path / "b.py").write_text("def f():\n    from .a import y\n    import ftc_core.c\n")
+    (tmp_path / "c.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from .a import y\n"
+                                   "else:\n    from ftc_core.d import z\n")
+    (tmp_path / "sub" / "e.py").write_text("from . import k\nfrom ..a import y\nfrom .. import b, c\n")
+    assert _imports(tmp_path) == {"a": {"b"}, "b": {"a", "c"}, "c": {"d"}, "sub": {"a", "b", "c"}}
 
 
 def test_library_imports_no_gui():
