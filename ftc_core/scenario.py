@@ -45,23 +45,28 @@ class Bounded(param.Number):
     _kind, _type, _cast = "a real number", numbers.Real, float     # numpy scalars are Real too
 
     def __set__(self, obj, val):
-        self._validate_value(val, self.allow_None)
+        super().__set__(obj, self.checked(val))
+
+    def checked(self, val):
+        """``val`` as this parameter stores it (cast); :class:`ParameterTypeError` for a value of another
+        type, :class:`ParameterError` stating the whole allowed range for one out of it (NaN included).
+        Checked here, before ``param`` checks it again, for these errors' words: no override of
+        ``param``'s private validators."""
+        self.check_type(val)
         try:
             val = self._cast(val)
         except OverflowError:               # an int beyond float range: out of bounds anyway
             raise self._range_error(val) from None
-        super().__set__(obj, val)
+        (lo, hi), (ilo, ihi) = self.bounds, self.inclusive_bounds
+        if not ((lo < val or (ilo and val == lo)) and (val < hi or (ihi and val == hi))):   # NaN fails both
+            raise self._range_error(val)
+        return val
 
-    def _validate_value(self, val, allow_None):
+    def check_type(self, val) -> None:
+        """:class:`ParameterTypeError` unless ``val`` is of this parameter's type (bools are not numbers)."""
         if isinstance(val, bool) or not isinstance(val, self._type):
             raise ParameterTypeError(f"{self.described} must be {self._kind}, "
                                      f"got {type(val).__name__} {val!r}")
-
-    def _validate_bounds(self, val, bounds, inclusive_bounds):
-        try:
-            super()._validate_bounds(val, bounds, inclusive_bounds)
-        except ValueError:
-            raise self._range_error(val) from None
 
     def _range_error(self, val) -> ParameterError:
         (lo, hi), (ilo, ihi) = self.bounds, self.inclusive_bounds
@@ -240,12 +245,8 @@ def _checked_value(name: str, value):
     if p is None:
         raise ParameterError(f"{name!r} is not a parameter of Scenario", (name,))
     if isinstance(p, Bounded):
-        p._validate_value(value, False)
-        try:
-            value = p._cast(value)
-        except OverflowError:
-            raise p._range_error(value) from None
-    p._validate(value)
+        return p.checked(value)
+    p._validate(value)              # param's own check of a Selector or a Boolean (pinned, canaried)
     return value
 
 

@@ -232,3 +232,26 @@ def simulate_named_family():
     sim = simulate(Scenario(T_end=2.0, t_start=0.0, Tf=1.0), family=ReferenceFamily("mine", QUINTIC.shape))
     assert sim.scenario.family == "mine"
     return sim.scenario
+
+
+def test_canary_param_privates_the_scenario_uses():
+    # issue 34: FrozenScenario checks a Selector's or a Boolean's value with param's private
+    # Parameter._validate (no public way checks a value without setting it on an instance, which costs a
+    # Scenario's construction, about a millisecond): pinned in pyproject.toml (param>=2.1,<2.6, as tested on
+    # 2.5); this fails first if an upgrade renames it or stops it raising. Bounded overrides no private:
+    # it checks in __set__ (the descriptor protocol) before param does.
+    import tomllib
+    from pathlib import Path
+
+    pins = tomllib.loads((Path(__file__).parents[1] / "pyproject.toml").read_text())["project"]["dependencies"]
+    (pin,) = [d for d in pins if d.startswith("param")]
+    assert pin == "param>=2.1,<2.6" and (2, 1) <= tuple(map(int, param.__version__.split(".")[:2])) < (2, 6)
+    for name, good, bad in (("estimator", "kernel", "kalman"), ("family", "bezier", "spline"), ("replan", True, 1)):
+        p = Scenario.param[name]
+        assert type(p) in (param.Selector, param.Boolean) and callable(type(p)._validate)
+        p._validate(good)
+        with pytest.raises(ValueError, match=name):
+            p._validate(bad)
+    from ftc_core.scenario import Bounded
+
+    assert not {"_validate_value", "_validate_bounds", "_validate"} & set(vars(Bounded))   # param's own stay

@@ -60,7 +60,7 @@ def grid_values(name: str, values) -> tuple:
     p = Scenario.param[name]
     for v in out:
         if isinstance(p, Bounded):
-            p._validate_value(v, False)                        # the type only, not the range
+            p.check_type(v)                                    # the type only, not the range
         elif isinstance(p, param.Boolean) and not isinstance(v, bool):
             raise ParameterTypeError(f"{name} ({p.label}) values must be True or False, got "
                                      f"{type(v).__name__} {v!r}")
