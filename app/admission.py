@@ -12,9 +12,8 @@ from collections.abc import Callable
 import numpy as np
 import param
 
-from .compute import check_values
 from .ranges import allowed_span, on_step, slider_range
-from .widgets import whole_number
+from .rules import beyond_slider, check_values, out_of_range, whole_number
 from ftc_core import FrozenScenario, Scenario
 
 Refused = tuple[object, Exception]
@@ -43,10 +42,10 @@ class Admission:
         self.accepted = self.scenario.values()
 
     def probe(self, values: dict) -> FrozenScenario:
-        """The scenario with ``values``, checked (:func:`app.compute.check_page`: what the computation
+        """The scenario with ``values``, checked (:func:`app.rules.check_page`: what the computation
         takes without checking again); raise ``ValueError`` or ``TypeError`` if it is refused (a
         parameter's range, a combination of :meth:`Scenario.validate`, the page's budget), without
-        building a scenario (:func:`app.compute.check_values`)."""
+        building a scenario (:func:`app.rules.check_values`)."""
         return check_values({**self.scenario.values(), **values})
 
     def probe_link(self, values: dict) -> None:
@@ -61,7 +60,7 @@ class Admission:
                 lo, hi = allowed_span(now, name, soft=False)
                 tol = 1e-9 * (p.step or 0.01)               # the ends are k * step in binary floating point
                 if not lo - tol <= value <= hi + tol:
-                    raise ValueError(f"beyond the values its slider offers, in steps of {p.step or 0.01:g}")
+                    raise beyond_slider(p.step or 0.01)
 
     def fitting(self, values: dict) -> tuple[dict, dict[str, Refused]]:
         """The values that the scenario accepts together (:meth:`probe_link`: all of them if it can;
@@ -125,7 +124,7 @@ class Admission:
                     return str(refusal)
             elif isinstance(p, param.Number) and isinstance(value, (int, float)):
                 lo, hi = slider_range(now if now is not None else self.scenario.values(), name, soft=False)
-                return f"{Scenario.label_of(name)} = {value:g} is not allowed: it must be in [{lo:g}, {hi:g}] now ({exc})"
+                return out_of_range(name, value, lo, hi, exc)
         return str(exc)
 
     def refuse(self, text: str, back_to: dict | None = None) -> tuple[str, list[tuple[str, object]]]:

@@ -18,16 +18,13 @@ from functools import lru_cache, partial
 
 import numpy as np
 
-from ftc_core import (FAMILIES, FaultToleranceMap, FaultToleranceMargins, FrozenScenario, Outcome, Scenario,
+from ftc_core import (ESTIMATORS, FAMILIES, FaultToleranceMap, FaultToleranceMargins, FrozenScenario, Outcome, Scenario,
                       Simulation, classify, fault_tolerance_map, fault_tolerance_margins, jacobi_estimator,
                       min_transfer_time, nominal_limits, outcome, simulate)
-from ftc_core.rules import ratio_rule
-from ftc_core.scenario import MAX_SAMPLES
-
+# the page's rules live in app.rules; app.compute's public names of them stay (issue 34)
+from .rules import PAGE_MAX_SAMPLES, PAGE_MAX_WINDOW, PAGE_RULES, check_page, check_values  # noqa: F401
 from .shared import SharedResults
 
-PAGE_MAX_SAMPLES = 200_000   # samples of one run on the page: T_end / Ts (60 s at 0.3 ms)
-PAGE_MAX_WINDOW = 2_000      # samples of one estimator window on the page: T_win / Ts
 REGION_GRID = 100        # targets per axis of the reachable-region map
 TOLERANCE_GRID = 61      # fault amplitudes per axis of the fault-tolerance map
 N_LEVELS = 4             # T_min contours drawn: Tf and evenly spaced times up to Tf_max
@@ -216,47 +213,15 @@ def _values(scenario: Scenario | FrozenScenario) -> dict:
 
 @lru_cache(maxsize=64)
 def estimator_figures(name: str, T_win: float, Ts: float) -> tuple[float, float]:
-    """Delay [s] and cutoff [Hz] of the derivative estimator of fault estimator ``name``: eq. (1),
-    or the Jacobi N = 1 differentiator for ``"jacobi1"``; NaN for the others (no such pair).
+    """Delay [s] and cutoff [Hz] of the derivative estimator of fault estimator ``name``: the Jacobi
+    differentiator of its ``jacobi_N`` in :data:`ftc_core.ESTIMATORS` (eq. (1) for ``N = 0``); NaN for
+    the others (no such pair).
     Cached: the cutoff is a search."""
-    if name not in ("kernel", "literal", "jacobi1"):
+    N = getattr(ESTIMATORS.get(name), "jacobi_N", None)    # the registry now: an entry added later too
+    if N is None:
         return math.nan, math.nan
-    est = jacobi_estimator(T_win, Ts, N=1 if name == "jacobi1" else 0)
+    est = jacobi_estimator(T_win, Ts, N=N)
     return est.delay, est.cutoff
-
-
-def _budget_message(what: str, num: str, limit: int, tail: str = ""):
-    """The words of a page-budget rule: the ratio ``num / Ts`` that exceeds ``limit`` samples."""
-    label = Scenario.label_of
-    return lambda v: (f"{label(num)} / {label('Ts')} = {v[num] / v['Ts']:.0f} samples{what} exceeds the page's budget "
-                      f"of {limit} ({num} = {v[num]:g} s, Ts = {v['Ts']:g} s){tail}")
-
-
-PAGE_RULES = Scenario.rules + (
-    # a page serves a whole class from one machine, so one run stays short; the library's own limit
-    # (ftc_core.scenario.MAX_SAMPLES) is larger: such runs belong in a script
-    ratio_rule("T_end", "Ts", PAGE_MAX_SAMPLES, slack=1e-9, message=_budget_message(
-        "", "T_end", PAGE_MAX_SAMPLES, f"; longer runs belong in a script: ftc_core allows {MAX_SAMPLES}")),
-    ratio_rule("T_win", "Ts", PAGE_MAX_WINDOW, slack=1e-9, message=_budget_message(
-        " per window", "T_win", PAGE_MAX_WINDOW)),
-)
-"""The library's combination rules (:attr:`Scenario.rules`) and the page's work budget: they refuse a
-page's request and give its sliders' ranges (:func:`app.ranges.slider_range`)."""
-
-
-def check_page(scenario: Scenario | FrozenScenario) -> FrozenScenario:
-    """The checked, frozen ``scenario`` that the computation takes without checking again; refuse it
-    if :data:`PAGE_RULES` do, naming the parameters by their labels."""
-    if isinstance(scenario, FrozenScenario):         # checked against the library's rules when built
-        Scenario.check(scenario, PAGE_RULES)
-        return scenario
-    return scenario.frozen(PAGE_RULES)
-
-
-def check_values(values: dict) -> FrozenScenario:
-    """The checked, frozen scenario of ``values`` (every parameter), as :func:`check_page` of a
-    scenario holding them would return it, without building the scenario."""
-    return FrozenScenario(values, PAGE_RULES)
 
 
 def _checked(scenario: Scenario | FrozenScenario) -> FrozenScenario:

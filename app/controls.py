@@ -14,13 +14,14 @@ from __future__ import annotations
 import panel as pn
 import param
 
-from .compute import PAGE_RULES
 from .export import run_csv
 from .presets import PRESETS
 from .ranges import decimals_of, on_step, slider_range
+from .rules import PAGE_RULES
 from .state import DashboardState
 from .widgets import Markdown, ReleaseSlider, WholeNumberInput
 from ftc_core import Scenario
+from ftc_core.scenario import Registered
 
 SECTIONS = {
     "Faults": ["fa1", "ta1", "fa2", "ta2", "loss1", "loss2", "ftc"],
@@ -49,8 +50,8 @@ def make_widget(name: str, values: dict) -> pn.widgets.Widget:
     p, value = Scenario.param[name], values[name]
     if isinstance(p, param.Boolean):                 # a toggle: its text, with the state, is its accessible name
         cls, kw = pn.widgets.Toggle, {"label": toggle_label(p.label, value), "color": "light"}
-    elif isinstance(p, param.Selector):
-        cls, kw = pn.widgets.Select, {"label": p.label, "options": list(p.objects)}
+    elif isinstance(p, Registered):                  # the registry's names now, an entry added later too
+        cls, kw = pn.widgets.Select, {"label": p.label, "options": p.choices()}
     elif isinstance(p, param.Integer):                # its range is checked where it enters the scenario
         cls, kw = WholeNumberInput, {"label": p.label, "step": 1}
     else:
@@ -58,7 +59,7 @@ def make_widget(name: str, values: dict) -> pn.widgets.Widget:
         cls, kw = ReleaseSlider, {"label": p.label, "start": start, "end": end, "step": p.step,
                                   "format": step_format(p.step, value)}
     if "description" in cls.param:                   # the parameter's doc as the widget's tooltip
-        kw["description"] = p.doc
+        kw["description"] = p.help() if isinstance(p, Registered) else p.doc
     return cls(value=value, sizing_mode="stretch_width", margin=(2, 10), **kw)
 
 

@@ -35,7 +35,7 @@ share against a cheap job's thread."""
 
 def run_cost(scenario: Scenario) -> float:
     """A run's cost estimate: its samples ``T_end / Ts`` times the samples of one estimator window
-    ``T_win / Ts``, the two quantities the page's work budget (``app.compute.PAGE_RULES``) limits."""
+    ``T_win / Ts``, the two quantities the page's work budget (``app.rules.PAGE_RULES``) limits."""
     return (scenario.T_end / scenario.Ts) * (scenario.T_win / scenario.Ts)
 
 

@@ -18,7 +18,14 @@ from collections.abc import Callable, Mapping
 
 import param
 
+from ftc_core.scenario import Registered
+
 BOOLEANS = {"true": True, "false": False}
+
+
+def _options(p: param.Selector) -> list:
+    """The values of selector ``p``: a registry's names now for a :class:`ftc_core.scenario.Registered`."""
+    return p.choices() if isinstance(p, Registered) else list(p.objects)
 
 
 def accepted(p: param.Parameter, bounds: tuple[float, float] | None = None) -> str:
@@ -29,7 +36,7 @@ def accepted(p: param.Parameter, bounds: tuple[float, float] | None = None) -> s
     if isinstance(p, param.Boolean):
         return "true or false"
     if isinstance(p, param.Selector):
-        return "one of " + ", ".join(map(str, p.objects))
+        return "one of " + ", ".join(map(str, _options(p)))
     if whole:
         return "a whole number" + span
     if isinstance(p, param.Number):
@@ -44,7 +51,7 @@ def parse_value(p: param.Parameter, text: str) -> object:
         if text.lower() in BOOLEANS:
             return BOOLEANS[text.lower()]
     elif isinstance(p, param.Selector):
-        for option in p.objects:
+        for option in _options(p):
             if str(option) == text:
                 return option
     elif isinstance(p, param.Integer):

@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 from decimal import Decimal
 
-from .compute import PAGE_RULES
+from .rules import PAGE_RULES
 from ftc_core import Scenario
 
 

@@ -18,9 +18,10 @@ import panel as pn
 import param
 
 from .admission import Admission
-from .compute import Result, check_page, complete, compute_run
+from .compute import Result, complete, compute_run
 from .hold import held
 from .jobs import WORKERS, LatestJob, run_cost
+from .rules import check_page
 from ftc_core import FrozenScenario, Scenario
 
 log = logging.getLogger(__name__)

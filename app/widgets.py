@@ -8,6 +8,7 @@ import panel as pn
 import param
 
 from .compat import KeptStyleSheets, NoDebounce
+from .rules import whole_number  # noqa: F401 (app.widgets.whole_number stays a public name: app.rules holds it)
 from .style import TEXT_STYLE
 
 
@@ -40,18 +41,8 @@ class WholeNumberInput(pn.widgets.FloatInput):
     Bokeh's integer box drops a typed ``.`` ("1.5" becomes 15) and clamps a value
     beyond its ``low``/``high`` without redrawing, so the box can show a number
     its model does not hold. This box sends every number typed; its owner accepts
-    it or refuses it with the reason (:func:`whole_number`) and puts the box back.
+    it or refuses it with the reason (:func:`app.rules.whole_number`) and puts the box back.
     """
-
-
-def whole_number(value, label: str, lo: int, hi: int) -> int:
-    """``value`` as an ``int`` in ``[lo, hi]``; ``ValueError`` naming ``label`` and the range otherwise."""
-    ok = isinstance(value, (int, float)) and float(value).is_integer() and lo <= value <= hi
-    if not ok:
-        shown = (repr(value) if not isinstance(value, (int, float)) else
-                 str(int(value)) if float(value).is_integer() else f"{value:g}")
-        raise ValueError(f"{label} = {shown} is not allowed: it must be a whole number in [{lo}, {hi}]")
-    return int(value)
 
 
 class HTML(KeptStyleSheets, pn.pane.HTML):

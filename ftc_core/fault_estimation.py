@@ -189,11 +189,16 @@ class EstimatorForm:
         ``build(T_win, Ts)``: the ``(derivative, state, input)`` weights of a discrete form of
         (10), (11), or a recursive estimator (:mod:`ftc_core.recursive`) itself.
     description : str
+    jacobi_N : int or None
+        The order ``N`` of the Jacobi differentiator its derivatives come from (eq. (1) is ``N = 0``),
+        whose delay and cutoff the page shows (:func:`ftc_core.jacobi_estimator`); ``None`` if they
+        come from no such differentiator (Savitzky-Golay, a recursive estimator).
     """
 
     name: str
     build: Callable[[float, float], "tuple | Estimator"]
     description: str = ""
+    jacobi_N: int | None = None
 
     def __call__(self, T_win: float, Ts: float) -> Estimator:
         """The estimator for ``T_win`` and ``Ts`` (cached): a :class:`FaultEstimator` of the weights
@@ -202,11 +207,14 @@ class EstimatorForm:
 
 
 ESTIMATORS = {form.name: form for form in (
-    EstimatorForm("kernel", _kernel, "one kernel for every term: eq. (1) and its integral g"),
-    EstimatorForm("literal", _literal, "(10), (11) as written: eq. (1) and the last input (chatters)"),
-    EstimatorForm("jacobi1", _jacobi1, "the Jacobi N = 1 differentiator and its dual kernels"),
-    EstimatorForm("savgol", _savgol, "the Savitzky-Golay slope at the newest sample and its dual kernels"),
-    EstimatorForm("ekf", kalman_estimator, "an extended Kalman filter on the state and the faults"))}
+    EstimatorForm("kernel", _kernel, "one kernel for every term: eq. (1) and its integral g", jacobi_N=0),
+    EstimatorForm("literal", _literal, "(10), (11) as written: eq. (1) and the last input (chatters)", jacobi_N=0),
+    EstimatorForm("jacobi1", _jacobi1, "the Jacobi N = 1 differentiator and its dual kernels: less delay, "
+                  "more noise", jacobi_N=1),
+    EstimatorForm("savgol", _savgol, "the Savitzky-Golay slope at the newest sample and its dual kernels: "
+                  "the shortest delay, most noise"),
+    EstimatorForm("ekf", kalman_estimator, "an extended Kalman filter on the state and the faults, as fast as "
+                  "'kernel'"))}
 """Fault estimators by name (the values of ``Scenario.estimator``): :class:`EstimatorForm` objects."""
 
 

@@ -16,8 +16,8 @@ from .fault_estimation import ESTIMATORS
 from .reference import FAMILIES
 from .rules import MAX_SAMPLES, RULES, Range, Rule, _short, allowed_range, broken_rule, range_dependencies
 
-__all__ = ["MAX_SAMPLES", "Bounded", "BoundedInteger", "FrozenScenario", "ParameterError", "ParameterTypeError",
-           "Scenario"]
+__all__ = ["MAX_SAMPLES", "REGISTRIES", "Bounded", "BoundedInteger", "FrozenScenario", "ParameterError",
+           "ParameterTypeError", "Registered", "Scenario"]
 
 
 class ParameterError(ValueError):
@@ -84,6 +84,39 @@ class BoundedInteger(Bounded, param.Integer):
     """An integer within bounds: as :class:`Bounded`, floats are rejected too; stored as int."""
 
     _kind, _type, _cast = "an integer", numbers.Integral, int
+
+
+REGISTRIES: dict[str, Mapping] = {"estimator": ESTIMATORS, "family": FAMILIES}
+"""The registry each :class:`Registered` parameter of :class:`Scenario` takes its names and their help from."""
+
+
+class Registered(param.Selector):
+    """A name in a registry of :data:`REGISTRIES` (by the parameter's name), read when needed, not copied
+    at import: an entry added later (``ESTIMATORS["mine"] = EstimatorForm(...)``) is a value it accepts,
+    an option of the page's select and a line of its help."""
+
+    def __set__(self, obj, val):
+        self.choices()
+        super().__set__(obj, val)
+
+    def choices(self) -> list[str]:
+        """The registry's names now (``objects`` is brought in step with them)."""
+        names = list(REGISTRIES[self.name])
+        if names != list(self.objects):
+            self.objects = names
+        return names
+
+    def checked(self, val):
+        """``val`` if it is a name of the registry now; param's ``ValueError`` naming the parameter otherwise."""
+        self.choices()
+        self._validate(val)              # param's own check (pinned, canaried)
+        return val
+
+    def help(self) -> str:
+        """``doc`` followed by each name with its entry's ``description``."""
+        entries = (f"'{n}' ({e.description})" if getattr(e, "description", "") else f"'{n}'"
+                   for n, e in REGISTRIES[self.name].items())
+        return f"{self.doc} {'; '.join(entries)}."
 
 
 def _num(default, lo, hi, label, doc, soft=None, incl=(True, True), step=None):
@@ -162,15 +195,11 @@ class Scenario(param.Parameterized):
                                "reference at the replanning instant t_r (Section 6).")
     ftc = param.Boolean(True, label="Fault compensation (FTC)",
                         doc="Compensate the estimated faults in (15); False runs the same loop without.")
-    estimator = param.Selector(default="kernel", objects=list(ESTIMATORS), label="Fault estimator form",
-                               doc="Fault estimator: a discrete form of (10)-(11), 'kernel' (one kernel for "
-                                   "every term), 'literal' (shows the algebraic loop), 'jacobi1' (the Jacobi "
-                                   "N = 1 differentiator: less delay, more noise) or 'savgol' (Savitzky-Golay "
-                                   "slope at the newest sample: the shortest delay, most noise); or 'ekf' (an extended "
-                                   "Kalman filter on the state and the faults, as fast as 'kernel').")
-    family = param.Selector(default="bezier", objects=list(FAMILIES), label="Reference family",
-                            doc="Shape of the rest-to-rest reference: 'bezier' (9) or 'quintic' "
-                                "(C2: u* does not jump at the start).")
+    estimator = Registered(default="kernel", objects=list(ESTIMATORS), label="Fault estimator form",
+                           doc="Fault estimator: a discrete form of (10)-(11) or a recursive estimator, one of "
+                               "ftc_core.ESTIMATORS:")
+    family = Registered(default="bezier", objects=list(FAMILIES), label="Reference family",
+                        doc="Shape of the rest-to-rest reference, one of ftc_core.FAMILIES:")
 
     def values(self) -> dict:
         """The parameter values by name, without ``name`` (``param.values()`` costs three times more)."""
@@ -244,9 +273,9 @@ def _checked_value(name: str, value):
     p = _parameters(Scenario).get(name)
     if p is None:
         raise ParameterError(f"{name!r} is not a parameter of Scenario", (name,))
-    if isinstance(p, Bounded):
+    if isinstance(p, (Bounded, Registered)):
         return p.checked(value)
-    p._validate(value)              # param's own check of a Selector or a Boolean (pinned, canaried)
+    p._validate(value)              # param's own check of a Boolean (pinned, canaried)
     return value
 
 

@@ -156,7 +156,7 @@ def test_the_estimator_tooltip_claims_no_delay_that_the_shoot_out_measures():
     # issue 18, item 5: the savgol tooltip said "no delay" while the shoot-out measures 21 ms
     from ftc_core.compare import comparison_table, estimator_runs
 
-    doc = Scenario.param.estimator.doc
+    doc = Scenario.param.estimator.help()                    # the tooltip: the doc and the registry's entries
     table = comparison_table(estimator_runs(Scenario(), ["savgol"], repeats=1))
     assert table.loc["savgol", "delay"] > 0.005
     assert "no delay" not in doc

@@ -161,3 +161,66 @@ def test_the_page_rules_are_the_librarys_and_its_budget():
         check_page(Scenario(**{**v, "T_end": 300.0}))           # 300 000 samples
     with pytest.raises(ValueError, match=r"per window exceeds the page's budget of 2000"):
         check_page(Scenario(**{**v, "Ts": 1e-5, "T_end": 1.0, "T_win": 0.1, "Tf": 0.5, "t_start": 0.0}))
+
+
+def _registered(registry: dict, name: str, entry):
+    """``registry[name] = entry`` for one test; on leaving, the entry goes and ``Scenario``'s selectors
+    follow (their ``objects`` are refreshed from the registries)."""
+    registry[name] = entry
+    try:
+        yield
+    finally:
+        del registry[name]
+        for p in ("estimator", "family"):
+            Scenario.param[p].choices()
+
+
+@pytest.fixture
+def own_estimator():
+    from ftc_core import ESTIMATORS, EstimatorForm
+
+    kernel = ESTIMATORS["kernel"]
+    yield from _registered(ESTIMATORS, "kernel_again", EstimatorForm(
+        "kernel_again", kernel.build, "the kernel under a name of its own", jacobi_N=kernel.jacobi_N))
+
+
+@pytest.fixture
+def own_family():
+    from ftc_core import FAMILIES, QUINTIC, ReferenceFamily
+
+    yield from _registered(FAMILIES, "smooth", ReferenceFamily("smooth", QUINTIC.shape, "the quintic again"))
+
+
+def test_an_estimator_registered_after_import_is_a_choice_of_the_page(own_estimator):
+    # issue 34: Scenario's selectors read the registry when needed, not a copy made at import; the entry
+    # is a value of the scenario, an option and a line of the tooltip of the page's select, a link's value,
+    # and the page runs it (its delay and cutoff from the registry's jacobi_N)
+    from app.compute import estimator_figures
+    from app.query import parse_value
+
+    select = make_widget_of("estimator")
+    assert select.options[-1] == "kernel_again" and "'kernel_again' (the kernel under a name" in select.description
+    assert parse_value(Scenario.param.estimator, "kernel_again") == "kernel_again"
+    state = DashboardState()
+    assert state.update(estimator="kernel_again") and state.message == ""
+    assert state.result.sim.scenario["estimator"] == "kernel_again"
+    assert (state.result.delay, state.result.cutoff) == estimator_figures("kernel", 0.1, 1e-3)
+
+
+def test_a_reference_family_registered_after_import_is_a_choice_of_the_page(own_family):
+    from ftc_core import FrozenScenario
+
+    select = make_widget_of("family")
+    assert select.options == ["bezier", "quintic", "smooth"] and "'smooth' (the quintic again)" in select.description
+    assert FrozenScenario({"family": "smooth"})["family"] == "smooth"
+    state = DashboardState()
+    assert state.update(family="smooth") and state.message == ""
+    assert state.result.sim.scenario["family"] == "smooth"
+    with pytest.raises(ValueError, match="family"):
+        Scenario(family="spline")                                    # a name of no registry entry
+
+
+def make_widget_of(name: str):
+    from app.controls import make_widget
+
+    return make_widget(name, Scenario.defaults())

@@ -235,7 +235,7 @@ def simulate_named_family():
 
 
 def test_canary_param_privates_the_scenario_uses():
-    # issue 34: FrozenScenario checks a Selector's or a Boolean's value with param's private
+    # issue 34: FrozenScenario (and Registered.checked) checks a Selector's or a Boolean's value with param's private
     # Parameter._validate (no public way checks a value without setting it on an instance, which costs a
     # Scenario's construction, about a millisecond): pinned in pyproject.toml (param>=2.1,<2.6, as tested on
     # 2.5); this fails first if an upgrade renames it or stops it raising. Bounded overrides no private:
@@ -246,9 +246,10 @@ def test_canary_param_privates_the_scenario_uses():
     pins = tomllib.loads((Path(__file__).parents[1] / "pyproject.toml").read_text())["project"]["dependencies"]
     (pin,) = [d for d in pins if d.startswith("param")]
     assert pin == "param>=2.1,<2.6" and (2, 1) <= tuple(map(int, param.__version__.split(".")[:2])) < (2, 6)
-    for name, good, bad in (("estimator", "kernel", "kalman"), ("family", "bezier", "spline"), ("replan", True, 1)):
+    for name, good, bad, base in (("estimator", "kernel", "kalman", param.Selector),
+                                  ("family", "bezier", "spline", param.Selector), ("replan", True, 1, param.Boolean)):
         p = Scenario.param[name]
-        assert type(p) in (param.Selector, param.Boolean) and callable(type(p)._validate)
+        assert isinstance(p, base) and type(p)._validate is base._validate        # param's own, not overridden
         p._validate(good)
         with pytest.raises(ValueError, match=name):
             p._validate(bad)

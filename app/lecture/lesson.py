@@ -12,7 +12,7 @@ The file::
 
 A step's link is read as a page reads its own (:func:`app.query.read_link`: each value of its
 parameter's kind, none given twice) and its scenario, the defaults with the link's values, must
-pass the page's checks (:func:`app.compute.check_values`), so that every step opens on every
+pass the page's checks (:func:`app.rules.check_values`), so that every step opens on every
 page. Anything else is refused by :class:`LessonError`, naming the step (counted from 1, as the
 lecturer's page shows it) and the field.
 """
@@ -25,7 +25,7 @@ from pathlib import Path
 
 import param
 
-from ..compute import check_values
+from ..rules import check_values
 from ..query import read_link
 from ..ranges import slider_range
 from ..state import DashboardState
