@@ -45,5 +45,6 @@ nav:
   - Notebooks: notebooks.md
   - Extending: extending.md
   - Performance: performance.md
+  - Performance journal: journal.md
   - Design notes (Panel/Bokeh): design.md
   - API reference: api.md
