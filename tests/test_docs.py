@@ -74,3 +74,12 @@ def test_campaign_examples_guard_their_processes():
         for code in python_blocks(page):
             if ".run(" in code and "Campaign" in code:
                 assert 'if __name__ == "__main__":' in code, page.name
+
+
+def test_the_tests_extending_names_exist():
+    # issue 34: each path to the page names the tests that prove it; a renamed or removed test fails here
+    named = re.findall(r"`(tests/[\w/]+\.py)(?:::(\w+))?`", (ROOT / "docs" / "extending.md").read_text())
+    assert len(named) >= 10
+    for path, test in named:
+        source = (ROOT / path).read_text()
+        assert not test or re.search(rf"^def {test}\(", source, flags=re.M), f"{path}::{test}"
