@@ -37,9 +37,10 @@ class Admission:
         self.adjusting = False
         """True while :meth:`set_quietly` sets the scenario (a roll-back, a kept choice, not a request)."""
 
-    def accept(self) -> None:
-        """The scenario as it is now is the latest accepted request."""
-        self.accepted = self.scenario.values()
+    def accept(self, checked: FrozenScenario | None = None) -> None:
+        """The scenario as it is now (``checked``: its values, as :meth:`probe` checked them, not read
+        again) is the latest accepted request."""
+        self.accepted = dict(checked) if checked is not None else self.scenario.values()
 
     def probe(self, values: dict) -> FrozenScenario:
         """The scenario with ``values``, checked (:func:`app.rules.check_page`: what the computation

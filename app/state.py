@@ -177,7 +177,7 @@ class DashboardState(param.Parameterized):
         computed next, and a superseded result is never published.
         """
         self._generation += 1
-        self._admission.accept()
+        self._admission.accept(checked)
         if self._jobs is None:
             return self._compute_here(checked)
         request = checked if checked is not None else self.scenario.copy()

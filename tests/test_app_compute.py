@@ -60,3 +60,27 @@ def test_check_page_returns_the_frozen_scenario_the_computation_takes(checks):
     assert check_page(frozen) is frozen and len(checks) == 3        # the page's rules on top of the library's
     with pytest.raises(ValueError, match="page's budget"):
         check_page(frozen.copy(T_end=PAGE_MAX_SAMPLES * 2e-3))
+
+
+def test_a_slider_release_is_checked_once_computed_once_published_once(checks, monkeypatch):
+    """Issue 34, a change's way (docs/design.md): slider -> controls -> state -> admission (checked, once) ->
+    compute (once) -> state (published, once) -> views; the widgets' ranges are read from the same rules, and no
+    step goes back to an earlier one (no second check, run or publication)."""
+    import param
+
+    import app.state as state_module
+    from app.controls import Controls
+
+    state = DashboardState()
+    controls = Controls(state=state)
+    runs, published = [], []
+    real_run = state_module.compute_run
+    monkeypatch.setattr(state_module, "compute_run", lambda s: runs.append(s) or real_run(s))
+    state.param.watch(lambda e: published.append(e.new), "result")
+    checks.clear()
+    slider = controls.widgets["fa1"]
+    with param.edit_constant(slider):
+        slider.param.update(value=-0.5, value_throttled=-0.5)             # what the browser sends on release
+    assert checks == [compute_module.PAGE_RULES] and len(runs) == 1 and len(published) == 1
+    assert runs[0] is published[0].scenario and published[0].values["fa1"] == -0.5   # the checked values, computed
+    assert state._admission.accepted == published[0].values and state.message == ""
