@@ -8,7 +8,7 @@ most one per :data:`MIN_INTERVAL_S`, then returns free pages to the system (glib
 
 A full collection walks every object the collector tracks, and holds the interpreter meanwhile:
 with thirty pages built ahead (a million objects) every student's answer waited for it
-(docs/performance.md). So what lives long is frozen (:func:`gc.freeze`): what the warm-up loaded,
+(docs/journal.md, 21 Dec 2026, morning). So what lives long is frozen (:func:`gc.freeze`): what the warm-up loaded,
 and each page built ahead once built (:func:`keep_long_lived`); a collection then walks only what
 came after. A frozen session's garbage waits for
 :func:`settle` (thaw, collect everything, freeze what lives), run once no student's run has run
