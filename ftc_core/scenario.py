@@ -109,7 +109,7 @@ class Registered(param.Selector):
     def checked(self, val):
         """``val`` if it is a name of the registry now; param's ``ValueError`` naming the parameter otherwise."""
         self.choices()
-        self._validate(val)              # param's own check (pinned, canaried)
+        self._validate(val)              # param's private check, as _checked_value's (pinned, canaried)
         return val
 
     def help(self) -> str:
@@ -275,7 +275,10 @@ def _checked_value(name: str, value):
         raise ParameterError(f"{name!r} is not a parameter of Scenario", (name,))
     if isinstance(p, (Bounded, Registered)):
         return p.checked(value)
-    p._validate(value)              # param's own check of a Boolean (pinned, canaried)
+    # param's private Parameter._validate: no public call checks a value without setting it on an instance
+    # (a Scenario's construction); param>=2.1,<2.6 pinned in pyproject.toml (tested on 2.5.0), canary:
+    # tests/test_scenario.py::test_canary_param_privates_the_scenario_uses
+    p._validate(value)
     return value
 
 
