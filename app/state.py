@@ -18,9 +18,10 @@ import panel as pn
 import param
 
 from .admission import Admission
-from .compute import Result, check_page, complete, compute_run
+from .compute import Result, complete, compute_run
 from .hold import held
 from .jobs import WORKERS, LatestJob, run_cost
+from .rules import check_page
 from ftc_core import FrozenScenario, Scenario
 
 log = logging.getLogger(__name__)
@@ -176,7 +177,7 @@ class DashboardState(param.Parameterized):
         computed next, and a superseded result is never published.
         """
         self._generation += 1
-        self._admission.accept()
+        self._admission.accept(checked)
         if self._jobs is None:
             return self._compute_here(checked)
         request = checked if checked is not None else self.scenario.copy()

@@ -16,8 +16,8 @@ from .fault_estimation import ESTIMATORS
 from .reference import FAMILIES
 from .rules import MAX_SAMPLES, RULES, Range, Rule, _short, allowed_range, broken_rule, range_dependencies
 
-__all__ = ["MAX_SAMPLES", "Bounded", "BoundedInteger", "FrozenScenario", "ParameterError", "ParameterTypeError",
-           "Scenario"]
+__all__ = ["MAX_SAMPLES", "REGISTRIES", "Bounded", "BoundedInteger", "FrozenScenario", "ParameterError",
+           "ParameterTypeError", "Registered", "Scenario"]
 
 
 class ParameterError(ValueError):
@@ -45,23 +45,28 @@ class Bounded(param.Number):
     _kind, _type, _cast = "a real number", numbers.Real, float     # numpy scalars are Real too
 
     def __set__(self, obj, val):
-        self._validate_value(val, self.allow_None)
+        super().__set__(obj, self.checked(val))
+
+    def checked(self, val):
+        """``val`` as this parameter stores it (cast); :class:`ParameterTypeError` for a value of another
+        type, :class:`ParameterError` stating the whole allowed range for one out of it (NaN included).
+        Checked here, before ``param`` checks it again, for these errors' words: no override of
+        ``param``'s private validators."""
+        self.check_type(val)
         try:
             val = self._cast(val)
         except OverflowError:               # an int beyond float range: out of bounds anyway
             raise self._range_error(val) from None
-        super().__set__(obj, val)
+        (lo, hi), (ilo, ihi) = self.bounds, self.inclusive_bounds
+        if not ((lo < val or (ilo and val == lo)) and (val < hi or (ihi and val == hi))):   # NaN fails both
+            raise self._range_error(val)
+        return val
 
-    def _validate_value(self, val, allow_None):
+    def check_type(self, val) -> None:
+        """:class:`ParameterTypeError` unless ``val`` is of this parameter's type (bools are not numbers)."""
         if isinstance(val, bool) or not isinstance(val, self._type):
             raise ParameterTypeError(f"{self.described} must be {self._kind}, "
                                      f"got {type(val).__name__} {val!r}")
-
-    def _validate_bounds(self, val, bounds, inclusive_bounds):
-        try:
-            super()._validate_bounds(val, bounds, inclusive_bounds)
-        except ValueError:
-            raise self._range_error(val) from None
 
     def _range_error(self, val) -> ParameterError:
         (lo, hi), (ilo, ihi) = self.bounds, self.inclusive_bounds
@@ -79,6 +84,39 @@ class BoundedInteger(Bounded, param.Integer):
     """An integer within bounds: as :class:`Bounded`, floats are rejected too; stored as int."""
 
     _kind, _type, _cast = "an integer", numbers.Integral, int
+
+
+REGISTRIES: dict[str, Mapping] = {"estimator": ESTIMATORS, "family": FAMILIES}
+"""The registry each :class:`Registered` parameter of :class:`Scenario` takes its names and their help from."""
+
+
+class Registered(param.Selector):
+    """A name in a registry of :data:`REGISTRIES` (by the parameter's name), read when needed, not copied
+    at import: an entry added later (``ESTIMATORS["mine"] = EstimatorForm(...)``) is a value it accepts,
+    an option of the page's select and a line of its help."""
+
+    def __set__(self, obj, val):
+        self.choices()
+        super().__set__(obj, val)
+
+    def choices(self) -> list[str]:
+        """The registry's names now (``objects`` is brought in step with them)."""
+        names = list(REGISTRIES[self.name])
+        if names != list(self.objects):
+            self.objects = names
+        return names
+
+    def checked(self, val):
+        """``val`` if it is a name of the registry now; param's ``ValueError`` naming the parameter otherwise."""
+        self.choices()
+        self._validate(val)              # param's private check, as _checked_value's (pinned, canaried)
+        return val
+
+    def help(self) -> str:
+        """``doc`` followed by each name with its entry's ``description``."""
+        entries = (f"'{n}' ({e.description})" if getattr(e, "description", "") else f"'{n}'"
+                   for n, e in REGISTRIES[self.name].items())
+        return f"{self.doc} {'; '.join(entries)}."
 
 
 def _num(default, lo, hi, label, doc, soft=None, incl=(True, True), step=None):
@@ -157,15 +195,11 @@ class Scenario(param.Parameterized):
                                "reference at the replanning instant t_r (Section 6).")
     ftc = param.Boolean(True, label="Fault compensation (FTC)",
                         doc="Compensate the estimated faults in (15); False runs the same loop without.")
-    estimator = param.Selector(default="kernel", objects=list(ESTIMATORS), label="Fault estimator form",
-                               doc="Fault estimator: a discrete form of (10)-(11), 'kernel' (one kernel for "
-                                   "every term), 'literal' (shows the algebraic loop), 'jacobi1' (the Jacobi "
-                                   "N = 1 differentiator: less delay, more noise) or 'savgol' (Savitzky-Golay "
-                                   "slope at the newest sample: the shortest delay, most noise); or 'ekf' (an extended "
-                                   "Kalman filter on the state and the faults, as fast as 'kernel').")
-    family = param.Selector(default="bezier", objects=list(FAMILIES), label="Reference family",
-                            doc="Shape of the rest-to-rest reference: 'bezier' (9) or 'quintic' "
-                                "(C2: u* does not jump at the start).")
+    estimator = Registered(default="kernel", objects=list(ESTIMATORS), label="Fault estimator form",
+                           doc="Fault estimator: a discrete form of (10)-(11) or a recursive estimator, one of "
+                               "ftc_core.ESTIMATORS:")
+    family = Registered(default="bezier", objects=list(FAMILIES), label="Reference family",
+                        doc="Shape of the rest-to-rest reference, one of ftc_core.FAMILIES:")
 
     def values(self) -> dict:
         """The parameter values by name, without ``name`` (``param.values()`` costs three times more)."""
@@ -239,12 +273,11 @@ def _checked_value(name: str, value):
     p = _parameters(Scenario).get(name)
     if p is None:
         raise ParameterError(f"{name!r} is not a parameter of Scenario", (name,))
-    if isinstance(p, Bounded):
-        p._validate_value(value, False)
-        try:
-            value = p._cast(value)
-        except OverflowError:
-            raise p._range_error(value) from None
+    if isinstance(p, (Bounded, Registered)):
+        return p.checked(value)
+    # param's private Parameter._validate: no public call checks a value without setting it on an instance
+    # (a Scenario's construction); param>=2.1,<2.6 pinned in pyproject.toml (tested on 2.5.0), canary:
+    # tests/test_scenario.py::test_canary_param_privates_the_scenario_uses
     p._validate(value)
     return value
 
