@@ -262,7 +262,8 @@ def outputs_description(result: Result) -> str:
 
 
 def inputs_description(result: Result) -> str:
-    """The inputs plot in words: where each free input ``u'`` is cut by its limit ``±S``."""
+    """The inputs plot in words: where each free input ``u'`` is cut by its limit ``±S``, and, after a
+    diverged run, what leaves the plot's readable scale (:func:`off_scale_words`)."""
     sim, Ts, T_win = result.sim, result.values["Ts"], result.values["T_win"]
     if sim.t.size == 0:
         return "Inputs u1, u2: no samples to describe." + _stopped(sim)
@@ -272,7 +273,66 @@ def inputs_description(result: Result) -> str:
         found = spans(sim.t, np.abs(sim.u_free[:, i]) > S, Ts, gap=T_win)
         parts.append(f"u{i + 1}\u2032 is cut by its limit \u00b1{S:g} " + _span_words(found) if found
                      else f"u{i + 1}\u2032 stays within \u00b1{S:g}")
-    return "Inputs: " + "; ".join(parts) + "." + _stopped(sim)
+    off = off_scale_words(result)
+    return "Inputs: " + "; ".join(parts) + "." + _stopped(sim) + (f" {off}" if off else "")
+
+
+DIVERGED_SCALE = 3.0
+"""After a diverged run the inputs plot spans at most this many times the larger limit ``max(S1, S2)``:
+the free inputs' last samples before the divergence (thousands) would flatten everything before them."""
+
+
+def inputs_scale(result: Result) -> float | None:
+    """The half-height of the inputs plot's readable scale, ``DIVERGED_SCALE * max(S1, S2)``, for a
+    diverged run whose free inputs ``u'`` leave it; ``None`` otherwise (every curve is then in view)."""
+    sim = result.sim
+    if sim.status == "ok" or sim.t.size == 0:
+        return None
+    bound = DIVERGED_SCALE * max(sim.params["S1"], sim.params["S2"])
+    return bound if float(np.nanmax(np.abs(sim.u_free))) > bound else None
+
+
+def off_scale(result: Result) -> list[tuple[int, float, float, float]]:
+    """``(i, t_out, t_peak, peak)`` per free input ``u_i'`` beyond :func:`inputs_scale`: the first time
+    it leaves the scale, and its largest value (with its sign) and when; empty if nothing leaves it."""
+    bound, sim = inputs_scale(result), result.sim
+    if bound is None:
+        return []
+    found = []
+    for i in range(2):
+        a = np.abs(sim.u_free[:, i])
+        out = np.flatnonzero(a > bound)
+        if out.size:
+            k = int(np.nanargmax(a))
+            found.append((i + 1, float(sim.t[out[0]]), float(sim.t[k]), float(sim.u_free[k, i])))
+    return found
+
+
+def off_scale_label(result: Result) -> str:
+    """The inputs plot's own words for :func:`off_scale_words`, short enough for a label on the plot:
+    ``"scale ±3: beyond it u2′ from 5.19 s (up to 4 688)"``; ``""`` if nothing leaves the scale."""
+    found = off_scale(result)
+    if not found:
+        return ""
+    beyond = ", ".join(f"u{i}\u2032 from {t_out:.2f} s (up to {_grouped(peak)})" for i, t_out, _, peak in found)
+    return f"scale \u00b1{inputs_scale(result):g}: beyond it {beyond}"
+
+
+def _grouped(x: float) -> str:
+    """``x`` rounded to a whole number, its thousands set apart by a space: ``-4 688``."""
+    return f"{x:,.0f}".replace(",", " ")
+
+
+def off_scale_words(result: Result) -> str:
+    """What the inputs plot leaves out of its readable scale after a diverged run, e.g. ``"Shown on
+    ±3 (3 × the larger limit) up to the divergence: u2′ leaves it at 5.19 s, up to 4 688 at 8.43 s."``; ``""`` if nothing."""
+    found = off_scale(result)
+    if not found:
+        return ""
+    bound = inputs_scale(result)
+    left = "; ".join(f"u{i}\u2032 leaves it at {t_out:.2f} s, up to {_grouped(peak)} at {t_peak:.2f} s"
+                     for i, t_out, t_peak, peak in found)
+    return f"Shown on \u00b1{bound:g} ({DIVERGED_SCALE:g} \u00d7 the larger limit) up to the divergence: {left}."
 
 
 def faults_description(result: Result) -> str:

@@ -109,3 +109,49 @@ def test_the_chip_says_the_error_of_a_tracked_run_and_of_ftc_off():
     assert f"observed: tracked, target error {on.outcome.final_error:.2g}" in verdict_words(on)
     assert on.outcome.final_error == pytest.approx(0.0045, abs=0.0005)
     assert "missed by 0.30" in verdict_words(result(**{**PRESETS["figs_1_3"].values, "ftc": False}))
+
+
+def test_a_diverged_runs_inputs_keep_a_readable_scale_and_say_what_leaves_it(cases):
+    # issue 33, "also seen": u2' reached 4 688 in the last samples and the axis ran to +-5 000, so the
+    # limits (+-1, +-0.6) and everything before the divergence were a flat line
+    from bokeh.models import Range1d
+
+    from app.views.timeseries import InputsView
+    from app.words import DIVERGED_SCALE, inputs_scale, off_scale, off_scale_label
+
+    r = cases["diverged"]
+    sim, S = r.sim, max(r.values["S1"], r.values["S2"])
+    bound = inputs_scale(r)
+    assert bound == DIVERGED_SCALE * S and np.abs(sim.u_free).max() > 100 * S          # the case of the issue
+    found = off_scale(r)
+    assert [i for i, *_ in found] == [i + 1 for i in range(2) if np.abs(sim.u_free[:, i]).max() > bound]
+    for i, t_out, t_peak, peak in found:
+        a = np.abs(sim.u_free[:, i - 1])
+        assert t_out == sim.t[np.argmax(a > bound)] and np.all(a[sim.t < t_out] <= bound)
+        assert peak == sim.u_free[np.argmax(a), i - 1] and t_peak < sim.diverged_at
+    view = InputsView(state=_state_of(r), x_range=Range1d(0, 1))
+    lo, hi = view.figure.y_range.start, view.figure.y_range.end
+    assert -1.4 * bound <= lo < -S and S < hi <= 1.4 * bound          # the limits in view, the scale padded
+    assert 2 * min(r.values["S1"], r.values["S2"]) >= 0.1 * (hi - lo)                  # and readable
+    assert view.off_scale.visible and view.off_scale.text == off_scale_label(r)
+    i, t_out, _, peak = found[-1]
+    assert f"u{i}\u2032 from {t_out:.2f} s" in view.off_scale.text
+    said = inputs_description(r)
+    assert f"Shown on \u00b1{bound:g}" in said and f"u{i}\u2032 leaves it at {t_out:.2f} s" in said
+    assert f"{abs(peak):,.0f}".replace(",", " ") in said
+    assert said.index("The run diverged") < said.index("Shown on")
+
+
+def test_a_run_that_does_not_diverge_keeps_every_curve_in_view(cases):
+    from app.words import inputs_scale, off_scale_label
+
+    for name in ("two faults", "infeasible", "ftc off"):
+        assert inputs_scale(cases[name]) is None and off_scale_label(cases[name]) == "", name
+        assert "Shown on" not in inputs_description(cases[name]), name
+
+
+def _state_of(r):
+    state = DashboardState()
+    assert state.update(**{k: r.values[k] for k in ("fa1", "fa2", "ta1", "ta2")}), state.message
+    assert state.result.sim.diverged_at == r.sim.diverged_at
+    return state

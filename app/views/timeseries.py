@@ -19,8 +19,8 @@ from ..state import DashboardState
 from ..style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, add_hover, explained, legend_glyph,
                        make_figure, style_legend, update_range)
 from ..widgets import description_pane, in_words
-from ..words import (HIDDEN_WORDS, comparison_words, faults_description, inputs_description,
-                     outputs_description)
+from ..words import (HIDDEN_WORDS, comparison_words, faults_description, inputs_description, inputs_scale,
+                     off_scale_label, outputs_description)
 from .sources import replace_data, set_changed
 
 DIVERGED_COLOR = "#a50026"
@@ -277,13 +277,21 @@ class InputsView(TimeSeriesView):
         self.limits = _limit_lines(p, "inputs_limits")
         add_hover(p, applied[:1], [("t", "@t{0.00} s"), ("u1", "@u1{0.000}"), ("u1'", "@u1_free{0.000}"),
                                    ("u2", "@u2{0.000}"), ("u2'", "@u2_free{0.000}")])
+        # after a diverged run: the readable scale the plot keeps, and what leaves it (app.words.off_scale)
+        self.off_scale = Label(x=4, y=4, x_units="screen", y_units="screen", text="", text_font_size="12pt",
+                               text_font_style="bold", text_color=DIVERGED_COLOR, background_fill_color="white",
+                               background_fill_alpha=0.85, visible=False, name="inputs_off_scale")
+        p.add_layout(self.off_scale)
 
     def series(self, result):
         sim = result.sim
         return {"u1": sim.u[:, 0], "u2": sim.u[:, 1], "u1_free": sim.u_free[:, 0], "u2_free": sim.u_free[:, 1]}
 
     def annotate(self, result, shown):
-        _show_limits(self.limits, self.figure, result.values, *shown.values())
+        bound = None if self.run_hidden else inputs_scale(result)
+        curves = shown.values() if bound is None else (np.clip(c, -bound, bound) for c in shown.values())
+        _show_limits(self.limits, self.figure, result.values, *curves)
+        set_changed(self.off_scale, visible=bound is not None, text=off_scale_label(result) if bound else "")
 
 
 class FaultsView(TimeSeriesView):
