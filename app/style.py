@@ -36,6 +36,11 @@ CLASS_COLORS[INFEASIBLE], CLASS_MARKERS[INFEASIBLE], CLASS_SYMBOLS[INFEASIBLE] =
 OFF_COLOR = "#bdbdbd"                                # FTC switched off
 HIDDEN = "?"                                         # a class (or action) kept from sight while the class votes on it
 VERDICT_COLORS = {ftc_core.TRACKED: "#a6dba0", ftc_core.SATURATED: "#fdb863", ftc_core.FAILED: "#f4a582"}
+VERDICT_MARKERS = {ftc_core.TRACKED: "circle", ftc_core.SATURATED: "triangle", ftc_core.FAILED: "square_x"}
+"""The shape of each verdict on a map (the campaign's), as the classes' from mild to severe."""
+MARKER_SYMBOLS = {"circle": "\u25CB", "hex": "\u2B21", "triangle": "\u25B3", "square_x": "\u22A0",
+                  "diamond": "\u25C7"}
+"""A Bokeh marker as a character, for a legend written in HTML."""
 # behind words (the badge, the timeline's class cells): light tints of the class colours, under TEXT_ON_TINT
 # at >= 10:1 in either theme (WCAG 1.4.3); the plots keep the saturated colours above
 CLASS_TINTS = {ftc_core.NO_FAULT: "#c6dbef", ftc_core.ACCOMMODABLE: "#b4e0da", ftc_core.DYNAMICALLY_SEVERE: "#fdd49e",

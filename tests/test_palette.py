@@ -70,3 +70,18 @@ def test_words_on_colour_are_readable_in_both_themes():
         ring = max(contrast(FOCUS_RING, bg), contrast(FOCUS_HALO, bg))
         assert ring >= LARGE_TEXT_MIN, theme                          # non-text contrast, 3:1
     assert contrast(FOCUS_RING, FOCUS_HALO) >= LARGE_TEXT_MIN          # the ring on its halo
+
+
+def test_every_category_of_a_campaign_map_and_the_tolerance_map_has_a_shape_of_its_own():
+    # issue 33: the campaign map and the tolerance map carry each class and verdict by a shape too, and
+    # the legend shows it as a character; none looks like the crosses of a disagreeing cell
+    from app.style import MARKER_SYMBOLS, VERDICT_MARKERS
+    from app.views.campaign import CATEGORIES, COLOR_BY, MARKERS
+
+    assert set(VERDICT_MARKERS) == set(ftc_core.VERDICTS)
+    for column in COLOR_BY.values():
+        shapes = [MARKERS[c] for c in CATEGORIES[column]]
+        assert len(set(shapes)) == len(shapes) and "x" not in shapes, column
+    assert {MARKERS[c] for c in CLASS_NAMES} == {CLASS_MARKERS[c] for c in CLASS_NAMES}   # as on the tolerance map
+    used = set(MARKERS.values()) | set(CLASS_MARKERS.values())
+    assert used <= set(MARKER_SYMBOLS) and len(set(MARKER_SYMBOLS.values())) == len(MARKER_SYMBOLS)

@@ -30,9 +30,11 @@ from holoviews.plotting.util import process_cmap
 from ..jobs import LatestJob, OwnThread
 from ..ranges import slider_range
 from ..state import DashboardState
-from ..style import CLASS_COLORS, TEXT_STYLE, VERDICT_COLORS, explained
-from ..widgets import HTML, Markdown, WholeNumberInput, whole_number
-from ftc_core import FAULT_CLASSES, VERDICTS, Scenario
+from ..described import campaign_description
+from ..style import (CLASS_COLORS, CLASS_MARKERS, MARKER_SYMBOLS, TEXT_STYLE, VERDICT_COLORS, VERDICT_MARKERS,
+                     explained)
+from ..widgets import HTML, Markdown, WholeNumberInput, description_pane, in_words, whole_number
+from ftc_core import FAULT_CLASSES, NO_FAULT, VERDICTS, Scenario
 from ftc_core.campaign import CATEGORIES, Campaign, CampaignResult, local_pool
 
 # the Bokeh backend of the map's HoloViews elements: holoviews.util.extension loads it and makes it current, without
@@ -50,6 +52,9 @@ AXES = ("fa1", "fa2", "ta1", "ta2", "loss1", "loss2", "F1_target", "F2_target", 
 """The parameters a campaign on the page may vary (not the sampling or the length of a run: the budget)."""
 COLOR_BY = {"verdict": "verdict", "online class": "fault_class", "offline class": "offline_class"}
 COLORS = {**CLASS_COLORS, **VERDICT_COLORS}
+MARKERS = {**CLASS_MARKERS, NO_FAULT: "hex", **VERDICT_MARKERS}
+"""Each cell's category as a shape too (colour is never the only carrier); "no fault" apart from
+accommodable, which the maps of the online class show side by side."""
 MARK = "#111111"
 
 _pool: ProcessPoolExecutor | None = None
@@ -77,12 +82,38 @@ def crossed(column: str) -> bool:
 
 
 def legend_html(categories, crosses: bool) -> str:
-    """A row of coloured squares naming ``categories``, and the crosses' meaning where the map draws them
-    (coloured by a class, not by the verdict)."""
-    keys = "".join(f'<span style="display:inline-block;width:14px;height:14px;background:{COLORS[c]};'
-                   f'border:1px solid #333;margin:0 4px 0 12px;vertical-align:middle"></span>{c}' for c in categories)
-    cross = '<span style="margin-left:12px">✕ online ≠ static class</span>' if crosses else ""
+    """A row of keys naming ``categories``, each with its colour and the shape the map draws on its cells
+    (:data:`MARKERS`), and the crosses' meaning where the map draws them (``crosses``)."""
+    keys = "".join(f'<span class="ftc-campaign-key" data-category="{c}" data-marker="{MARKERS[c]}">'
+                   f'<span style="display:inline-block;width:14px;height:14px;background:{COLORS[c]};'
+                   f'border:1px solid #333;margin:0 4px 0 12px;vertical-align:middle"></span>'
+                   f'{MARKER_SYMBOLS[MARKERS[c]]} {c}</span>' for c in categories)
+    cross = ('<span class="ftc-campaign-crosses" style="margin-left:12px">✕ online ≠ static class</span>'
+             if crosses else "")
     return f'<div class="ftc-campaign-legend">{keys}{cross}</div>'
+
+
+def crossed_cells(result: CampaignResult | None, column: str) -> np.ndarray:
+    """``(n, 2)`` the ``(x, y)`` of the cells the map coloured by ``column`` crosses: where the online
+    class differs from the static one, on a map coloured by a class (none on a map of verdicts)."""
+    if result is None or not crossed(column):
+        return np.empty((0, 2))
+    kx, ky = result.varied
+    cells = result.map(column, kx, ky)
+    rows, cols = np.nonzero(result.disagreement(kx, ky))
+    return np.column_stack([cells.x_values[cols], cells.y_values[rows]]) if len(rows) else np.empty((0, 2))
+
+
+def cell_shapes(result: CampaignResult | None, column: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(x, y, category)`` of every cell with a case on the map coloured by ``column``: its most
+    frequent category, which the map draws with that category's shape (:data:`MARKERS`) too."""
+    if result is None:
+        return np.empty(0), np.empty(0), np.empty(0, dtype=object)
+    kx, ky = result.varied
+    cells = result.map(column, kx, ky)
+    X, Y = np.meshgrid(cells.x_values, cells.y_values)
+    shown = cells.codes >= 0
+    return X[shown], Y[shown], cells.names()[shown]
 
 
 def _name_map(plot, element) -> None:
@@ -112,6 +143,10 @@ def count_ink(count: float, top: float) -> str:
     return "white" if luminance < 0.18 else "black"     # the contrast of both inks is equal near 0.18
 
 
+def _name_source(name: str, plot, element) -> None:
+    plot.handles["source"].name = name
+
+
 def _name_confusion(plot, element) -> None:
     plot.handles["source"].name = "campaign_confusion"
 
@@ -131,8 +166,9 @@ class CampaignView(pn.viewable.Viewer):
 
     explanation = ("**Campaign.** Do the classes hold in the closed loop? Every cell is a run of the current "
                    "scenario with the two parameters set to the cell's values (and a noise seed): its verdict, "
-                   "its class found online, or the class predicted offline (the fault known from the start). "
-                   "✕ marks cells whose online class differs from the static one. The matrix counts the runs "
+                   "its class found online, or the class predicted offline (the fault known from the start), "
+                   "each with its colour and shape. Coloured by a class, ✕ marks cells whose online class "
+                   "differs from the static one. The matrix counts the runs "
                    "per predicted class and verdict. Click a cell to load its case.")
 
     def __init__(self, **params):
@@ -154,6 +190,7 @@ class CampaignView(pn.viewable.Viewer):
                                                css_classes=["ftc-campaign-progress"])
         self.info = Markdown("", styles=TEXT_STYLE, sizing_mode="stretch_width", css_classes=["ftc-campaign-info"])
         self.legend = HTML("", sizing_mode="stretch_width")
+        self.description = description_pane()
         self.run_button.on_click(lambda _event: self.start())
         self.cancel_button.on_click(lambda _event: self.cancel())
         self.x.param.watch(lambda _e: self._reset_span(self.x, self.x_span), "value")
@@ -180,7 +217,8 @@ class CampaignView(pn.viewable.Viewer):
                                                        sizing_mode="stretch_width"),
                                      sizing_mode="stretch_width", styles={"flex": "1 1 320px"}),
                            sizing_mode="stretch_width")
-        self._layout = explained(pn.pane.Markdown("### Campaign"), controls, plots, text=self.explanation)
+        self._layout = explained(pn.pane.Markdown("### Campaign"), controls, plots, self.description,
+                                 text=self.explanation)
         self._check_budget()
         self._show_legend()
 
@@ -293,10 +331,15 @@ class CampaignView(pn.viewable.Viewer):
                             if loaded else f"Not loaded: {self.state.message}")
         return loaded
 
-    @param.depends("color_by", watch=True)
+    @param.depends("color_by", "result", watch=True)
     def _show_legend(self) -> None:
+        """The legend of what the map draws (the crosses named only where there are some), and the map
+        and matrix in words."""
         column = COLOR_BY[self.color_by]
-        self.legend.object = legend_html(CATEGORIES[column], crosses=crossed(column))
+        self.legend.object = legend_html(CATEGORIES[column], crosses=len(crossed_cells(self.result, column)) > 0)
+        labels = {} if self.result is None else {k: label(k) for k in self.result.varied}
+        self.description.object = in_words(campaign_description(self.result, column, self.color_by, labels,
+                                                                crosses=crossed(column)))
 
     @param.depends("result", "color_by")
     def _map_element(self, x=None, y=None) -> hv.Overlay:
@@ -308,7 +351,6 @@ class CampaignView(pn.viewable.Viewer):
             kx, ky = self.x.value, self.y.value
             codes, share, cases = np.full((2, 2), -1.0), np.zeros((2, 2)), np.zeros((2, 2))
             xs, ys = np.array(self.x_span.value), np.array(self.y_span.value)
-            marks = np.empty((0, 2))
         else:
             kx, ky = result.varied
             cells = result.map(column, kx, ky)
@@ -317,8 +359,6 @@ class CampaignView(pn.viewable.Viewer):
             codes = cells.codes.astype(float)                  # -1: no case (drawn transparent)
             share = 100 * cells.counts.max(axis=2) / np.maximum(total, 1)
             cases = total.astype(float)
-            rows, cols = np.nonzero(result.disagreement(kx, ky)) if crossed(column) else ((), ())
-            marks = np.column_stack([xs[list(cols)], ys[list(rows)]]) if len(rows) else np.empty((0, 2))
         kdims = [hv.Dimension(kx, label=label(kx)), hv.Dimension(ky, label=label(ky))]
         image = hv.Image((xs, ys, codes, share, cases), kdims=kdims,
                          vdims=[hv.Dimension("code", values=list(categories)), "share", "cases"])
@@ -326,8 +366,12 @@ class CampaignView(pn.viewable.Viewer):
                            tools=["hover", "tap"], responsive=True, height=440, colorbar=False,
                            hooks=[_name_map], title=f"{self.color_by} over {label(kx)} × {label(ky)}",
                            framewise=True, clipping_colors={"min": "#ffffff00"})
-        crosses = hv.Points(marks, kdims=kdims).opts(marker="x", size=12, color=MARK, line_width=2, tools=[])
-        return image * crosses
+        shapes = hv.Points(cell_shapes(result, column), kdims=kdims, vdims=["category"]).opts(
+            marker=hv.dim("category").categorize(MARKERS), size=9, fill_color="white", fill_alpha=0.9,
+            line_color=MARK, line_width=1.2, tools=[], hooks=[partial(_name_source, "campaign_shapes")])
+        crosses = hv.Points(crossed_cells(result, column), kdims=kdims).opts(
+            marker="x", size=14, color=MARK, line_width=2, tools=[], hooks=[partial(_name_source, "campaign_crosses")])
+        return image * shapes * crosses
 
     @param.depends("result")
     def _confusion_element(self) -> hv.Overlay:

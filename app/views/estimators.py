@@ -16,12 +16,13 @@ import panel as pn
 import param
 from bokeh.models import ColumnDataSource, Range1d
 
+from ..described import estimators_description
 from ..downsample import minmax_decimate
 from ..hold import held
 from ..jobs import LatestJob, run_cost
 from ..state import DashboardState
 from ..style import VERDICT_COLORS, add_hover, explained, make_figure, style_legend
-from ..widgets import HTML, Markdown
+from ..widgets import HTML, Markdown, description_pane, in_words
 from ftc_core import ESTIMATORS, Scenario
 from ftc_core.compare import ESTIMATOR_COLORS, comparison_table, estimator_runs
 
@@ -135,6 +136,7 @@ class EstimatorsView(pn.viewable.Viewer):
                   [("t", "@t{0.00} s")] + [(n, f"@{n}{{0.0000}}") for n in names])
         style_legend(self.error_fig, place="below", ncols=len(names))
         self.table = HTML("", stylesheets=[TABLE_CSS], css_classes=["ftc-estimators-table-pane"])
+        self.description = description_pane(visible=False)          # shown with the first comparison
         self._jobs = LatestJob(pn.state.curdoc if self.state.background else None)
         self._generation = 0
         self._values: dict | None = None          # the scenario the shown comparison is for
@@ -148,7 +150,7 @@ class EstimatorsView(pn.viewable.Viewer):
         table = pn.Column(self.table, styles={"flex": "0 0 auto"})          # as wide as its columns
         self._layout = explained(pn.Row(self.choice, self.button), self.note,
                                  pn.FlexBox(plots, table, flex_wrap="wrap", sizing_mode="stretch_width"),
-                                 text=self.explanation)
+                                 self.description, text=self.explanation)
 
     def _fault_figure(self, i: int):
         """Estimates of fault ``i`` around its step, one line per estimator, the injected fault thick."""
@@ -214,6 +216,7 @@ class EstimatorsView(pn.viewable.Viewer):
         self.faults.data = faults
         self.errors.data = {"t": t, **{n: errors.get(n, blank) for n in ESTIMATORS}}
         self.table.object = table_html(table)
+        self.description.param.update(object=in_words(estimators_description(table)), visible=True)
         for i, p in zip((1, 2), self.fault_figs):
             fa = getattr(scenario, f"fa{i}")
             lo, hi = sorted((0.0, fa))

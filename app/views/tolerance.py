@@ -4,12 +4,14 @@ from __future__ import annotations
 import numpy as np
 import panel as pn
 import param
-from bokeh.models import ColumnDataSource, Legend, LegendItem, LinearColorMapper, Range1d
+from bokeh.models import ColumnDataSource, LabelSet, Legend, LegendItem, LinearColorMapper, Range1d
+from scipy.ndimage import distance_transform_edt
 
 from ..compute import Result
 from ..state import DashboardState
 from ..style import CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, add_hover, explained, make_figure, style_legend
-from ..widgets import Markdown
+from ..described import tolerance_description
+from ..widgets import Markdown, description_pane, in_words
 
 
 def tolerance_image(tmap) -> dict[str, list]:
@@ -39,6 +41,22 @@ def tolerance_shapes(tmap, n: int = SHAPES_PER_AXIS) -> dict[str, list]:
             "marker": [CLASS_MARKERS[name] for name in names], "class_name": names}
 
 
+def tolerance_labels(tmap) -> dict[str, list]:
+    """One word per class on the map (colour is never the only carrier): each class present is named
+    at its cell farthest from the other classes and from the map's edges (a sliver too, on its cell)."""
+    codes = np.asarray(tmap.classes)
+    out = {"x": [], "y": [], "text": []}
+    for k, name in enumerate(CLASS_NAMES):
+        inside = np.pad(codes == k, 1)                 # the edges count as another class
+        if not inside.any():
+            continue
+        r, c = np.unravel_index(np.argmax(distance_transform_edt(inside)), inside.shape)
+        out["x"].append(float(tmap.Fa1[c - 1]))
+        out["y"].append(float(tmap.Fa2[r - 1]))
+        out["text"].append(name)
+    return out
+
+
 def _interval(pair) -> str:
     lo, hi = (float(a) for a in pair)
     return "none" if np.isnan(lo) or np.isnan(hi) else f"[{lo:+.2f}, {hi:+.2f}]"
@@ -59,7 +77,8 @@ class ToleranceView(pn.viewable.Viewer):
 
     explanation = ("**Fault-tolerance map.** For the current start, target, limits and times: the "
                    "class a step fault of amplitudes *(F_a,1, F_a,2)* would have if known from the start. "
-                   "Each class also has its shape (circle, triangle, crossed square) on a grid over the map. "
+                   "Each class also has its shape (circle, triangle, crossed square) on a grid over the map, and its "
+                   "name where it is widest. "
                    "Circled cross: the injected fault; diamond: its estimate.")
 
     def __init__(self, **params):
@@ -77,6 +96,10 @@ class ToleranceView(pn.viewable.Viewer):
         self.shapes = ColumnDataSource(data={k: [] for k in ("x", "y", "marker", "class_name")}, name="tolerance_shapes")
         p.scatter("x", "y", marker="marker", source=self.shapes, size=11, fill_color="white", fill_alpha=0.9,
                   line_color="black", line_width=1.2)
+        self.words = ColumnDataSource(data={"x": [], "y": [], "text": []}, name="tolerance_words")
+        p.add_layout(LabelSet(x="x", y="y", text="text", source=self.words, text_font_size="12pt",
+                              text_font_style="bold", text_color="#111111", text_align="center",
+                              text_baseline="middle", background_fill_color="white", background_fill_alpha=0.85))
         injected = dict(marker="circle_x", fill_color="white", line_color="black", line_width=2.5)
         estimated = dict(marker="diamond", fill_color="white", line_color="black", line_width=2)
         self.current = ColumnDataSource(data={"x": [], "y": []}, name="tolerance_current")
@@ -91,7 +114,9 @@ class ToleranceView(pn.viewable.Viewer):
         style_legend(p, place="below", ncols=2)
         self._map = None
         self.margins = Markdown("", margin=(0, 10), sizing_mode="stretch_width")
-        self._layout = explained(pn.pane.Bokeh(p, sizing_mode="stretch_width"), self.margins, text=self.explanation)
+        self.description = description_pane()
+        self._layout = explained(pn.pane.Bokeh(p, sizing_mode="stretch_width"), self.description, self.margins,
+                                 text=self.explanation)
         if self.state.result is not None:
             self.refresh()
 
@@ -99,9 +124,9 @@ class ToleranceView(pn.viewable.Viewer):
     def _busy(self) -> None:
         self._layout.loading = self.state.updating_regions
 
-    @param.depends("state.result", watch=True)
+    @param.depends("state.result", "state.hidden", watch=True)
     def refresh(self) -> None:
-        """Redraw the map (only when it changed) and move the markers."""
+        """Redraw the map (only when it changed), move the markers and say it in words."""
         result: Result = self.state.result
         if not result.complete:
             return
@@ -111,6 +136,7 @@ class ToleranceView(pn.viewable.Viewer):
             data = tolerance_image(tmap)
             self.cells.data = data
             self.shapes.data = tolerance_shapes(tmap)
+            self.words.data = tolerance_labels(tmap)
             p = self.figure
             p.x_range.start, p.x_range.end = data["x"][0], data["x"][0] + data["dw"][0]
             p.y_range.start, p.y_range.end = data["y"][0], data["y"][0] + data["dh"][0]
@@ -118,6 +144,7 @@ class ToleranceView(pn.viewable.Viewer):
         self.current.data = {"x": [v["fa1"]], "y": [v["fa2"]]}
         Fa = result.classification.Fa_hat
         self.estimate.data = {"x": [float(Fa[0])], "y": [float(Fa[1])]}
+        self.description.object = in_words(tolerance_description(result, self.state.hidden))
 
     def __panel__(self):
         return self._layout
