@@ -220,3 +220,20 @@ def test_the_shoot_out_words_follow_the_real_table():
     for name, row in table.iterrows():
         assert f"{name}: the estimate settles {row['settling'] * 1e3:.0f} ms" in text
         assert f"tracking error {row['steady_error']:.2g} at the end, {row['verdict']}" in text
+
+
+def test_the_tabs_show_their_words_below_their_plots():
+    from app.views.estimators import EstimatorsView
+    from app.views.tolerance import ToleranceView
+    from app.widgets import in_words
+
+    state = DashboardState()
+    tolerance = ToleranceView(state=state)
+    assert tolerance.description.object == in_words(tolerance_description(state.result))
+    present = {CLASS_NAMES[int(k)] for k in np.unique(state.result.tolerance.classes)}
+    assert sorted(tolerance.words.data["text"]) == sorted(present)
+    estimators = EstimatorsView(state=state)
+    assert not estimators.description.visible                            # nothing compared yet
+    estimators.choice.value = ["kernel"]
+    estimators.compare()
+    assert estimators.description.visible and "kernel: the estimate settles" in estimators.description.object

@@ -201,6 +201,7 @@ class EstimatorsView(pn.viewable.Viewer):
         self._layout.loading = False
         if error is not None:
             self.note.object = f"The comparison failed ({html.escape(error)})."
+            self.description.visible = False          # the words of an earlier comparison would mislead
             return
         windows = fault_windows(runs, scenario)
         blank = np.full(len(windows["dt"]), np.nan)

@@ -8,9 +8,9 @@ from bokeh.models import ColumnDataSource, LabelSet, Legend, LegendItem, LinearC
 from scipy.ndimage import distance_transform_edt
 
 from ..compute import Result
+from ..described import tolerance_description
 from ..state import DashboardState
 from ..style import CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, add_hover, explained, make_figure, style_legend
-from ..described import tolerance_description
 from ..widgets import Markdown, description_pane, in_words
 
 
