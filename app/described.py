@@ -8,12 +8,19 @@ tabs' own data: the map of :func:`ftc_core.fault_tolerance_map` and its margins,
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .compute import Result
 from .style import CLASS_NAMES
 from .words import HIDDEN_WORDS, MAX_SPANS
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from ftc_core.campaign import CampaignResult
+    from ftc_core.tolerance import FaultToleranceMap
 
 SMALL_SHARE = 0.005
 """A share of a map below this (but above 0) is said as ``"under 1 %"``, never ``"0 %"``."""
@@ -36,7 +43,7 @@ def _amplitudes(x: float, y: float) -> str:
     return f"({x:+.2f}, {y:+.2f})"
 
 
-def map_cell(tmap, x: float, y: float) -> tuple[int, int] | None:
+def map_cell(tmap: FaultToleranceMap, x: float, y: float) -> tuple[int, int] | None:
     """``(row, column)`` of the map's cell holding the amplitudes ``(x, y)``, or ``None`` when the point
     lies outside the map (or is not a number)."""
     if not (math.isfinite(x) and math.isfinite(y)):
@@ -101,7 +108,7 @@ def _values_words(name: str, values: np.ndarray) -> str:
             + (f"{values[0]:.3g})" if len(values) == 1 else f"{values[0]:.3g} to {values[-1]:.3g})"))
 
 
-def campaign_description(result, column: str, shown: str, labels: dict[str, str], crosses: bool) -> str:
+def campaign_description(result: CampaignResult | None, column: str, shown: str, labels: dict[str, str], crosses: bool) -> str:
     """The campaign's map and matrix in words: what each cell shows (``shown``, the map's colouring by
     ``column``), how many cells show each category, the cells without a case, the crossed cells
     (``crosses``: the map draws them) and the runs per predicted class and verdict; ``labels``: the
@@ -131,7 +138,7 @@ def campaign_description(result, column: str, shown: str, labels: dict[str, str]
     return text + ". " + confusion_words(result.confusion("offline_class"))
 
 
-def confusion_words(table) -> str:
+def confusion_words(table: pd.DataFrame) -> str:
     """The confusion matrix in words: the runs of each predicted (offline) class per verdict."""
     rows = []
     for c in table.index:
@@ -144,7 +151,7 @@ def _ms(x: float) -> str:
     return "not measured" if not math.isfinite(x) else f"{x * 1e3:.0f} ms"
 
 
-def _best(table, field: str, what: str, fmt) -> str:
+def _best(table: pd.DataFrame, field: str, what: str, fmt) -> str:
     """``"shortest settling: savgol (60 ms)"``: the estimators with the smallest finite ``field``."""
     values = table[field].astype(float)
     finite = values[np.isfinite(values)]
@@ -155,7 +162,7 @@ def _best(table, field: str, what: str, fmt) -> str:
     return f"{what}: {' and '.join(names)} ({fmt(low)})"
 
 
-def estimators_description(table) -> str:
+def estimators_description(table: pd.DataFrame) -> str:
     """The estimator shoot-out in words, from its table (:func:`ftc_core.compare_estimators`): per
     estimator the response of its estimates to the steps (the two estimate plots), the tracking error
     it ends with (the error plot) and its verdict, then the best of each where several are compared."""
