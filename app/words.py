@@ -309,13 +309,13 @@ def off_scale(result: Result) -> list[tuple[int, float, float, float]]:
 
 
 def off_scale_label(result: Result) -> str:
-    """The inputs plot's own words for :func:`off_scale_words`, short enough for a label on the plot:
-    ``"scale ±3: beyond it u2′ from 5.19 s (up to 4 688)"``; ``""`` if nothing leaves the scale."""
+    """The inputs plot's own words for :func:`off_scale_words`, a line per input for a label in the
+    plot's corner: ``"scale ±3, beyond it:\nu2′ from 5.19 s (up to 4 688)"``; ``""`` if nothing leaves it."""
     found = off_scale(result)
     if not found:
         return ""
-    beyond = ", ".join(f"u{i}\u2032 from {t_out:.2f} s (up to {_grouped(peak)})" for i, t_out, _, peak in found)
-    return f"scale \u00b1{inputs_scale(result):g}: beyond it {beyond}"
+    beyond = "".join(f"\nu{i}\u2032 from {t_out:.2f} s (up to {_grouped(peak)})" for i, t_out, _, peak in found)
+    return f"scale \u00b1{inputs_scale(result):g}, beyond it:{beyond}"
 
 
 def _grouped(x: float) -> str:

@@ -278,7 +278,7 @@ class InputsView(TimeSeriesView):
         add_hover(p, applied[:1], [("t", "@t{0.00} s"), ("u1", "@u1{0.000}"), ("u1'", "@u1_free{0.000}"),
                                    ("u2", "@u2{0.000}"), ("u2'", "@u2_free{0.000}")])
         # after a diverged run: the readable scale the plot keeps, and what leaves it (app.words.off_scale)
-        self.off_scale = Label(x=4, y=4, x_units="screen", y_units="screen", text="", text_font_size="12pt",
+        self.off_scale = Label(x=0, y=1, x_offset=4, y_offset=-4, text="", text_baseline="top", text_font_size="11pt",
                                text_font_style="bold", text_color=DIVERGED_COLOR, background_fill_color="white",
                                background_fill_alpha=0.85, visible=False, name="inputs_off_scale")
         p.add_layout(self.off_scale)
@@ -291,7 +291,8 @@ class InputsView(TimeSeriesView):
         bound = None if self.run_hidden else inputs_scale(result)
         curves = shown.values() if bound is None else (np.clip(c, -bound, bound) for c in shown.values())
         _show_limits(self.limits, self.figure, result.values, *curves)
-        set_changed(self.off_scale, visible=bound is not None, text=off_scale_label(result) if bound else "")
+        set_changed(self.off_scale, visible=bound is not None, text=off_scale_label(result) if bound else "",
+                    y=float(self.figure.y_range.end))              # the top left corner: the curves keep to the band there
 
 
 class FaultsView(TimeSeriesView):
