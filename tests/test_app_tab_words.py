@@ -155,18 +155,23 @@ def test_the_campaign_legend_names_what_the_map_draws(shown):
     column = COLOR_BY[shown]
     drawn = rendered(view)
     crosses, _ = drawn["campaign_crosses"]
-    shapes, (renderer,) = drawn["campaign_shapes"]
     legend = view.legend.object
     assert ("ftc-campaign-crosses" in legend) == (len(crosses.data["fa1"]) > 0) == (column != "verdict")
     keys = dict(re.findall(r'data-category="([^"]+)" data-marker="([^"]+)"', legend))
     assert list(keys) == list(CATEGORIES[column])
     cells = view.result.map(column, "fa1", "fa2")
-    markers = shapes.data[renderer.glyph.marker.field]                  # the marker comes from the data
-    assert len(markers) == 6 == len(cell_shapes(view.result, column)[0])   # every cell with a case has its shape
-    for x, y, marker in zip(shapes.data["fa1"], shapes.data["fa2"], markers):
-        category = cells.names()[list(cells.y_values).index(y), list(cells.x_values).index(x)]
-        assert keys[category] == marker == MARKERS[category]
-        assert f"{MARKER_SYMBOLS[marker]} {category}" in legend
+    shaped = 0
+    for name, (source, (renderer,)) in drawn.items():
+        if not name.startswith("campaign_shapes_") or not len(source.data["fa1"]):
+            continue
+        marker = renderer.glyph.marker
+        for x, y in zip(source.data["fa1"], source.data["fa2"]):
+            category = cells.names()[list(cells.y_values).index(y), list(cells.x_values).index(x)]
+            assert name == f"campaign_shapes_{category.replace(' ', '_')}"
+            assert keys[category] == marker == MARKERS[category]
+            assert f"{MARKER_SYMBOLS[marker]} {category}" in legend
+            shaped += 1
+    assert shaped == 6 == sum(len(p) for p in cell_shapes(view.result, column).values())   # every cell with a case
     assert "In words." in view.description.object and shown in view.description.object
 
 

@@ -104,16 +104,25 @@ def crossed_cells(result: CampaignResult | None, column: str) -> np.ndarray:
     return np.column_stack([cells.x_values[cols], cells.y_values[rows]]) if len(rows) else np.empty((0, 2))
 
 
-def cell_shapes(result: CampaignResult | None, column: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(x, y, category)`` of every cell with a case on the map coloured by ``column``: its most
-    frequent category, which the map draws with that category's shape (:data:`MARKERS`) too."""
+SHAPED = tuple(dict.fromkeys(c for column in COLOR_BY.values() for c in CATEGORIES[column]))
+"""Every category a map may show: one layer of shapes each, drawn empty when the map shows none (a
+DynamicMap keeps the layers of its first frame; one layer per marker, as BokehJS drew a marker column
+of a tapped glyph shifted by the selection)."""
+
+
+def cell_shapes(result: CampaignResult | None, column: str) -> dict[str, np.ndarray]:
+    """Per category of :data:`SHAPED`, ``(n, 2)`` the ``(x, y)`` of the cells of the map coloured by
+    ``column`` whose most frequent category it is (drawn with its shape, :data:`MARKERS`); empty for
+    the others."""
+    out = {c: np.empty((0, 2)) for c in SHAPED}
     if result is None:
-        return np.empty(0), np.empty(0), np.empty(0, dtype=object)
+        return out
     kx, ky = result.varied
     cells = result.map(column, kx, ky)
     X, Y = np.meshgrid(cells.x_values, cells.y_values)
-    shown = cells.codes >= 0
-    return X[shown], Y[shown], cells.names()[shown]
+    for k, c in enumerate(cells.categories):
+        out[c] = np.column_stack([X[cells.codes == k], Y[cells.codes == k]])
+    return out
 
 
 def _name_map(plot, element) -> None:
@@ -366,12 +375,16 @@ class CampaignView(pn.viewable.Viewer):
                            tools=["hover", "tap"], responsive=True, height=440, colorbar=False,
                            hooks=[_name_map], title=f"{self.color_by} over {label(kx)} × {label(ky)}",
                            framewise=True, clipping_colors={"min": "#ffffff00"})
-        shapes = hv.Points(cell_shapes(result, column), kdims=kdims, vdims=["category"]).opts(
-            marker=hv.dim("category").categorize(MARKERS), size=9, fill_color="white", fill_alpha=0.9,
-            line_color=MARK, line_width=1.2, tools=[], hooks=[partial(_name_source, "campaign_shapes")])
+        kept = dict(nonselection_alpha=1.0, selection_alpha=1.0)          # a click selects no shape
+        overlay = image
+        for c, points in cell_shapes(result, column).items():
+            overlay = overlay * hv.Points(points, kdims=kdims).opts(
+                marker=MARKERS[c], size=10, fill_color="white", fill_alpha=0.9, line_color=MARK, line_width=1.3,
+                tools=[], hooks=[partial(_name_source, f"campaign_shapes_{c.replace(' ', '_')}")], **kept)
         crosses = hv.Points(crossed_cells(result, column), kdims=kdims).opts(
-            marker="x", size=14, color=MARK, line_width=2, tools=[], hooks=[partial(_name_source, "campaign_crosses")])
-        return image * shapes * crosses
+            marker="x", size=14, color=MARK, line_width=2, tools=[], hooks=[partial(_name_source, "campaign_crosses")],
+            **kept)
+        return overlay * crosses
 
     @param.depends("result")
     def _confusion_element(self) -> hv.Overlay:
