@@ -23,7 +23,13 @@ from pathlib import Path
 import pytest
 
 from app.serve import classroom_args, classroom_env
-from pagetools import open_page
+from playwright.sync_api import expect
+
+from pagetools import TIMEOUT_MS, open_page
+
+# Playwright's assertions wait 5 s by default: a bound a loaded CI machine can pass (the comparison table
+# came after 3.5 s at load 19); every other wait of the suite is bounded by TIMEOUT_MS, so these are too
+expect.set_options(timeout=TIMEOUT_MS)
 
 ROOT = Path(__file__).resolve().parents[2]
 ASSETS = ROOT / "assets"
