@@ -4,9 +4,18 @@ Bokeh's ``Document.add_next_tick_callback``, called from a worker, pushes the do
 process-wide ``curdoc`` stack in that thread, where another session's callback can take it for its
 own (docs/design.md: the lost change); :class:`SessionPost` crosses over to the event loop first
 (``IOLoop.add_callback`` is thread-safe) and adds the next-tick callback there.
+
+The callback runs in a context of its own, not the poster's: asyncio runs a callback in a copy of
+the context it was added in, and Panel's current document (``pn.state.curdoc``) is a context
+variable before Bokeh's. A lecturer's change, announced to thirty followers from the lecturer's
+callback, would otherwise run each follower's update with the lecturer's document as Panel's
+current one: Panel then defers every parameter-to-model change of the follower's page to a later
+tick and sends each as a message of its own (outside :func:`app.hold.held`), about twice the
+server's work per follower (docs/performance.md).
 """
 from __future__ import annotations
 
+import contextvars
 from typing import Callable
 
 from bokeh.document import Document
@@ -42,7 +51,7 @@ class SessionPost:
         if self._loop is None:
             self.doc.add_next_tick_callback(callback)
         else:
-            self._loop.add_callback(self._add, callback)
+            contextvars.Context().run(self._loop.add_callback, self._add, callback)
 
     def _add(self, callback: Callable[[], None]) -> None:
         if self.closed:

@@ -5,6 +5,7 @@ import weakref
 
 import bokeh.io.doc
 import pytest
+from panel.io.state import set_curdoc, state as panel_state
 from bokeh.document import Document
 from bokeh.server.contexts import BokehSessionContext
 from tornado.ioloop import IOLoop
@@ -82,3 +83,33 @@ def test_an_unserved_document_gets_its_callback_at_once():
     doc = Document()
     SessionPost(doc)(lambda: None)          # a test or a notebook: no event loop to cross to
     assert len(doc.session_callbacks) == 1
+
+
+def test_a_post_from_another_pages_callback_does_not_carry_that_page_as_panels_curdoc():
+    # asyncio runs a callback in a copy of the context it was added in, and Panel's current document is
+    # a context variable: a lecturer's change announced from the lecturer's callback would run each
+    # follower's update as the lecturer's page, and Panel would defer every change of the follower's
+    # models to a message of its own
+    doc, lecturers = served_document(), served_document()
+    seen, done = [], threading.Event()
+
+    def noted(callback):                    # the context Bokeh will schedule the session's callback in
+        seen.append(panel_state.curdoc)
+        done.set()
+
+    doc.add_next_tick_callback = noted
+    loop = IOLoop(make_current=False)
+    loop_thread = threading.Thread(target=loop.start, name="event-loop")
+    loop_thread.start()
+    post = SessionPost(doc, loop=loop)
+
+    def lecturers_callback():
+        with set_curdoc(lecturers):
+            post(lambda: None)
+
+    loop.add_callback(lecturers_callback)
+    done.wait(5)
+    loop.add_callback(loop.stop)
+    loop_thread.join(5)
+    loop.close()
+    assert len(seen) == 1 and seen[0] is not lecturers
