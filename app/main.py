@@ -22,6 +22,7 @@ from .compat import (keep_design_modifiers, keep_same_style_sheets, keep_stable_
                      serialise_set_values_only, skip_mathjax)
 from .connection import watch_connection
 from .compat_aria import accessible_views
+from .compat_refs import refer_to_synced_models
 from .dashboard import Dashboard
 from .lecture import hall
 from .memory import collect_after_session
@@ -48,6 +49,7 @@ keep_stable_defaults()                                # Bokeh's and Panel's rewo
 keep_design_modifiers()
 serialise_set_values_only()                           # a page's pull and HTML on the event loop: cheaper
 patch_css_from_the_index()
+refer_to_synced_models()                              # a patch message without a map of every model's ref
 # the page's model graph is checked by the tests (tests/test_app_compat.py), not again on each build
 settings.perform_document_validation.set_value(False)
 
