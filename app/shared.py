@@ -7,11 +7,16 @@ computes a key asked for by several threads at once in the first of them only, t
 waiting for its result (or its exception: nothing is kept then). The values it keeps are shared
 between pages, so their arrays are made read-only: a view that wrote into one would change
 another student's page (:func:`freeze_arrays`).
+
+What the views derive from a shared result (decimated series, contour lines, labels) is the same on
+every page that shows it: :class:`Derived` computes it once per result's part (its run, its region
+map) and name, and keeps the latest ones (:data:`DERIVED`, for the pages of this process).
 """
 from __future__ import annotations
 
 import dataclasses
 import threading
+import weakref
 from collections import OrderedDict
 from collections.abc import Callable, Hashable
 from concurrent.futures import Future
@@ -118,3 +123,66 @@ class SharedResults(Generic[T]):
         with self._lock:
             self._kept.clear()
             self._bytes = 0
+
+
+class Derived:
+    """Values derived from shared objects, computed once per object and name, the latest
+    ``max_entries`` kept.
+
+    The objects are those :class:`SharedResults` hands out (a result's run, its region map): pages
+    that show the same one get the same derived value, its arrays made read-only (in its dicts and
+    lists too). An entry refers to its object weakly (it keeps no run alive) and is used only while
+    that object lives: an ``id`` reused by a new object is not taken for the old one's.
+
+    Parameters
+    ----------
+    max_entries : int
+        The most values kept (at least 1).
+    """
+
+    def __init__(self, max_entries: int):
+        if max_entries < 1:
+            raise ValueError(f"max_entries must be at least 1, not {max_entries}")
+        self.max_entries = max_entries
+        self._lock = threading.Lock()
+        self._kept: OrderedDict[tuple[int, Hashable], tuple[weakref.ref, object]] = OrderedDict()
+        self.computed = 0
+
+    def get(self, owner: object, name: Hashable, compute: Callable[[], T]) -> T:
+        """The value ``name`` of ``owner``: kept, or ``compute()`` (then kept)."""
+        key = (id(owner), name)
+        with self._lock:
+            kept = self._kept.get(key)
+            if kept is not None and kept[0]() is owner:
+                self._kept.move_to_end(key)
+                return kept[1]
+        value = compute()
+        for a in _nested_arrays(value):
+            a.setflags(write=False)
+        with self._lock:
+            self.computed += 1
+            self._kept[key] = (weakref.ref(owner), value)
+            self._kept.move_to_end(key)
+            while len(self._kept) > self.max_entries:
+                self._kept.popitem(last=False)
+        return value
+
+    def __len__(self) -> int:
+        with self._lock:
+            return len(self._kept)
+
+
+def _nested_arrays(value: object):
+    """The numpy arrays in ``value``: itself, or in its dicts, lists and tuples (recursively)."""
+    if isinstance(value, np.ndarray):
+        yield value
+    elif isinstance(value, dict):
+        for v in value.values():
+            yield from _nested_arrays(v)
+    elif isinstance(value, (list, tuple)):
+        for v in value:
+            yield from _nested_arrays(v)
+
+
+DERIVED_ENTRIES = 64      # a few views' values for each of the latest results (the pages' own few)
+DERIVED = Derived(DERIVED_ENTRIES)

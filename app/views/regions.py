@@ -11,12 +11,13 @@ from bokeh.models import (Arrow, ColumnDataSource, Label, LabelSet, LinearColorM
 from bokeh.palettes import Blues256
 
 from ..compute import RegionMap, Result
+from ..shared import DERIVED
 from ..state import DashboardState
 from ..style import (CLASS_COLORS, CLASS_MARKERS, CLASS_NAMES, HIDDEN, INFEASIBLE, NEUTRAL, OFF_COLOR, add_hover,
                      explained, legend_glyph, make_figure, style_legend)
 from ..widgets import description_pane, in_words
 from ..words import regions_description
-from .sources import replace_data, set_changed
+from .sources import own_columns, replace_data, set_changed
 
 # T_f ... T_f,max: hues apart from the class colours, visible on light and dark backgrounds
 LEVEL_PALETTE = ("#2c7fb8", "#7b61ff", "#b15fc9", "#e377c2")
@@ -191,18 +192,23 @@ class RegionsView(pn.viewable.Viewer):
         set_changed(p.x_range, start=float(F1[0]), end=float(F1[-1]))
         set_changed(p.y_range, start=float(F2[0]), end=float(F2[-1]))
         top = max(region.levels)
-        shade = np.where(region.T_min <= top, region.T_min, np.nan).astype(np.float32)
+        # the shading, lines and labels are the same on every page showing this map: computed once
+        # (app.shared.DERIVED); the shading is only sent (read-only), the sources patched get copies
+        shade = DERIVED.get(region, "shade",
+                            lambda: np.where(region.T_min <= top, region.T_min, np.nan).astype(np.float32))
         set_changed(self.mapper, low=0.0, high=float(top))
         self.shading.data = {"image": [shade], "x": [F1[0]], "y": [F2[0]],
                              "dw": [F1[-1] - F1[0]], "dh": [F2[-1] - F2[0]]}
-        lines = level_lines(F1, F2, region.T_min, region.levels)
+        lines = DERIVED.get(region, "lines", lambda: level_lines(F1, F2, region.T_min, region.levels))
         # the legend lists these sources' renderers: sent in place, or not at all if unchanged, it is not rebuilt
-        replace_data(self.contours, lines, legend_columns=("label",))
+        replace_data(self.contours, own_columns(lines), legend_columns=("label",))
         target = (v["F1_target"], v["F2_target"])
         # away from the start, the target and the target's class label (above or below it)
         above = (target[0], target[1] + (-0.1 if target[1] > F2[0] + 0.85 * (F2[-1] - F2[0]) else 0.1) * (F2[-1] - F2[0]))
-        replace_data(self.level_text, level_labels(lines, [(v["F1_start"], v["F2_start"]), target, above],
-                                                        (F1[0], F2[0]), (F1[-1] - F1[0], F2[-1] - F2[0])))
+        avoid = [(v["F1_start"], v["F2_start"]), target, above]
+        labels = DERIVED.get(region, ("labels", *avoid), lambda: level_labels(
+            lines, avoid, (F1[0], F2[0]), (F1[-1] - F1[0], F2[-1] - F2[0])))
+        replace_data(self.level_text, own_columns(labels))
         free = (region.T_min_fault_free, region.levels[0])       # the same array while the limits stay (app.compute)
         if self._free_drawn is None or free[0] is not self._free_drawn[0] or free[1] != self._free_drawn[1]:
             lines_free = level_lines(F1, F2, region.T_min_fault_free, region.levels[:1])

@@ -63,6 +63,12 @@ def replace_data(source: ColumnDataSource, data: dict, *, legend_columns: Collec
         source.patch({k: [(slice(0, n), v)] for k, v in changed.items()})
 
 
+def own_columns(data: dict) -> dict:
+    """This page's copy of the columns ``data`` that pages share (:data:`app.shared.DERIVED`): a patch
+    writes into a source's columns in place (an array's values, a list's items), never into shared ones."""
+    return {k: v.copy() if isinstance(v, np.ndarray) else list(v) for k, v in data.items()}
+
+
 def _unchanged(old, new) -> bool:
     """Whether a property holding ``old`` would be given the same value ``new``."""
     if isinstance(old, bool) is not isinstance(new, bool):     # True == 1, yet a flag is not a number

@@ -7,6 +7,7 @@ decimated by :func:`app.downsample.minmax_decimate`.
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import partial
 
 import numpy as np
 import panel as pn
@@ -14,6 +15,7 @@ import param
 from bokeh.models import ColumnDataSource, Label, Line, Range1d, Span
 
 from ..downsample import minmax_decimate
+from ..shared import DERIVED
 from ..compute import Result
 from ..state import DashboardState
 from ..style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, add_hover, explained, legend_glyph,
@@ -21,7 +23,7 @@ from ..style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, add_hover, expla
 from ..widgets import description_pane, in_words
 from ..words import (HIDDEN_WORDS, comparison_words, faults_description, inputs_description,
                      outputs_description)
-from .sources import replace_data, set_changed
+from .sources import own_columns, replace_data, set_changed
 
 DIVERGED_COLOR = "#a50026"
 
@@ -124,12 +126,11 @@ class TimeSeriesView(pn.viewable.Viewer):
         self._drawn = result.sim
         cols = {}
         if self.shows(result):
-            series = self.series(result)
-            if self.run_hidden:
-                series = {k: v if k in self.given else np.full(len(v), np.nan) for k, v in series.items()}
-            t, cols = minmax_decimate(result.sim.t, series)
-            # float32 halves what goes over the websocket; plenty for pixels and tooltips
-            replace_data(self.source, {k: np.asarray(v, dtype=np.float32) for k, v in {"t": t, **cols}.items()})
+            # the same on every page showing this run: computed once (app.shared.DERIVED), copied into this
+            # page's source (a source's columns are patched in place)
+            cols, sent = DERIVED.get(result.sim, (self.name_prefix, self.run_hidden, result.replanned),
+                                     partial(self._decimated, result))
+            replace_data(self.source, own_columns(sent))
         elif len(self.source.data["t"]):
             self.source.data = {k: np.array([], dtype=np.float32) for k in self.source.data}
         at = result.sim.diverged_at if self.shows(result) and not self.run_hidden else None
@@ -143,6 +144,16 @@ class TimeSeriesView(pn.viewable.Viewer):
             self.description.object = in_words(HIDDEN_WORDS["run"].capitalize() if self.run_hidden
                                                else self.describe(result))
         self.annotate(result, cols)
+
+    def _decimated(self, result: Result) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+        """The decimated :meth:`series` of ``result`` (those not :attr:`given` NaN while the class votes
+        on the run), and the source's columns of them: ``t`` and the series in float32."""
+        series = self.series(result)
+        if self.run_hidden:
+            series = {k: v if k in self.given else np.full(len(v), np.nan) for k, v in series.items()}
+        t, cols = minmax_decimate(result.sim.t, series)
+        # float32 halves what goes over the websocket; plenty for pixels and tooltips
+        return cols, {k: np.asarray(v, dtype=np.float32) for k, v in {"t": t, **cols}.items()}
 
     def __panel__(self):
         return self._layout
