@@ -172,7 +172,11 @@ class Dashboard(pn.viewable.Viewer):
         auto = values.pop("auto_replan", False)
         if auto != self.state.auto_replan:
             self.state.auto_replan = auto
-        self.state.apply_each({**Scenario.defaults(), **values}, refused)
+        # only the values that change are checked and set (a follower's slider release is one of ~30);
+        # ``replan`` always, as DashboardState.update would otherwise take the replanning mode's
+        shown = self.state.scenario.values()
+        self.state.apply_each({k: v for k, v in {**Scenario.defaults(), **values}.items()
+                               if k == "replan" or shown[k] != v}, refused)
 
     def sync_url(self) -> None:
         """Mirror the scenario and the replanning mode in the page's URL (shareable link).

@@ -109,6 +109,23 @@ def test_the_link_goes_there_and_back():
     assert "F_a,1" in board.state.message and board.state.scenario.fa1 == ftc_core.Scenario.defaults()["fa1"]
 
 
+def test_going_to_a_link_sets_only_the_values_that_change_and_keeps_the_links_replanning():
+    # a follower's update: one slider of ~30 moved; ``replan`` is always given (else the mode's)
+    board = Dashboard(state=DashboardState())
+    values = {**ftc_core.Scenario.defaults(), **SEVERE, "replan": True}
+    board.go_to(board.link(values))
+    assert board.state.scenario.replan and not board.state.auto_replan and board.state.result.replanned
+    scenario = board.state.scenario
+    names = [p for p in scenario.param if p != "name"]
+    set_now = []
+    scenario.param.watch(lambda *events: set_now.extend(e.name for e in events), names, onlychanged=False)
+    moved = board.link({**values, "fa1": 0.15})
+    board.go_to(moved)
+    assert sorted(set(set_now)) == ["fa1", "replan"]
+    assert board.shows_link(moved) and board.state.scenario.replan and board.state.result.values["fa1"] == 0.15
+    assert board.state.result.replanned and board.state.message == ""
+
+
 def poll(state: str, question: str = "class") -> Poll:
     return Poll(id="p1", question=question, state=state, link="?fa1=0.2", answer="severe", step=None)
 
