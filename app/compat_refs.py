@@ -17,9 +17,9 @@ messages are the same (the canary compares them), only dearer.
 """
 from __future__ import annotations
 
+import importlib
 from typing import Any
 
-import importlib
 from bokeh.core.serialization import Ref, Serializer
 from bokeh.model import Model
 
