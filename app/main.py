@@ -20,7 +20,7 @@ __package__ = _FOLDER.name
 
 from .classroom import arrange_pages
 from .compat import (accessible_views, keep_design_modifiers, keep_same_style_sheets, keep_stable_defaults,
-                     patch_css_from_the_index, serialise_set_values_only, skip_mathjax)
+                     patch_css_from_the_index, refer_to_synced_models, serialise_set_values_only, skip_mathjax)
 from .connection import watch_connection
 from .dashboard import Dashboard
 from .lecture import hall
@@ -51,6 +51,7 @@ if PATCHED:
     keep_design_modifiers()
     serialise_set_values_only()                       # a page's pull and HTML on the event loop: cheaper
     patch_css_from_the_index()
+    refer_to_synced_models()                          # a patch message without a map of every model's ref
     # the page's model graph is checked by the tests (tests/test_app_compat.py), not again on each build
     settings.perform_document_validation.set_value(False)
 

@@ -24,15 +24,17 @@ import panel.io.resources, panel.io.server
 from panel.io.application import Application
 from panel.io.server import DocHandler
 from panel.theme.base import Design
+import importlib
+patch_doc = importlib.import_module("bokeh.protocol.messages.patch_doc")
 upstream = {"get": DocHandler.get, "pull": ServerSession.pull, "init": Application.initialize_document,
             "default": PropertyDescriptor._get_default, "query": HasProps.query_properties_with_values,
             "modifiers": Design._get_modifiers, "css": panel.io.server.patch_model_css,
-            "mathjax": panel.io.resources._panel_use_mathjax}
+            "mathjax": panel.io.resources._panel_use_mathjax, "refs": patch_doc.Serializer}
 runpy.run_path("app/main.py", run_name="__main__")
 now = {"get": DocHandler.get, "pull": ServerSession.pull, "init": Application.initialize_document,
        "default": PropertyDescriptor._get_default, "query": HasProps.query_properties_with_values,
        "modifiers": Design._get_modifiers, "css": panel.io.server.patch_model_css,
-       "mathjax": panel.io.resources._panel_use_mathjax}
+       "mathjax": panel.io.resources._panel_use_mathjax, "refs": patch_doc.Serializer}
 patched = sorted(k for k in upstream if now[k] != upstream[k])
 import panel as pn
 from app.compat import KeptStyleSheets, NoDebounce
@@ -52,7 +54,7 @@ def main_py(stock: str) -> str:
 
 def test_stock_mode_installs_no_performance_patch_and_the_default_installs_each():
     assert main_py("1") == "patched:  validated: True slider: False text: True"   # text: not only performance
-    assert main_py("0") == ("patched: css,default,get,init,mathjax,modifiers,pull,query validated: False "
+    assert main_py("0") == ("patched: css,default,get,init,mathjax,modifiers,pull,query,refs validated: False "
                             "slider: True text: True")
 
 
