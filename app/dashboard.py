@@ -7,9 +7,12 @@ import panel as pn
 import param
 from bokeh.models import Range1d
 
-from .controls import Controls
+from .controls import Controls, toggle_label
+from .copylink import CopyLink
+from .history import PageHistory
 from .notebook import keep_in_step
-from .query import kept_link, link_text, read_link, values_link
+from .present import PRESENT_COLUMNS, PRESENT_CSS, PageClass, Scaled, figures_of
+from .query import link_text, read_link, updated_link, values_link
 from .ranges import slider_range
 from .state import DashboardState
 from .style import NARROW_COLUMNS, NARROW_CSS, VIEWPORT, AccessibleBootstrap
@@ -33,6 +36,7 @@ COLUMN_MIN_WIDTH = 300          # below two such columns the views stack (a 1024
 SIDEBAR_WIDTH = 320
 LINK_DELAY_MS = 300             # the link follows a result shown once the browser has drawn it
 TABS_LEFT = ("faults", "compare", "estimators")   # the tabs below the inputs
+LATER = ("faults", "compare", "estimators", "tolerance", "campaign")   # the views built when first shown
 
 
 def theme_switch() -> pn.widgets.Button:
@@ -52,6 +56,8 @@ class Dashboard(pn.viewable.Viewer):
     """All views of one session's :class:`DashboardState`."""
 
     state = param.ClassSelector(class_=DashboardState)
+    present = param.Boolean(False, label="Presentation mode",
+                            doc="Larger type and thicker lines for the back row (the link's ``present=true``).")
 
     def __init__(self, **params):
         if "state" not in params:
@@ -74,10 +80,65 @@ class Dashboard(pn.viewable.Viewer):
                                   ("Campaign", self._later("campaign")), dynamic=True, sizing_mode="stretch_width",
                                   name="right_tabs")
         self._notebook_layout = None            # built when first shown in a notebook (__panel__)
+        # for the back row and the lecturer: presentation mode, pin this run, copy link, back and forward
+        self.scaled = Scaled()
+        self.page_class = PageClass(present=self.present)
+        self.present_switch = pn.widgets.Toggle(label=toggle_label(self.param.present.label, self.present),
+                                                value=self.present, color="light", width=210, margin=(5, 10),
+                                                css_classes=["ftc-present-switch"])
+        self.present_switch.param.watch(lambda e: setattr(self, "present", e.new), "value")
+        self.pin_button = pn.widgets.Button(label="Pin this run", color="light", sizing_mode="stretch_width",
+                                            margin=(2, 3), description="Keep this run's outputs and inputs drawn, "
+                                            "dashed, beside the next runs (before and after on one plot).")
+        self.pin_button.on_click(lambda _event: self.state.pin())
+        self.unpin_button = pn.widgets.Button(label="Unpin", color="light", sizing_mode="stretch_width",
+                                              margin=(2, 3), disabled=True,
+                                              description="Draw the pinned run no more.")
+        self.unpin_button.on_click(lambda _event: self.state.unpin())
+        self.copy_link = CopyLink(link=self.link(), sizing_mode="stretch_width", margin=(2, 3))
+        self.history: PageHistory | None = None  # the page's history entries (a served page: sync_url)
+        self.follows_lecture = False             # a student's page following the lecture (app/lecture/page.py)
+        self._here = ""                          # the query of the history entry the browser shows
+        self._navigated = False                  # the scenario shown next is one that back or forward went to
+        self._entry_followed = True              # the entry shown is the lecture's (or the page's first)
+        s.param.watch(self._pinned, "pinned", precedence=1)    # after the views have drawn the pin
+        s.param.watch(self._result_link, "result")
 
     def _later(self, view: str) -> pn.param.ParamFunction:
         """The view ``view`` (an attribute below), built when its tab is first rendered."""
-        return pn.param.ParamFunction(lambda: getattr(self, view), lazy=True, sizing_mode="stretch_width")
+        return pn.param.ParamFunction(lambda: self._built(view), lazy=True, sizing_mode="stretch_width")
+
+    def _built(self, name: str) -> pn.viewable.Viewer:
+        """The view ``name``, its plots at the presentation size if the mode is on."""
+        view = getattr(self, name)
+        if self.present:
+            self.scaled.show(figures_of(view), True)
+        return view
+
+    def views(self) -> list[pn.viewable.Viewer]:
+        """The views built so far (those of the tabs not yet shown are not)."""
+        return [self.status, self.outputs, self.inputs, self.regions, *(self.__dict__[n] for n in LATER
+                                                                       if n in self.__dict__)]
+
+    @param.depends("present", watch=True)
+    def _present(self) -> None:
+        """Presentation mode on or off: the page's text, every plot built, the switch and the link."""
+        self.page_class.present = self.present
+        self.scaled.show([f for view in self.views() for f in figures_of(view)], self.present)
+        self.present_switch.param.update(value=self.present,
+                                         label=toggle_label(self.param.present.label, self.present))
+        if self.history is not None:
+            self._write_link()
+
+    def _pinned(self, _event) -> None:
+        """A run pinned or unpinned: its curves at the presentation size; *Unpin* only with one pinned."""
+        if self.present:
+            self.scaled.show([self.outputs.figure, self.inputs.figure], True)
+        self.unpin_button.disabled = self.state.pinned is None
+
+    def _result_link(self, _event) -> None:
+        """*Copy link* copies the scenario of the result shown."""
+        self.copy_link.link = self.link(self.state.result.values)
 
     @cached_property
     def faults(self) -> FaultsView:
@@ -107,7 +168,8 @@ class Dashboard(pn.viewable.Viewer):
         left = pn.Column(self.outputs, self.inputs, self.left_tabs, **column)
         right = pn.Column(self.right_tabs, **column)
         return pn.Column(self.status, pn.FlexBox(left, right, flex_wrap="wrap", sizing_mode="stretch_width",
-                                                 stylesheets=[NARROW_COLUMNS]), sizing_mode="stretch_width")
+                                                 stylesheets=[PRESENT_COLUMNS, NARROW_COLUMNS]),
+                         sizing_mode="stretch_width")
 
     @param.depends("state.result", watch=True)
     def _show_comparison(self) -> None:
@@ -116,19 +178,24 @@ class Dashboard(pn.viewable.Viewer):
         if result is not None and result.replanned and self.left_tabs.active != TABS_LEFT.index("compare"):
             self.left_tabs.active = TABS_LEFT.index("compare")
 
-    def sidebar(self) -> list:
-        """The sidebar's contents: the introduction and the controls."""
-        return [pn.pane.Markdown(INTRO), self.controls]
+    def sidebar(self, served: bool = False) -> list:
+        """The sidebar's contents: the introduction, *Pin this run* (and on a ``served`` page *Copy link*)
+        and the controls."""
+        tools = [self.pin_button, self.unpin_button, *([self.copy_link] if served else [])]
+        return [pn.pane.Markdown(INTRO), pn.GridBox(*tools, ncols=2, sizing_mode="stretch_width"), self.controls]
 
     def template(self, top: pn.viewable.Viewable | None = None) -> pn.template.BootstrapTemplate:
         """The servable page, with a light/dark switch in the header (no external resources), one column
         on a narrow screen (:data:`app.style.NARROW_CSS`); ``top`` heads the sidebar (the lecture's part
         of the page, :mod:`app.lecture.page`)."""
         page = pn.template.BootstrapTemplate(
-            title=TITLE, sidebar=[*([top] if top is not None else []), *self.sidebar()], main=[self.main_area()],
-            header=[pn.layout.HSpacer(), theme_switch()], sidebar_width=SIDEBAR_WIDTH, header_background=HEADER,
-            busy_indicator=None, design=AccessibleBootstrap, meta_viewport=VIEWPORT)
-        page.config.raw_css = [*page.config.raw_css, NARROW_CSS]
+            title=TITLE, sidebar=[*([top] if top is not None else []), *self.sidebar(served=True)],
+            main=[self.main_area()],
+            header=[pn.layout.HSpacer(), self.present_switch, theme_switch(), self.page_class,
+                    *([self.history] if self.history is not None else [])],
+            sidebar_width=SIDEBAR_WIDTH, header_background=HEADER, busy_indicator=None, design=AccessibleBootstrap,
+            meta_viewport=VIEWPORT)
+        page.config.raw_css = [*page.config.raw_css, NARROW_CSS, PRESENT_CSS]
         return page
 
     def link_parameters(self) -> dict[str, param.Parameter]:
@@ -174,59 +241,47 @@ class Dashboard(pn.viewable.Viewer):
             self.state.auto_replan = auto
         self.state.apply_each({**Scenario.defaults(), **values}, refused)
 
+    def view_parameters(self) -> dict[str, param.Parameter]:
+        """The link's names that say how this page shows its scenario, not which one (not in :meth:`link`,
+        so neither a lecture's link nor *Copy link* passes them on)."""
+        return {"present": self.param.present}
+
     def sync_url(self) -> None:
-        """Mirror the scenario and the replanning mode in the page's URL (shareable link).
+        """Mirror the scenario, the replanning mode and presentation mode in the page's URL (shareable
+        link), one history entry per scenario shown: back and forward go to the entry's scenario.
 
         The link's values are read strictly (:func:`app.query.read_link`); those
         that are malformed, repeated or that the scenario rejects are skipped one
         by one and reported in the page, and the URL then shows the values kept.
         The values of each result shown enter the URL :data:`LINK_DELAY_MS` after
-        it (a refused value never does).
+        it (a refused value never does), as a new history entry
+        (:class:`app.history.PageHistory`), or in place of the entry shown when
+        the page went there by back or forward, or follows a lecture (the
+        lecture's scenarios would fill its history, and back would leave the
+        lecture for an earlier scenario of the lecturer's).
         """
         location = pn.state.location
         if location is None:
             return
-        state, scenario = self.state, self.state.scenario
-        parameters = self.link_parameters()
-        names = [p for p in parameters if p != "auto_replan"]
-
+        state = self.state
         values, refused = self.read_link(location.search)
+        view, view_refused = read_link(location.search, self.view_parameters(), lambda _name: None)
+        if "present" in view:
+            self.present = view["present"]
         if "auto_replan" in values:
             state.auto_replan = values.pop("auto_replan")
-        if values or refused:
-            state.apply_each(values, refused)
-
-        def text(name: str, value) -> str:
-            return link_text(parameters[name], value)
-
-        def shown() -> dict[str, str]:
-            """The URL's text of every synced value."""
-            return {k: text(k, getattr(state if k == "auto_replan" else scenario, k)) for k in parameters}
-
-        # before the sync, which reads the query as Panel does (leniently) and would apply it again
-        asked = self.asked = location.search
-        location.search = kept_link(asked, shown())
-        location.sync(state, ["auto_replan"])
+        if values or refused or view_refused:
+            state.apply_each(values, [*refused, *view_refused])
+        self.asked = self._here = location.search
+        self.history = PageHistory(on_popped=self._popped)
+        self._write_link()                     # in place: the link shows the values kept, not the refused ones
         doc = pn.state.curdoc
-
-        def restated(event) -> None:
-            """The browser reports the address it was opened at (Panel's Location, as the page starts):
-            the link shows the values kept again, not the refused ones it was asked with."""
-            if event.new == asked and kept_link(asked, shown()) != asked:
-                doc.add_next_tick_callback(lambda: setattr(location, "search", kept_link(asked, shown())))
-
-        written = {k: v for k, v in shown().items() if k in names}
         link_due = False
 
         def write_link() -> None:
-            """The values of the result shown that the link does not have yet go into it."""
             nonlocal link_due
             link_due = False
-            drawn = state.result.values
-            changed = {k: t for k in names if (t := text(k, drawn[k])) != written[k]}
-            if changed:
-                written.update(changed)
-                location.update_query(**changed)
+            self._write_link(state.result.values)
 
         def published(_event) -> None:
             """A result is shown: the link follows it LINK_DELAY_MS later, once the browser has drawn
@@ -237,8 +292,47 @@ class Dashboard(pn.viewable.Viewer):
                 doc.add_timeout_callback(write_link, LINK_DELAY_MS)
 
         if doc is not None:
-            location.param.watch(restated, "search")
             state.param.watch(published, "result")
+
+    def _synced(self, values: dict) -> dict[str, object]:
+        """Every value the URL holds, of the scenario ``values`` and of this page."""
+        return {**{k: values[k] for k in self.link_parameters() if k != "auto_replan"},
+                "auto_replan": self.state.auto_replan, "present": self.present}
+
+    def _stated(self, search: str) -> dict[str, object]:
+        """Every value the URL holds, as the query ``search`` states it (a name it lacks: the default)."""
+        parameters = {**self.link_parameters(), **self.view_parameters()}
+        values, _ = read_link(search, parameters, lambda _name: None)
+        return {k: values.get(k, p.default) for k, p in parameters.items()}
+
+    def _write_link(self, values: dict | None = None) -> None:
+        """Show the scenario ``values`` (by default the scenario's) and this page's view in the URL:
+        as a new history entry when they are another scenario than the entry's, else in its place
+        (the view changed, the page went to the entry by back or forward, or it follows a lecture)."""
+        navigated, self._navigated = self._navigated, False
+        parameters = {**self.link_parameters(), **self.view_parameters()}
+        now = self._synced(values if values is not None else self.state.scenario.values())
+        target = updated_link(self._here, {k: link_text(parameters[k], v) for k, v in now.items()},
+                              {k: link_text(p, p.default) for k, p in parameters.items()})
+        if target == self._here:
+            return
+        stated = self._stated(self._here)
+        other = any(now[k] != stated[k] for k in self.link_parameters())
+        push = other and not navigated and not (self.follows_lecture and self._entry_followed)
+        if other:
+            self._entry_followed = self.follows_lecture
+        self._here = target
+        self.history.write(target, push)
+
+    def _popped(self, search: str) -> None:
+        """Back or forward went to the entry of the query ``search``: show its scenario (the view, such
+        as presentation mode, stays as it is, and the entry says so)."""
+        self._here = search
+        if self.shows_link(search):
+            self._write_link()
+        else:
+            self._navigated = True
+            self.go_to(search)
 
     def __panel__(self) -> pn.Row:
         """The whole dashboard in one layout, as a notebook shows it: the sidebar's controls left of

@@ -104,3 +104,12 @@ def kept_link(search: str, shown: Mapping[str, str]) -> str:
             seen.add(name)
             pairs.append((name, shown[name]))
     return "?" + urllib.parse.urlencode(pairs) if pairs else ""
+
+
+def updated_link(search: str, shown: Mapping[str, str], defaults: Mapping[str, str]) -> str:
+    """``search`` with each name of ``shown`` given once, with its text there (:func:`kept_link`), and
+    each name of ``shown`` that ``search`` lacks added where its text is not its ``defaults`` text."""
+    given = {name for name, _ in urllib.parse.parse_qsl(search.lstrip("?"), keep_blank_values=True)}
+    pairs = urllib.parse.parse_qsl(kept_link(search, shown).lstrip("?"), keep_blank_values=True)
+    pairs += [(k, t) for k, t in shown.items() if k not in given and t != defaults[k]]
+    return "?" + urllib.parse.urlencode(pairs) if pairs else ""

@@ -62,6 +62,9 @@ class DashboardState(param.Parameterized):
                             doc="What the page keeps from sight while the class votes on it (lecture mode): "
                                 "\"class\", the fault class and what follows from it; \"run\", the run as well "
                                 "(the time series show the reference and the limits only); \"\": nothing.")
+    pinned = param.ClassSelector(class_=Result, default=None, allow_None=True,
+                                 doc="A run kept drawn, dashed, beside the runs that follow (Pin this run, "
+                                     ":mod:`app.pin`); None: none is pinned.")
     updating_run = param.Boolean(False, constant=True,
                                  doc="The time series are older than the latest change (shown as busy).")
     updating_regions = param.Boolean(False, constant=True,
@@ -85,6 +88,15 @@ class DashboardState(param.Parameterized):
             pn.state.onload(self._on_load)      # at once where nothing is served (a notebook, tests)
 
     # -- user actions -------------------------------------------------------------
+    def pin(self) -> None:
+        """Keep the run shown drawn beside the next ones (until :meth:`unpin`)."""
+        if self.result is not None:
+            self.pinned = self.result
+
+    def unpin(self) -> None:
+        """Draw no pinned run any more."""
+        self.pinned = None
+
     def apply_replanning(self) -> None:
         """Rerun the current scenario with the adapted reference (``Scenario.replan``)."""
         self.update(replan=True)

@@ -46,7 +46,8 @@ DISAGREE_COLORS = {"default": "#a50026", "dark": "#ff9e9e"}   # the disagreement
 
 TITLE_SIZE, LABEL_SIZE, TICK_SIZE, LEGEND_SIZE = "13pt", "12pt", "11pt", "11pt"
 TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
-TEXT_STYLE = {"font-size": "15px", "line-height": "1.45"}            # explanations beside the plots
+TEXT_STYLE = {"font-size": "var(--ftc-text-size, 15px)", "line-height": "1.45"}   # explanations beside the plots
+# (--ftc-text-size: larger in presentation mode, app/present.py)
 
 FOCUS_RING, FOCUS_HALO = "#0b3d62", "#ffffff"
 FOCUS_CSS = (f"*:focus-visible {{outline: 3px solid {FOCUS_RING} !important; outline-offset: 1px; "

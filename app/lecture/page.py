@@ -8,9 +8,11 @@ the store announces (handed to this session's event loop, :class:`app.post.Sessi
 
 * Without a live lecture the page is as always (its lecture slot is empty).
 * A **student's** page follows the lecturer by default: each new link of the lecture is shown through
-  :meth:`app.dashboard.Dashboard.go_to` (sliders, plots and URL follow). A change the student makes
-  (a slider, a preset, a click) means exploring alone; the switch follows again, jumping to the
-  lecturer's current scenario. It votes (one vote per browser, changeable while the poll is open).
+  :meth:`app.dashboard.Dashboard.go_to` (sliders, plots and URL follow), in place of the page's
+  history entry (``Dashboard.follows_lecture``), so that back never steps through the lecturer's
+  scenarios. A change the student makes (a slider, a preset, a click, back or forward) means exploring
+  alone, each in an entry of its own; the switch follows again, jumping to the lecturer's current
+  scenario (one new entry, the lecture's). It votes (one vote per browser, changeable while the poll is open).
 * The **lecturer's** page publishes its scenario's link after each change, opens, closes and reveals
   polls (the closed poll is written to the record before its new state is published) and steps
   through the lesson; it counts the students connected and following, and the votes, every
@@ -171,6 +173,7 @@ class LecturePage:
             self.store.gone(self.page)
         self._stop_counting()
         self.role = role
+        self.dashboard.follows_lecture = role == "student"      # its history: one entry for the lecture
         if role is None:
             self.view, self.slot.objects = None, []
             return
@@ -292,6 +295,7 @@ class LecturePage:
 
     def _set_following(self, following: bool) -> None:
         self.following = following
+        self.dashboard.follows_lecture = following
         self.store.here(self.page, following)
         self._draw()
 

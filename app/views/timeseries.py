@@ -11,10 +11,12 @@ from collections.abc import Callable
 import numpy as np
 import panel as pn
 import param
-from bokeh.models import ColumnDataSource, Label, Line, Range1d, Span
+from bokeh.core.property.vectorization import value
+from bokeh.models import ColumnDataSource, Label, LegendItem, Line, Range1d, Span
 
 from ..downsample import minmax_decimate
 from ..compute import Result
+from ..pin import pin_name, pinned_words
 from ..state import DashboardState
 from ..style import (ACTUATOR_COLORS, ESTIMATE_COLORS, NEUTRAL, add_hover, explained, legend_glyph,
                        make_figure, style_legend, update_range)
@@ -24,6 +26,7 @@ from ..words import (HIDDEN_WORDS, comparison_words, faults_description, inputs_
 from .sources import replace_data, set_changed
 
 DIVERGED_COLOR = "#a50026"
+PIN_WIDTH, PIN_DASH, PIN_ALPHA = 3.5, [14, 7], 0.5     # a pinned run: thick, long dashes, behind the run shown
 
 
 def padded(a: np.ndarray, n: int) -> np.ndarray:
@@ -52,6 +55,7 @@ class TimeSeriesView(pn.viewable.Viewer):
     y_label = ""
     explanation = ""
     describe: Callable[[Result], str] | None = None   # the plot in words (its text alternative), from the run
+    pinnable: tuple[str, ...] = ()  # the series of a pinned run drawn beside the run shown (dashed), one per actuator
 
     def __init__(self, **params):
         super().__init__(**params)
@@ -75,6 +79,11 @@ class TimeSeriesView(pn.viewable.Viewer):
         self._layout = explained(self._pane, self.description, text=self.explanation)
         self.caption = self._layout[-1]
         self._drawn = None                   # the run whose series the source holds
+        self._shown: dict[str, np.ndarray] = {}      # the decimated series drawn (see annotate)
+        self.pin_source: ColumnDataSource | None = None   # the pinned run's curves, made when a run is first pinned
+        self.pin_renderers: list = []
+        self.pin_item: LegendItem | None = None
+        self._pin_shown: dict[str, np.ndarray] = {}  # the pinned run's decimated series drawn
         if self.state.result is not None:
             self.refresh()
 
@@ -139,10 +148,60 @@ class TimeSeriesView(pn.viewable.Viewer):
             set_changed(self.diverged, location=float(at))
             set_changed(self.diverged_label, x=float(at), text=f"diverged at {at:.2f} s")
             beside_line(self.diverged_label, at, float(result.values["T_end"]))
-        if self.describe is not None:
-            self.description.object = in_words(HIDDEN_WORDS["run"].capitalize() if self.run_hidden
-                                               else self.describe(result))
+        self._shown = cols
+        self._describe()
         self.annotate(result, cols)
+
+    def _describe(self) -> None:
+        """The plot in words: the run shown, then the pinned run drawn beside it (if any)."""
+        result = self.state.result
+        if self.describe is None or result is None:
+            return
+        if self.run_hidden:
+            text = HIDDEN_WORDS["run"].capitalize()
+        else:
+            text = self.describe(result)
+            if self._pin_shown:
+                text += " " + pinned_words(self.state.pinned, result, self.describe)
+        self.description.object = in_words(text)
+
+    @param.depends("state.pinned", "state.hidden", watch=True)
+    def _show_pinned(self) -> None:
+        """Draw the pinned run's :attr:`pinnable` series, dashed, and name it in the legend; none while
+        the class votes on the run (the pinned run may be the one voted on)."""
+        pinned = self.state.pinned
+        if not self.pinnable or (pinned is None and self.pin_source is None):
+            return
+        if self.pin_source is None:
+            self._add_pinned()
+        drawn = pinned is not None and not self.run_hidden
+        cols = {}
+        if drawn:
+            series = self.series(pinned)
+            t, cols = minmax_decimate(pinned.sim.t, {k: series[k] for k in self.pinnable})
+            replace_data(self.pin_source, {k: np.asarray(v, dtype=np.float32) for k, v in {"t": t, **cols}.items()})
+        elif len(self.pin_source.data["t"]):
+            self.pin_source.data = {k: np.array([], dtype=np.float32) for k in self.pin_source.data}
+        self._pin_shown = cols
+        for r in self.pin_renderers:
+            set_changed(r, visible=drawn)
+        set_changed(self.pin_item, visible=drawn)
+        if drawn:
+            set_changed(self.pin_item, label=value(pin_name(pinned.values)))
+        if self.state.result is not None:
+            self._describe()
+            self.annotate(self.state.result, self._shown)
+
+    def _add_pinned(self) -> None:
+        """The pinned run's source, dashed curves and legend entry (added when a run is first pinned: a
+        page where none is pinned holds none of them)."""
+        self.pin_source = ColumnDataSource(data={k: np.array([], dtype=np.float32) for k in ["t", *self.pinnable]},
+                                           name=f"{self.name_prefix}_pinned")
+        self.pin_renderers = [self.figure.add_glyph(self.pin_source, Line(
+            x="t", y=k, line_color=c, line_width=PIN_WIDTH, line_dash=PIN_DASH, line_alpha=PIN_ALPHA))
+            for k, c in zip(self.pinnable, ACTUATOR_COLORS)]
+        self.pin_item = LegendItem(label=value("pinned"), renderers=self.pin_renderers, visible=False)
+        self.figure.legend[0].items.append(self.pin_item)
 
     def __panel__(self):
         return self._layout
@@ -191,9 +250,11 @@ class OutputsView(TimeSeriesView):
     title = "Outputs F and references F*"
     y_label = "F1 = x1, F2 = x3 [rad/s]"
     describe = staticmethod(outputs_description)
+    pinnable = ("F1", "F2")
     explanation = ("**Outputs.** Thick lines: the angular velocities *F1*, *F2*. Thin solid: the "
                    "reference they follow; dashed: the original reference, shown once replanning "
-                   "has changed it. Vertical lines: replanning instant *t_r* and planned arrival.")
+                   "has changed it. Vertical lines: replanning instant *t_r* and planned arrival. Long "
+                   "dashes: a run kept for comparison (*Pin this run*).")
 
     def columns(self):
         return ["F1", "F2", "F1_ref", "F2_ref", "F1_orig", "F2_orig"]
@@ -250,7 +311,7 @@ class OutputsView(TimeSeriesView):
             beside_line(label, at, float(result.values["T_end"]))
         set_changed(self.arrival, location=arrival, visible=True)
         set_changed(self.arrival_label, x=arrival, text=f"arrival {arrival:.1f} s", visible=True)
-        lo, hi = _finite_bounds(*(shown[k] for k in ("F1", "F2", "F1_ref", "F2_ref")))
+        lo, hi = _finite_bounds(*(shown[k] for k in ("F1", "F2", "F1_ref", "F2_ref")), *self._pin_shown.values())
         update_range(self.figure.y_range, lo, hi)
         set_changed(self.x_range, start=0.0, end=float(result.values["T_end"]))
 
@@ -262,9 +323,11 @@ class InputsView(TimeSeriesView):
     title = "Inputs u (solid), free u' (dashed)"
     y_label = "input"
     describe = staticmethod(inputs_description)
+    pinnable = ("u1", "u2")
     explanation = ("**Inputs.** Solid: what the actuators apply, *sat(u')*; dashed: the free input "
                    "*u'* the controller asks for. Dotted: saturation limits *±S1*, *±S2*. Where a "
-                   "dashed line leaves its band, the input is cut and tracking suffers.")
+                   "dashed line leaves its band, the input is cut and tracking suffers. Long dashes: the "
+                   "applied inputs of a run kept for comparison (*Pin this run*).")
 
     def columns(self):
         return ["u1", "u2", "u1_free", "u2_free"]
@@ -283,7 +346,7 @@ class InputsView(TimeSeriesView):
         return {"u1": sim.u[:, 0], "u2": sim.u[:, 1], "u1_free": sim.u_free[:, 0], "u2_free": sim.u_free[:, 1]}
 
     def annotate(self, result, shown):
-        _show_limits(self.limits, self.figure, result.values, *shown.values())
+        _show_limits(self.limits, self.figure, result.values, *shown.values(), *self._pin_shown.values())
 
 
 class FaultsView(TimeSeriesView):

@@ -34,9 +34,10 @@ JS_RECORD_PATCHES = """(names) => {
             log.push([name, message]);
             if (!open) { open = true; queueMicrotask(() => { message += 1; open = false; }); }
         };
-        if (name === "link") {                                     // the page's URL (Panel's Location)
-            const location = Array.from(doc.all_models).find((m) => m.properties.search && m.properties.href);
-            location.properties.search.change.connect(changed);
+        if (name === "link") {                      // the page's URL (its history entries, app/history.py)
+            const history = Array.from(doc.all_models).find((m) => m.data && m.data.properties
+                                                                 && m.data.properties.entry);
+            history.data.properties.entry.change.connect(changed);
             continue;
         }
         const source = doc.get_model_by_name(name);
