@@ -32,13 +32,15 @@ WIDE_ENOUGH = 1500
 """From this width [CSS px] on, the plots stay in two columns in presentation mode (below, one column at
 the page's width: a 1024 px projector shows them large)."""
 PRESENT_CSS = f"""
-html.ftc-present {{ font-size: 125%; --bokeh-font-size: 17px; --ftc-text-size: 21px; --sidebar-width: 400px; }}
+html.ftc-present {{ font-size: 125%; --bokeh-font-size: 17px; --ftc-text-size: 21px; --sidebar-width: 400px;
+                   --ftc-timeline-wrap: normal; }}
 @media (max-width: {WIDE_ENOUGH - 1}px) {{ html.ftc-present {{ --ftc-column-basis: 100%; }} }}
 html.ftc-present #header .title {{ font-size: 24px; }}
 """
 """The page in presentation mode: its text (Bootstrap sizes in ``rem``, BokehJS's widgets from
 ``--bokeh-font-size``, the explanations and words from ``--ftc-text-size``: see :data:`app.style.TEXT_STYLE`),
-a wider sidebar, the header's title as large as outside the mode (its buttons keep in sight on a
+a wider sidebar, the event timeline's cells wrapped (its larger text scrolled sideways: a region the keyboard
+cannot reach, WCAG 2.1.1), the header's title as large as outside the mode (its buttons keep in sight on a
 1024 px projector), and the main area's columns (:data:`PRESENT_COLUMNS`)."""
 PRESENT_COLUMNS = ".bk-panel-models-layout-Column { flex-basis: var(--ftc-column-basis, 0%) !important; }"
 """In the main area's FlexBox: each column as wide as ``--ftc-column-basis`` (one column, in presentation mode

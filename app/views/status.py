@@ -24,7 +24,7 @@ BADGE_CSS = """
 .ftc-status {font-size: 0.9em; line-height: 1.4; margin-top: 3px;}
 .ftc-timeline {border-collapse: collapse; font-size: 0.92em; margin-top: 4px; display: block; max-width: 100%;
                overflow-x: auto;}
-.ftc-timeline td {white-space: nowrap;}
+.ftc-timeline td {white-space: var(--ftc-timeline-wrap, nowrap);}
 .ftc-timeline td:last-child {white-space: normal;}
 .ftc-timeline td, .ftc-timeline th {border: 1px solid #999; padding: 1px 6px; text-align: left;}
 .ftc-timeline th {font-weight: 600;}

@@ -1,5 +1,6 @@
 """axe-core 4.x (WCAG 2.0/2.1 A and AA rules) on the dashboard: no critical and no serious violation on
-the main view and every tab in both themes, nor on a severe, a diverged and a campaign page (issue 33)."""
+the main view and every tab in both themes, nor on a severe, a diverged and a campaign page, nor in
+presentation mode (issue 33)."""
 from __future__ import annotations
 
 import pytest
@@ -38,6 +39,17 @@ def test_a_severe_and_a_diverged_page_have_no_serious_violation(open_dashboard, 
             page.locator('.ftc-outcome[data-verdict="failed"]').wait_for()
         assert_clean(page, f"{query}, {theme} theme")
         assert errors == []
+
+
+@pytest.mark.parametrize("theme", ["default", "dark"])
+def test_presentation_mode_has_no_serious_violation(open_dashboard, theme):
+    page, errors = open_dashboard(f"{TWO_EVENTS}&present=true&theme={theme}", width=1024, height=768)
+    wait_class(page, "severe")
+    page.wait_for_function("document.documentElement.classList.contains('ftc-present')")
+    assert_clean(page, f"presentation mode, {theme} theme")
+    show_tab(page, "Faults")
+    assert_clean(page, f"presentation mode, Faults tab, {theme} theme")
+    assert errors == []
 
 
 def test_a_campaign_page_has_no_serious_violation(open_dashboard):

@@ -27,7 +27,7 @@ from playwright.sync_api import expect
 
 from conftest import ROOT, STARTUP_TIMEOUT, free_port, stop, wait_http
 from test_classroom_server import ProtocolPage, walk_models
-from pagetools import (FA1, finite, open_page, release_slider, screenshot_viewport, source_column, url_params,
+from pagetools import (FA1, FA2, finite, open_page, release_slider, screenshot_viewport, source_column, url_params,
                        wait_drawn, wait_url)
 
 pytestmark = pytest.mark.browser
@@ -184,6 +184,32 @@ def test_follow_explore_alone_and_follow_again(lecture):
     a.locator('.ftc-follow[data-following="false"]').wait_for()
     wait_url(a, "fa1", 0.4)
     assert url_params(lecturer)["fa1"] == url_params(b)["fa1"] == "0.25"
+
+
+def test_a_followers_history_is_not_filled_by_the_lecture(lecture):
+    """The lecture's scenarios take the place of a following student's history entry (back never walks
+    the lecturer's steps, leaving the lecture); the student's own changes add entries, and back goes to
+    the lecture's scenario the student left, exploring alone; the lecturer's own history steps back."""
+    lecturer = lecture.lead()
+    student = lecture.student()
+    wait_presence(lecturer, 1, 1)
+    length, lecturer_length = student.evaluate("history.length"), lecturer.evaluate("history.length")
+    for value in (0.2, 0.25):
+        release_slider(lecturer, FA1, value)
+        wait_url(student, "fa1", value)
+    assert student.evaluate("history.length") == length                 # followed in place
+    assert following(student) == "true"
+    release_slider(student, FA2, -0.4)                                   # exploring alone: an entry of its own
+    wait_url(student, "fa2", -0.4)
+    assert student.evaluate("history.length") == length + 1 and following(student) == "false"
+    student.go_back()                                                    # the lecture's scenario it left
+    student.locator(".bk-slider-title", has_text=FA2).locator(".bk-slider-value", has_text="-0.20").wait_for()
+    assert url_params(student)["fa1"] == "0.25" and following(student) == "false"
+    assert lecturer.evaluate("history.length") == lecturer_length + 2    # the lecturer's changes: entries
+    lecturer.go_back()                                                   # back on the lecturer's page: the class
+    wait_url(lecturer, "fa1", 0.2)                                       # sees it (it is a change of the lecture)
+    press(student, "follow", "true")
+    wait_url(student, "fa1", 0.2)
 
 
 def test_a_poll_hides_counts_changed_votes_and_reveals(lecture, lecture_server, assets_dir):
