@@ -23,9 +23,9 @@ SCALED = {"text_font_size": FONT_SCALE, "axis_label_text_font_size": FONT_SCALE,
           "major_label_text_font_size": FONT_SCALE, "label_text_font_size": FONT_SCALE,
           "title_text_font_size": FONT_SCALE, "glyph_width": FONT_SCALE, "glyph_height": FONT_SCALE,
           "line_width": LINE_SCALE, "axis_line_width": LINE_SCALE, "major_tick_line_width": LINE_SCALE,
-          "size": MARKER_SCALE}
+          "size": MARKER_SCALE, "height": MARKER_SCALE}
 """Each property a plot's models scale in presentation mode, by its factor (numbers and CSS sizes only:
-a property given by a column of the data is left as it is)."""
+a property given by a column of the data is left as it is); a figure's height too, for its larger labels."""
 CSS_SIZE = re.compile(r"^(\d+(?:\.\d+)?)(px|pt|em|rem)$")
 
 WIDE_ENOUGH = 1500

@@ -63,6 +63,7 @@ NARROW_CSS = f"""
   html body {{ height: auto !important; overflow-y: auto !important; }}
   body #container.vh-100.overflow-hidden {{ height: auto !important; overflow: visible !important; }}
   body .navbar a.title {{ white-space: normal !important; font-size: 1.15em !important; max-width: 100%; }}
+  body #header-items {{ flex-wrap: wrap; min-width: 0; margin-left: 0; }}
   body #content.row.overflow-hidden {{ flex-direction: column; flex-wrap: nowrap; overflow: visible !important;
                                       height: auto !important; margin: 0; }}
   body #content > #sidebar.sidenav {{ max-width: none !important; width: 100% !important; height: auto !important;
