@@ -99,7 +99,7 @@ class Dashboard(pn.viewable.Viewer):
         self.history: PageHistory | None = None  # the page's history entries (a served page: sync_url)
         self.follows_lecture = False             # a student's page following the lecture (app/lecture/page.py)
         self._here = ""                          # the query of the history entry the browser shows
-        self._navigated = False                  # the scenario shown next is one that back or forward went to
+        self._navigated: dict | None = None      # the scenario that back or forward went to, until written
         self._entry_followed = True              # the entry shown is the lecture's (or the page's first)
         s.param.watch(self._pinned, "pinned", precedence=1)    # after the views have drawn the pin
         s.param.watch(self._result_link, "result")
@@ -128,7 +128,7 @@ class Dashboard(pn.viewable.Viewer):
         self.present_switch.param.update(value=self.present,
                                          label=toggle_label(self.param.present.label, self.present))
         if self.history is not None:
-            self._write_link()
+            self._write_link(self.state.result.values if self.state.result is not None else None)
 
     def _pinned(self, _event) -> None:
         """A run pinned or unpinned: its curves at the presentation size; *Unpin* only with one pinned."""
@@ -279,9 +279,12 @@ class Dashboard(pn.viewable.Viewer):
         link_due = False
 
         def write_link() -> None:
+            """The link says the result shown, unless a newer request is on its way (its result writes
+            it: a result of before back or forward would otherwise take the entry gone to)."""
             nonlocal link_due
             link_due = False
-            self._write_link(state.result.values)
+            if state.result.values == state.scenario.values():
+                self._write_link(state.result.values)
 
         def published(_event) -> None:
             """A result is shown: the link follows it LINK_DELAY_MS later, once the browser has drawn
@@ -309,9 +312,10 @@ class Dashboard(pn.viewable.Viewer):
         """Show the scenario ``values`` (by default the scenario's) and this page's view in the URL:
         as a new history entry when they are another scenario than the entry's, else in its place
         (the view changed, the page went to the entry by back or forward, or it follows a lecture)."""
-        navigated, self._navigated = self._navigated, False
+        values = values if values is not None else self.state.scenario.values()
+        navigated, self._navigated = self._navigated == values, None
         parameters = {**self.link_parameters(), **self.view_parameters()}
-        now = self._synced(values if values is not None else self.state.scenario.values())
+        now = self._synced(values)
         target = updated_link(self._here, {k: link_text(parameters[k], v) for k, v in now.items()},
                               {k: link_text(p, p.default) for k, p in parameters.items()})
         if target == self._here:
@@ -331,8 +335,8 @@ class Dashboard(pn.viewable.Viewer):
         if self.shows_link(search):
             self._write_link()
         else:
-            self._navigated = True
             self.go_to(search)
+            self._navigated = self.state.scenario.values()
 
     def __panel__(self) -> pn.Row:
         """The whole dashboard in one layout, as a notebook shows it: the sidebar's controls left of
