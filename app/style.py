@@ -51,7 +51,8 @@ DISAGREE_COLORS = {"default": "#a50026", "dark": "#ff9e9e"}   # the disagreement
 
 TITLE_SIZE, LABEL_SIZE, TICK_SIZE, LEGEND_SIZE = "13pt", "12pt", "11pt", "11pt"
 TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
-TEXT_STYLE = {"font-size": "15px", "line-height": "1.45"}            # explanations beside the plots
+TEXT_STYLE = {"font-size": "var(--ftc-text-size, 15px)", "line-height": "1.45"}   # explanations beside the plots
+# (--ftc-text-size: larger in presentation mode, app/present.py)
 
 FOCUS_RING, FOCUS_HALO = "#0b3d62", "#ffffff"
 FOCUS_CSS = (f"*:focus-visible {{outline: 3px solid {FOCUS_RING} !important; outline-offset: 1px; "
@@ -67,6 +68,7 @@ NARROW_CSS = f"""
   html body {{ height: auto !important; overflow-y: auto !important; }}
   body #container.vh-100.overflow-hidden {{ height: auto !important; overflow: visible !important; }}
   body .navbar a.title {{ white-space: normal !important; font-size: 1.15em !important; max-width: 100%; }}
+  body #header-items {{ flex-wrap: wrap; min-width: 0; margin-left: 0; }}
   body #content.row.overflow-hidden {{ flex-direction: column; flex-wrap: nowrap; overflow: visible !important;
                                       height: auto !important; margin: 0; }}
   body #content > #sidebar.sidenav {{ max-width: none !important; width: 100% !important; height: auto !important;
