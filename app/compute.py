@@ -259,6 +259,13 @@ def compute_run(scenario: Scenario | FrozenScenario) -> Result:
     return SHARED.get(("run", shared_key(s)), partial(_run, s))
 
 
+def is_shared(scenario: FrozenScenario) -> bool:
+    """Whether :func:`compute_run` and :func:`complete` of the checked ``scenario`` are both kept in
+    :data:`SHARED`: asking for them then computes nothing (a lecture's followers of a run already made)."""
+    key = shared_key(scenario)
+    return SHARED.holds(("run", key)) and SHARED.holds(("complete", shared_key(_values(scenario))))
+
+
 def _run(s: FrozenScenario) -> Result:
     t0 = time.perf_counter()
     sim = simulate(s)

@@ -103,6 +103,11 @@ class SharedResults(Generic[T]):
         flight.set_result(value)
         return value
 
+    def holds(self, key: Hashable) -> bool:
+        """Whether the value of ``key`` is kept (:meth:`get` would hand it over without computing)."""
+        with self._lock:
+            return key in self._kept
+
     def _keep(self, key: Hashable, value: T) -> None:
         size = array_bytes(value)
         if size > self.max_bytes:

@@ -18,7 +18,7 @@ import panel as pn
 import param
 
 from .admission import Admission
-from .compute import Result, complete, compute_run
+from .compute import Result, complete, compute_run, is_shared
 from .hold import held
 from .jobs import WORKERS, LatestJob, run_cost
 from .rules import check_page
@@ -191,6 +191,11 @@ class DashboardState(param.Parameterized):
         self._generation += 1
         self._admission.accept(checked)
         if self._jobs is None:
+            return self._compute_here(checked)
+        if checked is not None and self._jobs.ready and is_shared(checked):
+            # already computed for another page (a lecture's followers): shown now, in this change's
+            # patch, without a job, its wait and the views' busy marks
+            self._jobs.take()
             return self._compute_here(checked)
         request = checked if checked is not None else self.scenario.copy()
         self._jobs.request(partial(self._work, self._generation, request), run_cost(self.scenario))

@@ -459,7 +459,9 @@ def run_loop(doc: LoopDocument, timeouts: bool = False) -> None:
 
 @pytest.fixture
 def served(monkeypatch):
-    """A background DashboardState on a bare Bokeh document, with a manual worker pool."""
+    """A background DashboardState on a bare Bokeh document, with a manual worker pool (nothing shared
+    from another test: a run already shared would be shown at once, without a job)."""
+    compute_module.SHARED.clear()
     pool = ManualPool()
     monkeypatch.setattr(state_module, "WORKERS", pool)
     doc = LoopDocument()
@@ -496,6 +498,27 @@ def test_background_publishes_the_run_first_when_its_regions_are_late(served):
     run_loop(doc, timeouts=True)                             # ... which end before the regions' callback runs
     assert phases == [False, True]                           # time series first, regions after
     assert state.result.values["fa1"] == 0.1 and state.result.complete
+
+
+def test_a_run_already_shared_is_shown_in_the_change_itself_without_a_job(served):
+    """A lecture's followers: the scenario another page has computed is published on the loop at once,
+    in the change's own patch, with no job, no wait and no busy mark; a new one still goes to the pool."""
+    state, pool, doc = served
+    other = DashboardState(background=True, doc=LoopDocument())
+    other.update(fa1=0.15)
+    pool.run_next()                                          # the other page's first run ...
+    run_loop(other._doc)
+    pool.run_next()                                          # ... then fa1 = 0.15, now shared
+    run_loop(other._doc, timeouts=True)
+    assert other.result.values["fa1"] == 0.15 and other.result.complete and not pool.jobs
+    busy = []
+    state.param.watch(lambda e: busy.append(e.new), "updating_run")
+    state.update(fa1=0.15)
+    assert state.result is other.result and not pool.jobs and busy == []
+    run_loop(doc, timeouts=True)
+    assert busy == [] and state.result is other.result
+    state.update(fa1=0.05)                                   # computed by nobody yet: a job
+    assert len(pool.jobs) == 1 and state.result is other.result
 
 
 def test_regions_ready_within_the_wait_go_out_with_the_run(served):
