@@ -13,7 +13,7 @@ and each page built ahead once built (:func:`keep_long_lived`); a collection the
 came after. A frozen session's garbage waits for
 :func:`settle` (thaw, collect everything, freeze what lives), run once no student's run has run
 for :data:`IDLE_S`, or once :data:`SETTLE_AFTER` sessions have ended while students work
-(some 9 MB each meanwhile).
+(each holding its page's memory meanwhile: docs/journal.md, "A day of class").
 """
 from __future__ import annotations
 

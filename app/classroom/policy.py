@@ -1,6 +1,7 @@
 """The classroom's policy, as data: how long a build waits, when the pool builds, what it says.
 
-Each figure's measurement is in ``docs/performance.md`` (bench/bench_classroom.py).
+Each figure's measurement is in ``docs/journal.md`` (bench/bench_classroom.py; the current ones in
+``docs/performance.md``'s table).
 """
 from __future__ import annotations
 

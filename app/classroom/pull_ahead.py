@@ -1,7 +1,8 @@
 """A pooled page's PULL-DOC-REPLY made ahead (its student's open, on the loop).
 
 A page built ahead waits untouched in the pool, yet its student's PULL-DOC serialised it on the
-event loop (``Document.to_json``, then its JSON text), 80-120 ms a page; thirty students arriving
+event loop (``Document.to_json``, then its JSON text: docs/journal.md, "A class opening the link at
+once"); thirty students arriving
 together pulled one after another before any reply was sent, and the students already in waited
 meanwhile. The reply is made in the build thread instead (:func:`app.compat.pull_reply`), once the
 page's HTML is made (which rewrites its style sheets), addressed when the pull comes; any change of
