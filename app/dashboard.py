@@ -253,8 +253,9 @@ class Dashboard(pn.viewable.Viewer):
         # only the values that change are checked and set (a follower's slider release is one of ~30);
         # ``replan`` always, as DashboardState.update would otherwise take the replanning mode's
         shown = self.state.scenario.values()
-        self.state.apply_each({k: v for k, v in {**Scenario.defaults(), **values}.items()
-                               if k == "replan" or shown[k] != v}, refused)
+        with self.state.at_once_if_shared():             # a lecture's run: the lecturer's page has made it
+            self.state.apply_each({k: v for k, v in {**Scenario.defaults(), **values}.items()
+                                   if k == "replan" or shown[k] != v}, refused)
 
     def view_parameters(self) -> dict[str, param.Parameter]:
         """The link's names that say how this page shows its scenario, not which one (not in :meth:`link`,

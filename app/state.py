@@ -9,9 +9,10 @@ refusal (its record stops where it diverged, its outcome failed).
 """
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from functools import partial
 
 import panel as pn
@@ -80,6 +81,7 @@ class DashboardState(param.Parameterized):
         self._jobs = (LatestJob(self._doc, WORKERS, ready=False, started=self._launched)
                       if self._doc is not None else None)
         self._generation = 0          # of the latest request; a result of an older one is stale
+        self._at_once = False         # a shared run shown at once (at_once_if_shared)
         self._rejected_at = -1        # the generation current when a change was last refused
         self._finished_at = -1        # the latest generation shown whole, or failed: its run alone is not shown
         names = [p for p in self.scenario.param if p != "name"]
@@ -121,6 +123,18 @@ class DashboardState(param.Parameterized):
             return False
         self._admission.set_quietly(values)
         return self.recompute(checked)
+
+    @contextlib.contextmanager
+    def at_once_if_shared(self) -> Iterator[None]:
+        """Within it, a change whose run another page of this process has computed is shown at once, in
+        the change's own patch, without a job (:meth:`recompute`): for one change that many pages make
+        alike (a lecture's followers, :meth:`app.dashboard.Dashboard.go_to`). Elsewhere a change goes to
+        the pool even so, where a burst of changes is coalesced to its latest."""
+        before, self._at_once = self._at_once, True
+        try:
+            yield
+        finally:
+            self._at_once = before
 
     def apply_each(self, values: dict, refused: Sequence[str] = ()) -> None:
         """Apply the acceptable ones of ``values`` (one run) and report the others.
@@ -192,7 +206,7 @@ class DashboardState(param.Parameterized):
         self._admission.accept(checked)
         if self._jobs is None:
             return self._compute_here(checked)
-        if checked is not None and self._jobs.ready and is_shared(checked):
+        if self._at_once and checked is not None and self._jobs.ready and is_shared(checked):
             # already computed for another page (a lecture's followers): shown now, in this change's
             # patch, without a job, its wait and the views' busy marks
             self._jobs.take()

@@ -501,7 +501,7 @@ def test_background_publishes_the_run_first_when_its_regions_are_late(served):
 
 
 def test_a_run_already_shared_is_shown_in_the_change_itself_without_a_job(served):
-    """A lecture's followers: the scenario another page has computed is published on the loop at once,
+    """A lecture's followers (``at_once_if_shared``, as ``Dashboard.go_to`` does): the scenario another page has computed is published on the loop at once,
     in the change's own patch, with no job, no wait and no busy mark; a new one still goes to the pool."""
     state, pool, doc = served
     other = DashboardState(background=True, doc=LoopDocument())
@@ -513,12 +513,26 @@ def test_a_run_already_shared_is_shown_in_the_change_itself_without_a_job(served
     assert other.result.values["fa1"] == 0.15 and other.result.complete and not pool.jobs
     busy = []
     state.param.watch(lambda e: busy.append(e.new), "updating_run")
-    state.update(fa1=0.15)
+    with state.at_once_if_shared():
+        state.update(fa1=0.15)
     assert state.result is other.result and not pool.jobs and busy == []
     run_loop(doc, timeouts=True)
     assert busy == [] and state.result is other.result
-    state.update(fa1=0.05)                                   # computed by nobody yet: a job
+    with state.at_once_if_shared():
+        state.update(fa1=0.05)                               # computed by nobody yet: a job
     assert len(pool.jobs) == 1 and state.result is other.result
+
+
+def test_a_shared_run_outside_a_followed_change_still_goes_to_the_pool(served):
+    """A student's own burst of changes is coalesced by the pool (latest wins) even when its runs are
+    shared: only a followed change (``at_once_if_shared``) is shown at once."""
+    state, pool, doc = served
+    state.update(fa1=0.15)
+    pool.run_next()
+    run_loop(doc, timeouts=True)
+    shown = state.result
+    state.update(fa1=0.3)                                    # the first run's, shared, but not followed
+    assert len(pool.jobs) == 1 and state.result is shown
 
 
 def test_regions_ready_within_the_wait_go_out_with_the_run(served):
