@@ -3,7 +3,8 @@
 #                    about 8 minutes on 2 cores (the install, then numba compiling), later seconds
 #   make classroom   serve it to a class on the local network; prints the URL to open
 #                    (PROCS=N: N processes behind HAProxy, for N cores, one lecture in Redis, each restarted when it
-#                    exits; POOL=K pages built ahead each; default 30 in all)
+#                    exits; POOL=K pages built ahead each at least, default 30 in all, more after a larger class
+#                    came, within POOL_MB=MB in all, default a quarter of the memory available)
 #                    and the lecturer's link; LESSON=FILE: a lesson to lead (lessons/lecturers-guide.toml)
 #   make test        run the whole test suite (core, slow, real-browser and server tests, then the stock-mode
 #                    subset, make test-stock): what CI runs;
@@ -50,7 +51,7 @@ broker:
 	sh tools/install-redis.sh
 
 classroom: $(STAMP) $(if $(filter-out 1,$(PROCS)),proxy broker)   # every interface, signed session ids, no cookies/headers in tokens (ftc-classroom: app/serve.py)
-	$(BIN)/ftc-classroom --port $${PORT:-5006} --procs $(PROCS) $(if $(POOL),--pool $(POOL)) $(if $(LESSON),--lesson $(LESSON))
+	$(BIN)/ftc-classroom --port $${PORT:-5006} --procs $(PROCS) $(if $(POOL),--pool $(POOL)) $(if $(POOL_MB),--pool-memory $(POOL_MB)) $(if $(LESSON),--lesson $(LESSON))
 
 docs: $(STAMP)
 	$(BIN)/mkdocs build --strict

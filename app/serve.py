@@ -1,10 +1,10 @@
 """Serve the dashboard to a whole class on the local network (``make classroom``).
 
-``python -m app.serve [--port 5006] [--procs N] [--pool K] [--broker URL] [--lecturer-key KEY] [--lesson FILE]
-[--lecture-dir DIR]`` prints the URL that students open and the lecturer's link
+``python -m app.serve [--port 5006] [--procs N] [--pool K] [--pool-memory MB] [--broker URL] [--lecturer-key KEY]
+[--lesson FILE] [--lecture-dir DIR]`` prints the URL that students open and the lecturer's link
 (:mod:`app.lecture.launch`), then runs ``panel serve app/main.py`` with the options of :func:`classroom_args`, or N such
-processes behind HAProxy (:func:`proxy_config`), each keeping K pages built ahead (:func:`pool_env`), sharing one
-lecture in Redis (:mod:`app.lecture.broker`) and kept running (:mod:`app.supervise`).
+processes behind HAProxy (:func:`proxy_config`), each keeping K pages built ahead (:func:`pool_env`), more after a
+larger class came (:mod:`app.classroom.demand`) within MB in all, sharing one lecture in Redis (:mod:`app.lecture.broker`) and kept running (:mod:`app.supervise`).
 """
 from __future__ import annotations
 
@@ -32,6 +32,7 @@ APP = Path(__file__).resolve().parent / "main.py"
 GUARD = Path(__file__).resolve().parent / "guard.py"
 DEFAULT_PORT = 5006
 CLASS_SIZE = 30             # students who may open the link at once: pages built ahead by default (~9 MB each)
+POOL_MEMORY_SHARE = 0.25    # of the memory available at start: what the pages built ahead may hold by default
 PROCESS_COOKIE = "FTCPROC"  # HAProxy's cookie naming the process that built a student's page
 SESSION_KEPT_S = 600        # s HAProxy keeps a page's process for its websocket (twice a token's lifetime)
 STARTUP_TIMEOUT = 300.0     # s for the processes to warm up (numba compiles on a first run)
@@ -128,12 +129,14 @@ def port_number(text: str) -> int:
 
 
 def pool_env(environ: Mapping[str, str], port: int, size: int,
-             public_port: int | None = None) -> dict[str, str]:
-    """``environ`` telling the process serving on 127.0.0.1:``port`` to keep ``size`` pages
-    built ahead (read by :func:`app.classroom.arrange_pages`), asked for as from 127.0.0.1:``public_port``
+             public_port: int | None = None, budget_mb: float | None = None) -> dict[str, str]:
+    """``environ`` telling the process serving on 127.0.0.1:``port`` to keep at least ``size`` pages
+    built ahead, and up to what ``budget_mb`` MB hold if its students' bursts ask for more (none given: no
+    limit) (read by :func:`app.classroom.arrange_pages`), asked for as from 127.0.0.1:``public_port``
     (the proxy's port, which a process behind it answers, :mod:`app.guard`; default ``port``)."""
     return {**environ, "FTC_POOL": str(size), "FTC_POOL_URL": f"http://127.0.0.1:{port}/main",
-            "FTC_POOL_HOST": f"127.0.0.1:{public_port or port}"}
+            "FTC_POOL_HOST": f"127.0.0.1:{public_port or port}",
+            **({"FTC_POOL_MB": f"{budget_mb:g}"} if budget_mb is not None else {})}
 
 
 def backend_args(host: str, port: int, backend_port: int) -> list[str]:
@@ -232,14 +235,35 @@ def default_pool(procs: int) -> int:
     return -(-CLASS_SIZE // procs)
 
 
+def default_pool_memory(procs: int) -> float:
+    """The memory [MB] each of ``procs`` processes' pages built ahead may hold by default:
+    :data:`POOL_MEMORY_SHARE` of the memory available now, shared."""
+    return POOL_MEMORY_SHARE * available_mb() / procs
+
+
+def available_mb() -> float:
+    """The memory [MB] available to new processes (Linux: ``MemAvailable``; elsewhere half the physical)."""
+    try:
+        with open("/proc/meminfo") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2**21
+
+
 def serve_behind_proxy(host: str, port: int, procs: int, pool: int | None = None, address: str = "0.0.0.0",
-                       env: Mapping[str, str] | None = None, broker: str | None = None) -> int:
-    """Run ``procs`` classroom processes behind HAProxy on ``address:port``, each keeping ``pool`` pages
-    built ahead (default :func:`default_pool`), sharing one lecture in Redis, until interrupted.
+                       env: Mapping[str, str] | None = None, broker: str | None = None,
+                       pool_memory: float | None = None) -> int:
+    """Run ``procs`` classroom processes behind HAProxy on ``address:port``, each keeping at least ``pool``
+    pages built ahead (default :func:`default_pool`) and as many as its students' largest burst, within
+    ``pool_memory`` MB in all (default :func:`default_pool_memory`), sharing one lecture in Redis, until
+    interrupted.
 
     Parameters
     ----------
-    host, port, procs, pool, address
+    host, port, procs, pool, address, pool_memory
         As ``ftc-classroom``'s options.
     env : mapping, optional
         The processes' environment (default: this one's, with a secret to sign sessions).
@@ -259,6 +283,7 @@ def serve_behind_proxy(host: str, port: int, procs: int, pool: int | None = None
     from .supervise import Supervisor, ending_with
 
     pool = default_pool(procs) if pool is None else pool
+    budget = default_pool_memory(procs) if pool_memory is None else pool_memory / procs
     haproxy = shutil.which("haproxy")
     if haproxy is None:
         raise SystemExit("haproxy is not installed: run tools/install-proxy.sh (as root), "
@@ -280,7 +305,7 @@ def serve_behind_proxy(host: str, port: int, procs: int, pool: int | None = None
             for k, b in enumerate(backends, 1):
                 children.run(f"backend p{k} (127.0.0.1:{b})",
                              [sys.executable, "-m", "panel", "serve", *backend_args(host, port, b)],
-                             pool_env(env, b, pool, public_port=port))
+                             pool_env(env, b, pool, public_port=port, budget_mb=budget))
             children.clean_up(tmp)
             wait_ready(backends, [c.process for c in children.children])
             config = Path(tmp) / "haproxy.cfg"
@@ -312,6 +337,17 @@ def count_of(option: str, least: int):
     return parse
 
 
+def megabytes(text: str) -> float:
+    """An argparse type: a number of MB, at least 0 (``--pool-memory``)."""
+    try:
+        mb = float(text)
+    except ValueError:
+        mb = -1.0
+    if not 0 <= mb < float("inf"):
+        raise argparse.ArgumentTypeError(f"--pool-memory must be a number of MB of at least 0, not {text!r}")
+    return mb
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     """Print the students' URL, then serve: one ``panel serve`` in place of this process, or
     ``--procs`` of them behind HAProxy."""
@@ -320,8 +356,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--procs", type=count_of("--procs", 1), default=1,
                         help="panel processes behind HAProxy (1: no proxy; a lecture hall: the machine's cores)")
     parser.add_argument("--pool", type=count_of("--pool", 0), default=None,
-                        help=f"pages each process keeps built ahead while idle (default: {CLASS_SIZE} in all, "
-                             f"shared among the processes)")
+                        help=f"pages each process keeps built ahead at least (default: {CLASS_SIZE} in all, "
+                             f"shared among the processes); more after a larger class came, within --pool-memory")
+    parser.add_argument("--pool-memory", metavar="MB", type=megabytes, default=None,
+                        help=f"memory the pages built ahead may hold, all processes together (default: "
+                             f"{POOL_MEMORY_SHARE:.0%} of the memory available at start)")
     parser.add_argument("--address", default="0.0.0.0", help="interface to serve on (127.0.0.1: this machine only)")
     parser.add_argument("--broker", metavar="URL", default=None,
                         help="redis://[:PASSWORD@]HOST:PORT/DB: an existing Redis that holds the lecture, shared "
@@ -346,7 +385,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     elif args.procs > 1:
         print("Lecture kept:   in a Redis of our own on loopback (started and stopped with this command)", flush=True)
     if args.procs > 1:
-        sys.exit(serve_behind_proxy(host, args.port, args.procs, args.pool, args.address, env, args.broker))
+        sys.exit(serve_behind_proxy(host, args.port, args.procs, args.pool, args.address, env, args.broker,
+                                    args.pool_memory))
     if args.broker is not None:
         from .lecture.hall import BROKER_ENV
 
@@ -354,7 +394,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     cmd = [sys.executable, "-m", "panel", "serve", *classroom_args(host, args.port, address=args.address)]
     print("Serving with:   panel", shlex.join(cmd[3:]), flush=True)
     pool = default_pool(1) if args.pool is None else args.pool
-    os.execve(sys.executable, cmd, pool_env(env, args.port, pool))
+    budget = default_pool_memory(1) if args.pool_memory is None else args.pool_memory
+    os.execve(sys.executable, cmd, pool_env(env, args.port, pool, budget_mb=budget))
 
 
 if __name__ == "__main__":

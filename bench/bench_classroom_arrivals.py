@@ -60,9 +60,10 @@ class Serving:
 def start_serving(label: str, tree: Path, procs: int, tmp: Path, pool: int | None = None,
                   environ: Mapping[str, str] | None = None, options: Sequence[str] = ()) -> Serving:
     """``procs`` ``panel serve`` processes of ``tree``'s app with the classroom options on 127.0.0.1
-    (a pool of ``pool`` pages built ahead, default ``app.serve.default_pool(procs)``, where ``tree`` has one), behind
+    (at least ``pool`` pages built ahead, default ``app.serve.default_pool(procs)``, where ``tree`` has one, within the
+    default memory budget ``app.serve.default_pool_memory(procs)``), behind
     HAProxy when ``procs`` > 1; ``environ`` added to their environment, ``options`` to their command line."""
-    from app.serve import backend_args, default_pool, pool_env, proxy_config, wait_ready
+    from app.serve import backend_args, default_pool, default_pool_memory, pool_env, proxy_config, wait_ready
 
     port = free_port()
     env = classroom_env(os.environ)
@@ -74,7 +75,7 @@ def start_serving(label: str, tree: Path, procs: int, tmp: Path, pool: int | Non
             args = [str(tree / "app" / "main.py"), *args[1:], *options]
             servers.append(subprocess.Popen([sys.executable, "-m", "panel", "serve", *args], cwd=tree,
                                             env={**pool_env(env, b, default_pool(procs) if pool is None else pool,
-                                                            public_port=port),
+                                                            public_port=port, budget_mb=default_pool_memory(procs)),
                                                  "PYTHONPATH": str(tree), **(environ or {})},
                                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT))
         wait_ready(backends, servers, STARTUP_TIMEOUT)

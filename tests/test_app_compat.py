@@ -598,7 +598,7 @@ def test_replies_made_ahead_are_sent_one_after_the_other_in_the_order_of_the_pul
 def test_the_pool_builds_no_page_while_a_students_update_is_pending_and_does_once_they_are_quiet(monkeypatch):
     from tornado.httpclient import AsyncHTTPClient
 
-    from app.classroom.policy import POOL_IDLE, UPDATES_QUIET
+    from app.classroom.policy import UPDATES_QUIET
     from app.classroom.pool import _Pages
 
     fetched: list[str] = []
@@ -612,7 +612,7 @@ def test_the_pool_builds_no_page_while_a_students_update_is_pending_and_does_onc
 
     monkeypatch.setattr(AsyncHTTPClient, "fetch", fetch)
     pages, quiet = _Pages(), [0.0]
-    pages.size, pages.url, pages.last_request = 1, "http://127.0.0.1:9/main", -2 * POOL_IDLE
+    pages.size, pages.url = 1, "http://127.0.0.1:9/main"
     pages.host = "127.0.0.1:5006"                             # the proxy's, behind HAProxy
     pages.updates_quiet = lambda: quiet[0]
 

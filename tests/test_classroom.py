@@ -168,9 +168,10 @@ def test_pool_env_is_read_by_the_serving_process(monkeypatch):
     from app.classroom import arrange_pages
     from app.jobs import WORKERS
 
-    env = serve.pool_env({"PATH": "/bin"}, 40001, 4)
-    assert env["PATH"] == "/bin" and env["FTC_POOL"] == "4"
+    env = serve.pool_env({"PATH": "/bin"}, 40001, 4, budget_mb=120)
+    assert env["PATH"] == "/bin" and env["FTC_POOL"] == "4" and env["FTC_POOL_MB"] == "120"
     assert env["FTC_POOL_URL"] == "http://127.0.0.1:40001/main"
+    assert "FTC_POOL_MB" not in serve.pool_env({}, 40001, 4)              # no budget given: none
     calls = []
     monkeypatch.setattr("app.classroom.order.serve_pages_in_order", lambda **kw: calls.append(kw))
     arrange_pages(env)
@@ -178,8 +179,9 @@ def test_pool_env_is_read_by_the_serving_process(monkeypatch):
     quiet = WORKERS.quiet_for                              # built ahead while the students' updates are quiet
     frozen = memory.keep_long_lived                         # and frozen once built
     assert calls == [{"pool": 4, "url": "http://127.0.0.1:40001/main", "host": "127.0.0.1:40001",
-                      "updates_quiet": quiet, "after_build": frozen},
-                     {"pool": 0, "url": "", "host": "", "updates_quiet": quiet, "after_build": frozen}]
+                      "updates_quiet": quiet, "after_build": frozen, "budget_mb": 120.0},
+                     {"pool": 0, "url": "", "host": "", "updates_quiet": quiet, "after_build": frozen,
+                      "budget_mb": float("inf")}]
 
 
 def test_main_with_procs_serves_behind_the_proxy(monkeypatch, capsys):
@@ -191,6 +193,7 @@ def test_main_with_procs_serves_behind_the_proxy(monkeypatch, capsys):
     assert done.value.code == 0
     (call,) = calls
     assert call[:5] == ("127.0.0.1", 5010, 2, 1, "127.0.0.1") and call[6] is None    # no --broker: one of ours
+    assert call[7] is None                                                  # no --pool-memory: the default
     assert call[5][hall.KEY_ENV] and call[5][hall.STUDENTS_ENV] == "http://127.0.0.1:5010/main"  # a lecture
     out = capsys.readouterr().out
     assert "http://127.0.0.1:5010/main" in out and "Lecturer:" in out and "a Redis of our own" in out
@@ -201,8 +204,11 @@ def test_one_process_keeps_a_pool(monkeypatch):
     monkeypatch.setattr(serve, "classroom_host", lambda: "10.1.2.3")
     monkeypatch.setattr(serve.os, "execve", lambda exe, argv, env: calls.append(env))
     serve.main(["--port", "5010", "--pool", "2"])
-    (env,), = [calls]
+    serve.main(["--port", "5010", "--pool-memory", "240"])
+    env, budgeted = calls
     assert env["FTC_POOL"] == "2" and env["FTC_POOL_URL"] == "http://127.0.0.1:5010/main"
+    assert float(env["FTC_POOL_MB"]) == pytest.approx(serve.default_pool_memory(1), rel=0.2)   # a share of what is free
+    assert budgeted["FTC_POOL_MB"] == "240"
 
 
 def test_by_default_the_processes_keep_a_class_of_30_built_ahead_between_them(monkeypatch):
@@ -225,19 +231,23 @@ def test_the_processes_behind_the_proxy_share_the_default_pool(monkeypatch):
     class Stop(Exception):
         pass
 
-    def pool_env(env, port, size, public_port):
-        sizes.append(size)
+    def pool_env(env, port, size, public_port, budget_mb):
+        sizes.append((size, budget_mb))
         raise Stop
     monkeypatch.setattr(serve.shutil, "which", lambda name: "/usr/sbin/haproxy")
     monkeypatch.setattr(serve, "pool_env", pool_env)
     monkeypatch.setattr(serve.signal, "signal", lambda *a: None)       # the test process keeps its handlers
-    for procs, pool in ((2, None), (3, None), (2, 4)):
+    monkeypatch.setattr(serve, "available_mb", lambda: 4000.0)
+    for procs, pool, memory in ((2, None, None), (3, None, None), (2, 4, 600.0)):
         with pytest.raises(Stop):
-            serve.serve_behind_proxy("127.0.0.1", 5010, procs, pool, broker="redis://127.0.0.1:1/0")
-    assert sizes == [15, 10, 4]
+            serve.serve_behind_proxy("127.0.0.1", 5010, procs, pool, broker="redis://127.0.0.1:1/0",
+                                     pool_memory=memory)
+    # a quarter of the memory available, or --pool-memory, shared as the pool is
+    assert sizes == [(15, 500.0), (10, pytest.approx(1000 / 3)), (4, 300.0)]
 
 
-@pytest.mark.parametrize("bad", [["--procs", "0"], ["--procs", "x"], ["--pool", "-1"]])
+@pytest.mark.parametrize("bad", [["--procs", "0"], ["--procs", "x"], ["--pool", "-1"], ["--pool-memory", "-5"],
+                                 ["--pool-memory", "lots"], ["--pool-memory", "inf"]])
 def test_main_rejects_bad_counts(bad, monkeypatch, capsys):
     monkeypatch.setattr(serve.os, "execve", lambda *a: pytest.fail("served"))
     with pytest.raises(SystemExit):

@@ -11,20 +11,21 @@ move. Here
   whole second);
 * the GETs are built one at a time, in arrival order, and a build waits (at most PULL_GRACE s)
   until the page before it has pulled its document;
-* optionally a few pages are built ahead (:mod:`app.classroom.pool`), their pull replies made ahead
-  (:mod:`app.classroom.pull_ahead`).
+* optionally pages are built ahead (:mod:`app.classroom.pool`), as many as the class needs
+  (:mod:`app.classroom.demand`), their pull replies made ahead (:mod:`app.classroom.pull_ahead`).
 """
 from __future__ import annotations
 
 import asyncio
 import logging
-import time
+import math
 import typing as t
 
 from tornado.ioloop import IOLoop
 
 from ..compat import answer_page_gets, answer_pulls, build_documents_in, hand_over
 from .build import BUILDER, handing_over_sooner
+from .demand import Demand
 from .policy import POOL_HEADER, PULL_GRACE, SESSION_HEADER
 from .pool import PAGES
 from .pull_ahead import reply_made_ahead, serialise_ahead
@@ -36,9 +37,12 @@ async def answer_page(handler, build) -> None:
     """Answer one page GET: from the pool (a plain request, a page ready), else built in turn; the
     pool's own request is built, its reply made ahead, and kept for the pool."""
     internal = handler.request.headers.get(POOL_HEADER) == PAGES.secret
-    if not internal:
-        PAGES.last_request = time.monotonic()
-        if not handler.request.query and (ready := PAGES.take()) is not None:
+    if not internal and not handler.request.query:
+        PAGES.asked()
+        if (ready := await PAGES.next_ready()) is not None and _gone(handler):
+            PAGES.pool.appendleft(ready)                # its student left while it was built: the next one's
+            return
+        if ready is not None:
             # the page was built for the pool's own request: it is this student's now (app/guard.py binds a
             # session to the browser whose request created it, and refuses the websocket of any other)
             hand_over(ready.session, handler.current_user)
@@ -47,8 +51,6 @@ async def answer_page(handler, build) -> None:
             handler.set_header(SESSION_HEADER, ready.session.id)
             handler.set_header("Content-Type", "text/html")
             handler.write(PAGES.hand_out(ready, handler.application))
-            if PAGES.size:
-                IOLoop.current().add_callback(PAGES.refill)
             return
     async with PAGES.lock:
         session = await build()
@@ -75,6 +77,12 @@ async def answer_page(handler, build) -> None:
         IOLoop.current().add_callback(PAGES.refill)
 
 
+def _gone(handler) -> bool:
+    """Whether the client of ``handler``'s request has closed its connection."""
+    stream = getattr(handler.request.connection, "stream", None)
+    return stream is not None and stream.closed()
+
+
 async def answer_pull(session, request_id: str, pull):
     """Answer one PULL-DOC: with the reply made ahead if the document is unchanged since, else
     Bokeh's own; then the page handed out may expire, and the build waiting for this pull goes on."""
@@ -93,12 +101,13 @@ async def answer_pull(session, request_id: str, pull):
 
 def serve_pages_in_order(pool: int = 0, url: str = "", host: str = "",
                          updates_quiet: t.Callable[[], float] | None = None,
-                         after_build: t.Callable[[], None] | None = None) -> None:
+                         after_build: t.Callable[[], None] | None = None, budget_mb: float = math.inf) -> None:
     """Build the pages of this process in arrival order, each sent before the next build starts;
-    with ``pool`` > 0, also keep that many pages built ahead (fetched from ``url``, this server's
-    page, with the ``Host`` header ``host`` if given) for requests without a query, while
-    ``updates_quiet()`` (seconds since the students' latest update) is at least UPDATES_QUIET,
-    calling ``after_build()`` once each is in the pool.
+    with ``pool`` > 0, also keep at least that many pages built ahead, and as many as the students'
+    largest burst asked for within ``budget_mb`` MB (:class:`app.classroom.demand.Demand`), fetched from
+    ``url``, this server's page, with the ``Host`` header ``host`` if given, for requests without a query:
+    while students arrive, and else while ``updates_quiet()`` (seconds since the students' latest update)
+    is at least UPDATES_QUIET, calling ``after_build()`` once each is built.
     Idempotent; a no-op outside ``panel serve``."""
     if updates_quiet is not None:
         PAGES.updates_quiet = updates_quiet
@@ -106,6 +115,7 @@ def serve_pages_in_order(pool: int = 0, url: str = "", host: str = "",
         PAGES.after_build = after_build
     if pool and not PAGES.size:
         PAGES.size, PAGES.url, PAGES.host = pool, url, host
+        PAGES.demand = Demand(budget_mb)
         IOLoop.current().add_callback(PAGES.refill)
     answer_page_gets(answer_page)
     answer_pulls(answer_pull)

@@ -1,10 +1,13 @@
 """The pool of pages built ahead, of one serving process, and its refill.
 
-While no page has been asked for in POOL_IDLE s and no student's update has run in UPDATES_QUIET s, a
-few pages are built ahead (this server's own page, fetched with the pool's secret header) and handed
-out to plain requests (no query), each with its session token made again as it is handed out
-(:func:`app.compat.fresh_token`): a token lives 5 minutes (``--session-token-expiration``), a class
-may come an hour after the server started, and a page waits in the pool for it without being rebuilt.
+The pool builds pages (this server's own page, fetched with the pool's secret header) towards the size its
+class needs (:mod:`app.classroom.demand`: at least ``--pool``, as many as the largest burst of students of the
+last hours, within the memory budget), and hands them out to plain requests (no query), each with its session
+token made again as it is handed out (:func:`app.compat.fresh_token`): a token lives 5 minutes
+(``--session-token-expiration``), a class may come an hour after the server started, and a page waits in the
+pool for it without being rebuilt. It builds while students arrive (a burst's pages are built while the pool
+is taken), and a student who finds the pool empty takes the next page built ahead; with nobody waiting it
+builds only while no student's update has run in UPDATES_QUIET s (a build would slow it).
 """
 from __future__ import annotations
 
@@ -20,7 +23,8 @@ from bokeh.server.session import ServerSession
 from tornado.ioloop import IOLoop
 
 from ..compat import holds_its_token_once, with_fresh_token
-from .policy import POOL_HEADER, POOL_IDLE, POOL_TIMEOUT, UPDATES_QUIET
+from .demand import Demand
+from .policy import POOL_HEADER, POOL_TIMEOUT, UPDATES_QUIET
 
 log = logging.getLogger(__name__)
 
@@ -45,20 +49,40 @@ class _Pages:
         self.sending = asyncio.Lock()                   # the replies made ahead, one at a time
         self.pulled: dict[str, asyncio.Event] = {}
         self.pool: deque[_Ready] = deque()
-        self.size = 0
+        self.size = 0                                   # --pool: the pages kept built ahead whatever the demand
+        self.demand = Demand()                          # the students' page requests, and the size they ask for
+        self.waiting: deque[asyncio.Future] = deque()  # students who found the pool empty, for the next page built
         self.url = ""
         self.host = ""                                  # the Host of the pool's requests ("": the url's)
         self.secret = secrets.token_hex(16)
-        self.last_request = 0.0
         self.refilling = False
         self.ahead = None                               # the session of the page being built ahead
         self.updates_quiet: t.Callable[[], float] = lambda: float("inf")   # s since the students' latest update
         self.handed: dict[str, object] = {}             # session id -> its timeout, of the pages handed out not pulled yet
-        self.after_build: t.Callable[[], None] = lambda: None       # once a page built ahead is in the pool
+        self.after_build: t.Callable[[], None] = lambda: None       # once a page is built ahead
 
     def take(self) -> _Ready | None:
         """The oldest pooled page, if any."""
         return self.pool.popleft() if self.pool else None
+
+    def asked(self) -> None:
+        """A student asked for a page: counted in the demand, and the pool builds towards it."""
+        self.demand.arrived(time.monotonic())
+        if self.size:
+            IOLoop.current().add_callback(self.refill)
+
+    async def next_ready(self) -> _Ready | None:
+        """The oldest pooled page, else the next page built ahead (None if the pool builds none)."""
+        if self.pool or not self.size:
+            return self.take()
+        waiting = asyncio.get_running_loop().create_future()
+        self.waiting.append(waiting)
+        IOLoop.current().add_callback(self.refill)
+        return await waiting
+
+    def target(self) -> int:
+        """The pages to keep built ahead now (:meth:`app.classroom.demand.Demand.target`)."""
+        return self.demand.target(time.monotonic(), self.size) if self.size else 0
 
     def hand_out(self, ready: _Ready, application) -> bytes:
         """``ready``'s HTML for its student (:meth:`_Ready.handed_out`); its session stays kept
@@ -79,8 +103,10 @@ class _Pages:
             session.unblock_expiration()
 
     async def refill(self) -> None:
-        """Build pages ahead, one at a time, whenever no page has been asked for in POOL_IDLE s
-        and no student's update has run in UPDATES_QUIET s (a build would slow it)."""
+        """Build pages ahead, one at a time, while the pool is below :meth:`target`: at once for a student
+        waiting, else whenever no student's page is being built and no student's update has run in
+        UPDATES_QUIET s (a build would slow it). A page built goes to the first student waiting, else to
+        the pool; if the pool stops, the students waiting build their own pages."""
         from tornado.httpclient import AsyncHTTPClient
 
         if self.refilling:
@@ -88,10 +114,9 @@ class _Pages:
         self.refilling = True
         client = AsyncHTTPClient(force_instance=True)
         try:
-            while len(self.pool) < self.size:
-                quiet = time.monotonic() - self.last_request
-                if quiet < POOL_IDLE or self.lock.locked() or self.updates_quiet() < UPDATES_QUIET:
-                    await asyncio.sleep(max(POOL_IDLE - quiet, 0.05))
+            while len(self.pool) < self.target():
+                if not self._someone_waits() and (self.lock.locked() or self.updates_quiet() < UPDATES_QUIET):
+                    await asyncio.sleep(0.05)
                     continue
                 headers = {POOL_HEADER: self.secret, **({"Host": self.host} if self.host else {})}
                 response = await client.fetch(self.url, headers=headers, raise_error=False,
@@ -104,12 +129,26 @@ class _Pages:
                     session.unblock_expiration()
                     log.warning("a page built ahead does not hold its session token once; the pool stops")
                     return
-                self.pool.append(_Ready(response.body, session))
+                self._place(_Ready(response.body, session))
                 self.after_build()
-                log.info("a page built ahead: %d of %d ready", len(self.pool), self.size)
+                log.info("a page built ahead: %d of %d ready", len(self.pool), self.target())
         finally:
             client.close()
             self.refilling = False
+            while self.waiting:                         # none built for them: they build their own
+                if not (waiting := self.waiting.popleft()).done():
+                    waiting.set_result(None)
+
+    def _someone_waits(self) -> bool:
+        return any(not w.done() for w in self.waiting)
+
+    def _place(self, ready: _Ready) -> None:
+        """A page built ahead: to the first student still waiting, else to the pool."""
+        while self.waiting:
+            if not (waiting := self.waiting.popleft()).done():
+                waiting.set_result(ready)
+                return
+        self.pool.append(ready)
 
 
 # -- Bokeh's PULL-DOC-REPLY: a pooled page's reply serialised ahead (its student's open, on the loop) --
