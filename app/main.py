@@ -52,8 +52,10 @@ if PATCHED:
     serialise_set_values_only()                       # a page's pull and HTML on the event loop: cheaper
     patch_css_from_the_index()
     refer_to_synced_models()                          # a patch message without a map of every model's ref
-    # the page's model graph is checked by the tests (tests/test_app_compat.py), not again on each build
+    # the page's model graph and its ~600 model callbacks' signatures are checked by the tests
+    # (tests/test_app_compat.py), not again on each build
     settings.perform_document_validation.set_value(False)
+    settings.perform_error_diagnostics.set_value(False)
 
 doc = pn.state.curdoc
 # the document's model graph is walked once, when the page is complete, not on each of its roots

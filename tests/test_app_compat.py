@@ -341,10 +341,13 @@ def test_pages_are_checked_here_not_on_each_build():
     in_own_process("""
 import runpy
 from bokeh.settings import settings
-assert settings.perform_document_validation()
+assert settings.perform_document_validation() and settings.perform_error_diagnostics()
 runpy.run_path("app/main.py", run_name="__main__")
-assert not settings.perform_document_validation()
+assert not settings.perform_document_validation() and not settings.perform_error_diagnostics()
 """)
+    from bokeh.settings import settings
+
+    assert settings.perform_error_diagnostics()           # so every model callback's signature is checked below
     doc = Document()
     with set_curdoc(doc):
         dashboard = Dashboard()
@@ -595,10 +598,14 @@ def test_replies_made_ahead_are_sent_one_after_the_other_in_the_order_of_the_pul
     assert sent == sorted(sent)                               # all of the first page's, then the second's, ...
 
 
-def test_the_pool_builds_no_page_while_a_students_update_is_pending_and_does_once_they_are_quiet(monkeypatch):
+@pytest.mark.parametrize("arriving", [True, False], ids=["students-arriving", "students-in"])
+def test_the_pool_builds_no_page_while_a_students_update_is_pending_and_does_once_they_are_quiet(monkeypatch,
+                                                                                                 arriving):
+    import time
+
     from tornado.httpclient import AsyncHTTPClient
 
-    from app.classroom.policy import UPDATES_QUIET
+    from app.classroom.policy import POOL_IDLE, UPDATES_QUIET
     from app.classroom.pool import _Pages
 
     fetched: list[str] = []
@@ -615,13 +622,19 @@ def test_the_pool_builds_no_page_while_a_students_update_is_pending_and_does_onc
     pages.size, pages.url = 1, "http://127.0.0.1:9/main"
     pages.host = "127.0.0.1:5006"                             # the proxy's, behind HAProxy
     pages.updates_quiet = lambda: quiet[0]
+    if arriving:
+        pages.last_request = time.monotonic()                 # a burst: built in the students' shortest pause
+    pause = UPDATES_QUIET if arriving else POOL_IDLE          # once they are in, only in a longer one
 
     async def run() -> None:
         refill = asyncio.ensure_future(pages.refill())
         for _ in range(10):                                   # an update pending all along: no build
             await asyncio.sleep(0.06)
+        quiet[0] = 0.9 * pause                                # not quiet long enough yet: no build
+        for _ in range(3):
+            await asyncio.sleep(0.06)
         assert fetched == [] and not refill.done()
-        quiet[0] = UPDATES_QUIET                              # the students' updates are over: it builds
+        quiet[0] = pause                                      # the students' updates are over: it builds
         await asyncio.wait_for(refill, 30)
 
     run_apart(run())

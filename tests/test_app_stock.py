@@ -40,6 +40,7 @@ import panel as pn
 from app.compat import KeptStyleSheets, NoDebounce
 from app.widgets import HTML, ReleaseSlider
 print("patched:", ",".join(patched), "validated:", settings.perform_document_validation(),
+      "diagnosed:", settings.perform_error_diagnostics(),
       "slider:", issubclass(ReleaseSlider, NoDebounce), "text:", issubclass(HTML, KeptStyleSheets))
 """
 
@@ -53,9 +54,10 @@ def main_py(stock: str) -> str:
 
 
 def test_stock_mode_installs_no_performance_patch_and_the_default_installs_each():
-    assert main_py("1") == "patched:  validated: True slider: False text: True"   # text: not only performance
+    assert main_py("1") == ("patched:  validated: True diagnosed: True slider: False "
+                            "text: True")                    # text: not only performance
     assert main_py("0") == ("patched: css,default,get,init,mathjax,modifiers,pull,query,refs validated: False "
-                            "slider: True text: True")
+                            "diagnosed: False slider: True text: True")
 
 
 @pytest.mark.parametrize("value, stock", [("", False), ("0", False), ("1", True), (" 1 ", True)])

@@ -6,8 +6,10 @@ last hours, within the memory budget), and hands them out to plain requests (no 
 token made again as it is handed out (:func:`app.compat.fresh_token`): a token lives 5 minutes
 (``--session-token-expiration``), a class may come an hour after the server started, and a page waits in the
 pool for it without being rebuilt. It builds while students arrive (a burst's pages are built while the pool
-is taken), and a student who finds the pool empty takes the next page built ahead; with nobody waiting it
-builds only while no student's update has run in UPDATES_QUIET s (a build would slow it).
+is taken), and a student who finds the pool empty takes the next page built ahead. With nobody waiting it
+builds only in the students' pauses (a build would slow their updates): while students are arriving (a page
+asked for within ARRIVING s), once no student's update has run for UPDATES_QUIET s; once they are in, for
+POOL_IDLE s (a lecture's changes reach every page in turn, and a build between them would slow them all).
 """
 from __future__ import annotations
 
@@ -24,7 +26,7 @@ from tornado.ioloop import IOLoop
 
 from ..compat import holds_its_token_once, with_fresh_token
 from .demand import Demand
-from .policy import POOL_HEADER, POOL_TIMEOUT, UPDATES_QUIET
+from .policy import ARRIVING, POOL_HEADER, POOL_IDLE, POOL_TIMEOUT, UPDATES_QUIET
 
 log = logging.getLogger(__name__)
 
@@ -55,6 +57,7 @@ class _Pages:
         self.url = ""
         self.host = ""                                  # the Host of the pool's requests ("": the url's)
         self.secret = secrets.token_hex(16)
+        self.last_request = -float("inf")              # monotonic time of the latest student's page request
         self.refilling = False
         self.ahead = None                               # the session of the page being built ahead
         self.updates_quiet: t.Callable[[], float] = lambda: float("inf")   # s since the students' latest update
@@ -67,7 +70,8 @@ class _Pages:
 
     def asked(self) -> None:
         """A student asked for a page: counted in the demand, and the pool builds towards it."""
-        self.demand.arrived(time.monotonic())
+        self.last_request = time.monotonic()
+        self.demand.arrived(self.last_request)
         if self.size:
             IOLoop.current().add_callback(self.refill)
 
@@ -104,9 +108,9 @@ class _Pages:
 
     async def refill(self) -> None:
         """Build pages ahead, one at a time, while the pool is below :meth:`target`: at once for a student
-        waiting, else whenever no student's page is being built and no student's update has run in
-        UPDATES_QUIET s (a build would slow it). A page built goes to the first student waiting, else to
-        the pool; if the pool stops, the students waiting build their own pages."""
+        waiting, else whenever no student's page is being built and the students pause (:meth:`_pause`).
+        A page built goes to the first student waiting, else to the pool; if the pool stops, the students
+        waiting build their own pages."""
         from tornado.httpclient import AsyncHTTPClient
 
         if self.refilling:
@@ -115,7 +119,7 @@ class _Pages:
         client = AsyncHTTPClient(force_instance=True)
         try:
             while len(self.pool) < self.target():
-                if not self._someone_waits() and (self.lock.locked() or self.updates_quiet() < UPDATES_QUIET):
+                if not self._someone_waits() and (self.lock.locked() or self.updates_quiet() < self._pause()):
                     await asyncio.sleep(0.05)
                     continue
                 headers = {POOL_HEADER: self.secret, **({"Host": self.host} if self.host else {})}
@@ -138,6 +142,12 @@ class _Pages:
             while self.waiting:                         # none built for them: they build their own
                 if not (waiting := self.waiting.popleft()).done():
                     waiting.set_result(None)
+
+    def _pause(self) -> float:
+        """The students' quiet [s] a page is built in when nobody waits for it: UPDATES_QUIET while students
+        arrive, POOL_IDLE once they are in."""
+        arriving = time.monotonic() - self.last_request < ARRIVING
+        return UPDATES_QUIET if arriving else POOL_IDLE
 
     def _someone_waits(self) -> bool:
         return any(not w.done() for w in self.waiting)

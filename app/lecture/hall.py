@@ -38,13 +38,15 @@ DEFAULT_FOLDER = "lectures"
 def store() -> LectureStore:
     """This process's lecture store, one for all its pages: a
     :class:`~app.lecture.redis_store.RedisStore` at :data:`BROKER_ENV`'s URL (shared with the other
-    processes), else a :class:`~app.lecture.store.MemoryStore`."""
+    processes; another process's change has its run computed once here before the pages are told,
+    :func:`~app.lecture.shared_run.share_run`), else a :class:`~app.lecture.store.MemoryStore`."""
     url = os.environ.get(BROKER_ENV)
     if not url:
         return MemoryStore()
     from .redis_store import RedisStore
+    from .shared_run import share_run
 
-    return RedisStore(url)
+    return RedisStore(url, prepare=share_run)
 
 
 def lecturer_key() -> str | None:

@@ -71,9 +71,14 @@ class RedisStore(LectureStore):
         ``redis://[:PASSWORD@]HOST:PORT/DB``.
     prefix : str
         The keys' prefix (one lecture per prefix and database).
+    prepare : callable, optional
+        Called in the background thread with each change made by another process, before this process's
+        subscribers are told (:func:`app.lecture.shared_run.share_run`: the run its followers will show,
+        computed once for all of them); its failure is logged, and the subscribers are told even so.
     """
 
-    def __init__(self, url: str, prefix: str = PREFIX) -> None:
+    def __init__(self, url: str, prefix: str = PREFIX, prepare: Callable[[Lecture], None] | None = None) -> None:
+        self._prepare = prepare
         self._redis = redis.Redis.from_url(url, socket_timeout=TIMEOUT, socket_connect_timeout=TIMEOUT,
                                            decode_responses=True)
         self.prefix, self.process = prefix, uuid.uuid4().hex
@@ -240,6 +245,11 @@ class RedisStore(LectureStore):
                 origin, _, text = message["data"].partition(" ")
                 if origin != self.process:
                     self._known = lecture = Lecture.from_json(text)
+                    if self._prepare is not None and lecture.version > self._delivered:
+                        try:
+                            self._prepare(lecture)
+                        except Exception:
+                            log.exception("preparing another process's lecture change failed")
                     self._deliver(lecture)
             if time.monotonic() - beat >= HEARTBEAT:
                 self._beat()
