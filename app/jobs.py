@@ -96,11 +96,18 @@ class FairPool:
             self._cond.notify_all()
 
     def quiet_for(self) -> float:
-        """Seconds since the latest job ended; 0 while one runs or waits (the sessions' updates)."""
+        """Seconds since the latest job ended or update was made without one (:meth:`updated`); 0 while one
+        runs or waits (the sessions' updates)."""
         with self._cond:
             if self._waiting or self._busy:
                 return 0.0
             return time.monotonic() - self._last_end
+
+    def updated(self) -> None:
+        """A session's update was made now without a job (a run already shared, shown at once): the sessions
+        are not quiet (:meth:`quiet_for`), as after a job."""
+        with self._cond:
+            self._last_end = time.monotonic()
 
     def _serve(self, heavy: bool) -> None:
         # the pool is the parallel loop: a job's parallel kernels (the region map) run on its own thread;

@@ -210,6 +210,7 @@ class DashboardState(param.Parameterized):
             # already computed for another page (a lecture's followers): shown now, in this change's
             # patch, without a job, its wait and the views' busy marks
             self._jobs.take()
+            self._jobs.pool.updated()                     # an update all the same (the classroom builds in pauses)
             return self._compute_here(checked)
         request = checked if checked is not None else self.scenario.copy()
         self._jobs.request(partial(self._work, self._generation, request), run_cost(self.scenario))

@@ -28,6 +28,12 @@ def test_the_worker_pool_is_quiet_only_once_no_job_waits_or_runs():
     assert 0.0 < pool.quiet_for() < float("inf")
 
 
+def test_an_update_made_without_a_job_is_no_quiet_either():
+    pool = FairPool(1)
+    pool.updated()                                            # a shared run shown at once (a lecture's follower)
+    assert pool.quiet_for() < 1.0
+
+
 def test_a_process_behind_the_proxy_answers_its_pools_requests():
     """Its pool asks for pages as from the proxy's address: the process answers only the hosts of
     its students' URL (app/guard.py), and refused the backend's own address, so no page was built

@@ -427,9 +427,13 @@ class ManualPool:
 
     def __init__(self):
         self.jobs = []
+        self.updates = 0                                        # updates made without a job (FairPool.updated)
 
     def submit(self, fn):
         self.jobs.append(fn)
+
+    def updated(self):
+        self.updates += 1
 
     def run_next(self):
         self.jobs.pop(0)()
@@ -516,6 +520,7 @@ def test_a_run_already_shared_is_shown_in_the_change_itself_without_a_job(served
     with state.at_once_if_shared():
         state.update(fa1=0.15)
     assert state.result is other.result and not pool.jobs and busy == []
+    assert pool.updates == 1                                 # an update for the classroom's pauses all the same
     run_loop(doc, timeouts=True)
     assert busy == [] and state.result is other.result
     with state.at_once_if_shared():
