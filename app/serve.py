@@ -360,7 +360,7 @@ def main(argv: Sequence[str] | None = None) -> None:
                              f"shared among the processes); more after a larger class came, within --pool-memory")
     parser.add_argument("--pool-memory", metavar="MB", type=megabytes, default=None,
                         help=f"memory the pages built ahead may hold, all processes together (default: "
-                             f"{POOL_MEMORY_SHARE:.0%} of the memory available at start)")
+                             f"{100 * POOL_MEMORY_SHARE:.0f}%% of the memory available at start)")
     parser.add_argument("--address", default="0.0.0.0", help="interface to serve on (127.0.0.1: this machine only)")
     parser.add_argument("--broker", metavar="URL", default=None,
                         help="redis://[:PASSWORD@]HOST:PORT/DB: an existing Redis that holds the lecture, shared "

@@ -175,3 +175,23 @@ def test_a_postponed_or_unreachable_transfer_gives_its_time_with_the_faults():
     c = slow.classification
     assert c.fault_class == ftc_core.DYNAMICALLY_SEVERE and 6.0 < c.T_min <= 15.0
     assert f"{c.T_min:.2f} s with the faults" in transfer_words(slow) and "plan kept" not in transfer_words(slow)
+
+
+def test_pages_showing_one_result_make_its_words_once_each_with_its_own_count():
+    from bokeh.models import Range1d
+
+    from app.shared import DERIVED
+    from app.views.status import StatusView
+    from app.views.timeseries import OutputsView
+
+    first, second = DashboardState(), DashboardState()
+    assert first.update(fa1=0.25) and second.update(fa1=0.25)
+    assert second.result is first.result                     # shared (app.compute.SHARED)
+    views = [StatusView(state=first), OutputsView(state=first, x_range=Range1d(0, 20))]
+    made = DERIVED.computed
+    again = [StatusView(state=second), OutputsView(state=second, x_range=Range1d(0, 20))]
+    assert DERIVED.computed == made                           # the second page's words were made by the first
+    assert again[0].badge.object == views[0].badge.object and again[1].description.object == views[1].description.object
+    assert 'data-results="1"' in again[0].badge.object and badge_text(first.result) in again[0].badge.object
+    assert second.update(fa1=0.26)                            # its own next result: its count goes on
+    assert 'data-results="2"' in again[0].badge.object and 'data-results="1"' in views[0].badge.object

@@ -104,6 +104,7 @@ def test_ftc_classroom_help_lists_the_lecture_options():
     done = classroom("--help")
     assert done.returncode == 0
     assert all(w in done.stdout for w in ("--lecturer-key KEY", hall.KEY_ENV, "--lesson FILE", "--lecture-dir DIR"))
+    assert "--pool-memory MB" in done.stdout and "25% of the memory available" in done.stdout
 
 
 def test_ftc_classroom_refuses_a_bad_lesson_naming_the_step_and_the_field(tmp_path):

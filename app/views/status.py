@@ -2,12 +2,14 @@
 from __future__ import annotations
 
 import html
+from functools import partial
 
 import panel as pn
 import param
 from bokeh.models import CustomJS, Div
 
 from ..compute import Result
+from ..shared import DERIVED
 from ..state import DashboardState
 from ..style import CLASS_TINTS, DISAGREE_COLORS, HIDDEN, OFF_TINT, TEXT_ON_TINT, VERDICT_COLORS
 from ..widgets import HTML, Alert
@@ -66,6 +68,25 @@ def timeline_html(result: Result, hidden: bool = False) -> str:
            f'<td style="background:{CLASS_TINTS[r["class"]]};color:{TEXT_ON_TINT}">{html.escape(r["class"])}</td>'
            f'<td>{html.escape(r["action"])}</td></tr>') for r in rows)
     return f'<table class="ftc-timeline">{head}{body}</table>'
+
+
+def shown_html(result: Result) -> tuple[str, str, str]:
+    """The badge, the outcome, the disagreement, the timeline and the status line of ``result`` as HTML,
+    before and after the page's count of results shown (its badge's ``data-results``), and what the live
+    region says of it."""
+    kind = headline(result)
+    color = OFF_TINT if kind == FTC_OFF else CLASS_TINTS[kind]
+    verdict = result.outcome.verdict
+    note = disagreement(result)
+    before = f'<span class="ftc-badge" data-class="{html.escape(kind)}" data-results="'
+    after = (f'" style="background:{color}">'
+             f'{html.escape(badge_text(result))}</span>'
+             f'<span class="ftc-outcome" data-verdict="{verdict}" title="{html.escape(result.outcome.reason)}" '
+             f'style="background:{VERDICT_COLORS[verdict]}">{html.escape(verdict_words(result))}</span>'
+             + (f'<div class="ftc-disagree">{html.escape(note)}</div>' if note else "")
+             + timeline_html(result)
+             + f'<div class="ftc-status">{status_text(result)}</div>')
+    return before, after, announcement(result)
 
 
 def status_text(result: Result) -> str:
@@ -132,20 +153,10 @@ class StatusView(pn.viewable.Viewer):
                 + (timeline_html(result, hidden=True) if hidden == "class" else ""))
             set_changed(self.announce, text=announcement(result, hidden))
             return
-        kind = headline(result)
-        color = OFF_TINT if kind == FTC_OFF else CLASS_TINTS[kind]
-        verdict = result.outcome.verdict
-        note = disagreement(result)
-        self.badge.object = (
-            f'<span class="ftc-badge" data-class="{html.escape(kind)}" data-results="{self._shown}" '
-            f'style="background:{color}">'
-            f'{html.escape(badge_text(result))}</span>'
-            f'<span class="ftc-outcome" data-verdict="{verdict}" title="{html.escape(result.outcome.reason)}" '
-            f'style="background:{VERDICT_COLORS[verdict]}">{html.escape(verdict_words(result))}</span>'
-            + (f'<div class="ftc-disagree">{html.escape(note)}</div>' if note else "")
-            + timeline_html(result)
-            + f'<div class="ftc-status">{status_text(result)}</div>')
-        set_changed(self.announce, text=announcement(result))
+        # the same on every page showing this result but the page's count: made once (app.shared.DERIVED)
+        before, after, spoken = DERIVED.get(result, "status", partial(shown_html, result))
+        self.badge.object = f"{before}{self._shown}{after}"
+        set_changed(self.announce, text=spoken)
 
     @param.depends("state.message", watch=True)
     def show_message(self) -> None:

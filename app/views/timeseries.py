@@ -171,7 +171,8 @@ class TimeSeriesView(pn.viewable.Viewer):
         if self.run_hidden:
             text = HIDDEN_WORDS["run"].capitalize()
         else:
-            text = self.describe(result)
+            # the same on every page showing this run: made once (app.shared.DERIVED)
+            text = DERIVED.get(result, (self.name_prefix, "words"), partial(self.describe, result))
             if self._pin_shown:
                 text += " " + pinned_words(self.state.pinned, result, self.describe)
         self.description.object = in_words(text)
