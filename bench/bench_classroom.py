@@ -12,8 +12,9 @@ max, the pages lost, how many came from the pool (*ahead*), the server's CPU per
 update p50 / p95, and meanwhile the share of the machine's cores in use and the CPU of other
 processes (another user's load, which spreads the runs). ``--before DIR`` runs a checkout of the
 code before side by side. ``--hall`` arrives as a lecture hall instead (issue 32): 100 students evenly
-over 60 s beside the 5 already in, with each process's RSS before and at the last page open (the
-memory per page arrived). ``--phases`` runs the phases below instead.
+over 60 s beside the 5 already in, then, once the pool has grown to the size that class needed and the
+first hundred have left, the next lecture's hundred the same way; with each process's RSS before and at the
+last page open (the memory per page arrived). ``--phases`` runs the phases below instead.
 
 * **Protocol-level students** (``--students``, default 1, 10, 30), all in
   one asyncio loop of this process so that they cost the server's CPU next
@@ -109,7 +110,8 @@ def main() -> None:
     parser.add_argument("--procs", type=int, nargs="*", default=[1, 2],
                         help="arrivals: numbers of processes (more than one: behind HAProxy)")
     parser.add_argument("--hall", action="store_true",
-                        help="arrivals: a lecture hall instead, 100 students evenly over 60 s beside 5 already in")
+                        help="arrivals: a lecture hall instead, 100 students evenly over 60 s beside 5 already in, "
+                             "then the next lecture's 100 once the pool has grown")
     parser.add_argument("--reuse", type=int, nargs="?", const=1, default=None, metavar="ROUNDS",
                         help="arrivals: 30 at once then 60 more 10 s later, the pool against Panel's "
                              "--reuse-sessions warm --warm (stock mode), ROUNDS (1) times each, taking turns")

@@ -20,7 +20,8 @@ from bench_classroom_client import (OPEN_TIMEOUT, ROOT, STARTUP_TIMEOUT, Student
 # -- a class arriving (issue 19): 1 student; 30 over 30 s; 30 at once, beside 5 already in ----------
 
 ARRIVALS = (("1 student", 1, 0.0), ("30 over 30 s", 30, 30.0), ("30 at once", 30, 0.0))
-HALL = (("100 over 60 s", 100, 60.0),)   # --hall: a lecture hall arriving (issue 32)
+HALL = (("100 over 60 s", 100, 60.0),    # --hall: a lecture hall arriving (issue 32) ...
+        ("100 again", 100, 60.0))        # ... and the next lecture's, once the pool has grown to the first's
 # --reuse: 30 at once, then 60 more 10 s later (issue 34), against Panel's own --reuse-sessions warm --warm
 REUSE = (("30, 60 at 10 s", 90, (0.0,) * 30 + (10.0,) * 60),)
 REUSE_SERVINGS = (("pool", {}, ()),
