@@ -57,6 +57,23 @@ def test_demand_keeps_the_requests_of_its_horizon_only():
         Demand(budget_mb=-1)
 
 
+def test_a_pool_covers_a_class_as_large_as_the_largest_before_it():
+    demand = Demand()
+    for t in HALL[:40]:                                       # the first class, 40 in: no class before it
+        demand.arrived(t)
+    assert not demand.covers(24.0, pooled=60)                 # the floor is a guess: build while they arrive
+    for t in HALL:
+        demand.arrived(t + 3600.0)                            # an hour later a hall of 100 ...
+    later = [t + 7200.0 for t in HALL[:30]]                   # ... and the next lecture's first 30
+    for t in later:
+        demand.arrived(t)
+    assert demand.covers(later[-1], pooled=70)                # 30 in, 70 ready: the rest of a hall of 100
+    assert not demand.covers(later[-1], pooled=60)            # 10 short: build while they arrive
+    for t in [7200.0 + 18.0 + 0.3 * k for k in range(71)]:
+        demand.arrived(t)                                     # 101 now: larger than any before
+    assert not demand.covers(7200.0 + 39.0, pooled=500)
+
+
 # -- the pool builds towards the demand, and hands a page built to the first student waiting --------------
 
 class Built:
@@ -163,3 +180,30 @@ def test_without_a_pool_nobody_waits(monkeypatch):
         return await pages.next_ready()
 
     assert run_apart(run()) is None and built == [] and not pages.waiting
+
+
+def test_a_class_the_pool_covers_takes_its_pages_without_a_build_in_the_students_short_pauses(monkeypatch):
+    import time
+
+    from app.classroom.policy import POOL_IDLE, UPDATES_QUIET
+
+    pages, built = pool_serving(monkeypatch, size=3)
+    quiet = [float("inf")]
+    pages.updates_quiet = lambda: quiet[0]
+
+    async def run():
+        await pages.refill()                                  # the floor, 3, built before any class
+        now = time.monotonic()
+        for t in (now - 600.0, now - 599.0, now - 598.0):     # a class of 3 came ten minutes ago
+            pages.demand.arrived(t)
+        quiet[0] = UPDATES_QUIET                              # the students in pause briefly only
+        pages.asked()                                         # the next class's first student
+        assert (await pages.next_ready()).session.id == "s0"  # from the pool: 2 left cover the rest
+        for _ in range(5):
+            await asyncio.sleep(0.06)
+        before = len(built)
+        quiet[0] = POOL_IDLE                                  # a longer pause: the pool is built again
+        await settled(pages)
+        return before
+
+    assert run_apart(run()) == 3 and len(built) == 4 and len(pages.pool) == 3

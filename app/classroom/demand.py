@@ -92,6 +92,14 @@ class Demand:
         while self.times and self.times[0] < now - self.horizon_s:
             self.times.popleft()
 
+    def covers(self, now: float, pooled: int) -> bool:
+        """Whether ``pooled`` pages built ahead cover the rest of a class as large as the largest one before
+        the students arriving now (those of the last :data:`BURST_WINDOW_S`): False if none came before (the
+        floor is a guess) or if this class is as large already (it may be larger)."""
+        recent = sum(t > now - BURST_WINDOW_S for t in self.times)
+        seen = largest_burst([t for t in self.times if t <= now - BURST_WINDOW_S])
+        return recent < seen <= recent + pooled
+
     def target(self, now: float, floor: int = 0) -> int:
         """The pages to keep built ahead at ``now``, at least ``floor`` (``--pool``) within the budget."""
         return target_size(self.times, now, self.budget_mb, floor, horizon_s=self.horizon_s)

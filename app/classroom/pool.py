@@ -5,11 +5,12 @@ class needs (:mod:`app.classroom.demand`: at least ``--pool``, as many as the la
 last hours, within the memory budget), and hands them out to plain requests (no query), each with its session
 token made again as it is handed out (:func:`app.compat.fresh_token`): a token lives 5 minutes
 (``--session-token-expiration``), a class may come an hour after the server started, and a page waits in the
-pool for it without being rebuilt. It builds while students arrive (a burst's pages are built while the pool
-is taken), and a student who finds the pool empty takes the next page built ahead. With nobody waiting it
-builds only in the students' pauses (a build would slow their updates): while students are arriving (a page
-asked for within ARRIVING s), once no student's update has run for UPDATES_QUIET s; once they are in, for
-POOL_IDLE s (a lecture's changes reach every page in turn, and a build between them would slow them all).
+pool for it without being rebuilt. A student who finds the pool empty takes the next page built ahead. With
+nobody waiting it builds only in the students' pauses (a build would slow their updates): while students
+arrive whom the pool may not cover (a page asked for within ARRIVING s, the first class or one larger than
+any before: its pages are built while the pool is taken), once no student's update has run for
+UPDATES_QUIET s; else for POOL_IDLE s (a lecture's changes reach every page in turn, and a build between them
+would slow them all; a class the pool covers takes its pages without a build slowing the students in).
 """
 from __future__ import annotations
 
@@ -145,9 +146,11 @@ class _Pages:
 
     def _pause(self) -> float:
         """The students' quiet [s] a page is built in when nobody waits for it: UPDATES_QUIET while students
-        arrive, POOL_IDLE once they are in."""
-        arriving = time.monotonic() - self.last_request < ARRIVING
-        return UPDATES_QUIET if arriving else POOL_IDLE
+        arrive that the pool may not cover (:meth:`app.classroom.demand.Demand.covers`: the first class, or
+        one larger than any before), else POOL_IDLE (the students are in, or the pool holds their pages)."""
+        now = time.monotonic()
+        short = now - self.last_request < ARRIVING and not self.demand.covers(now, len(self.pool))
+        return UPDATES_QUIET if short else POOL_IDLE
 
     def _someone_waits(self) -> bool:
         return any(not w.done() for w in self.waiting)
