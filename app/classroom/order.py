@@ -105,9 +105,9 @@ def serve_pages_in_order(pool: int = 0, url: str = "", host: str = "",
     """Build the pages of this process in arrival order, each sent before the next build starts;
     with ``pool`` > 0, also keep at least that many pages built ahead, and as many as the students'
     largest burst asked for within ``budget_mb`` MB (:class:`app.classroom.demand.Demand`), fetched from
-    ``url``, this server's page, with the ``Host`` header ``host`` if given, for requests without a query:
-    while students arrive, and else while ``updates_quiet()`` (seconds since the students' latest update)
-    is at least UPDATES_QUIET, calling ``after_build()`` once each is built.
+    ``url``, this server's page, with the ``Host`` header ``host`` if given, for requests without a query,
+    in the pauses of the students' updates (``updates_quiet()``: seconds since the latest;
+    :mod:`app.classroom.pool`), calling ``after_build()`` once each is built.
     Idempotent; a no-op outside ``panel serve``."""
     if updates_quiet is not None:
         PAGES.updates_quiet = updates_quiet
