@@ -4,7 +4,8 @@
 [--lesson FILE] [--lecture-dir DIR]`` prints the URL that students open and the lecturer's link
 (:mod:`app.lecture.launch`), then runs ``panel serve app/main.py`` with the options of :func:`classroom_args`, or N such
 processes behind HAProxy (:func:`proxy_config`), each keeping K pages built ahead (:func:`pool_env`), more after a
-larger class came (:mod:`app.classroom.demand`) within MB in all, sharing one lecture in Redis (:mod:`app.lecture.broker`) and kept running (:mod:`app.supervise`).
+larger class came (:mod:`app.classroom.demand`) within MB in all, sharing one lecture in Redis
+(:mod:`app.lecture.broker`) and kept running (:mod:`app.supervise`).
 """
 from __future__ import annotations
 

@@ -16,11 +16,11 @@ from __future__ import annotations
 from .arrange import arrange_pages
 from .build import BUILDER, handing_over_sooner
 from .order import serve_pages_in_order
-from .policy import (ARRIVING, BUILD_SWITCH_INTERVAL, POOL_HEADER, POOL_IDLE, POOL_TIMEOUT, PULL_GRACE, SESSION_HEADER,
-                     UPDATES_QUIET)
+from .policy import (ARRIVING, BUILD_SWITCH_INTERVAL, POOL_HEADER, POOL_IDLE, POOL_TIMEOUT, PULL_GRACE,
+                     SESSION_HEADER, UPDATES_QUIET)
 from .pool import PAGES
 from .pull_ahead import reply_made_ahead, serialise_ahead
 
 __all__ = ["arrange_pages", "BUILDER", "handing_over_sooner", "serve_pages_in_order",
-           "ARRIVING", "BUILD_SWITCH_INTERVAL", "POOL_HEADER", "POOL_IDLE", "POOL_TIMEOUT", "PULL_GRACE", "SESSION_HEADER",
-           "UPDATES_QUIET", "PAGES", "reply_made_ahead", "serialise_ahead"]
+           "ARRIVING", "BUILD_SWITCH_INTERVAL", "POOL_HEADER", "POOL_IDLE", "POOL_TIMEOUT", "PULL_GRACE",
+           "SESSION_HEADER", "UPDATES_QUIET", "PAGES", "reply_made_ahead", "serialise_ahead"]

@@ -62,7 +62,7 @@ class _Pages:
         self.refilling = False
         self.ahead = None                               # the session of the page being built ahead
         self.updates_quiet: t.Callable[[], float] = lambda: float("inf")   # s since the students' latest update
-        self.handed: dict[str, object] = {}             # session id -> its timeout, of the pages handed out not pulled yet
+        self.handed: dict[str, object] = {}             # session id -> its timeout, of the pages handed out, not pulled
         self.after_build: t.Callable[[], None] = lambda: None       # once a page is built ahead
 
     def take(self) -> _Ready | None:
