@@ -623,7 +623,7 @@ def test_the_pool_builds_no_page_while_a_students_update_is_pending_and_does_onc
     pages.host = "127.0.0.1:5006"                             # the proxy's, behind HAProxy
     pages.updates_quiet = lambda: quiet[0]
     if arriving:
-        pages.last_request = time.monotonic()                 # a burst: built in the students' shortest pause
+        pages.demand.arrived(time.monotonic())                # a burst: built in the students' shortest pause
     pause = UPDATES_QUIET if arriving else POOL_IDLE          # once they are in, only in a longer one
 
     async def run() -> None:

@@ -92,6 +92,11 @@ class Demand:
         while self.times and self.times[0] < now - self.horizon_s:
             self.times.popleft()
 
+    @property
+    def latest(self) -> float:
+        """The time [s] of the latest page request (``-inf``: none yet)."""
+        return self.times[-1] if self.times else -math.inf
+
     def covers(self, now: float, pooled: int) -> bool:
         """Whether ``pooled`` pages built ahead cover the rest of a class as large as the largest one before
         the students arriving now (those of the last :data:`BURST_WINDOW_S`): False if none came before (the

@@ -58,7 +58,6 @@ class _Pages:
         self.url = ""
         self.host = ""                                  # the Host of the pool's requests ("": the url's)
         self.secret = secrets.token_hex(16)
-        self.last_request = -float("inf")              # monotonic time of the latest student's page request
         self.refilling = False
         self.ahead = None                               # the session of the page being built ahead
         self.updates_quiet: t.Callable[[], float] = lambda: float("inf")   # s since the students' latest update
@@ -71,8 +70,7 @@ class _Pages:
 
     def asked(self) -> None:
         """A student asked for a page: counted in the demand, and the pool builds towards it."""
-        self.last_request = time.monotonic()
-        self.demand.arrived(self.last_request)
+        self.demand.arrived(time.monotonic())
         if self.size:
             IOLoop.current().add_callback(self.refill)
 
@@ -149,7 +147,7 @@ class _Pages:
         arrive that the pool may not cover (:meth:`app.classroom.demand.Demand.covers`: the first class, or
         one larger than any before), else POOL_IDLE (the students are in, or the pool holds their pages)."""
         now = time.monotonic()
-        short = now - self.last_request < ARRIVING and not self.demand.covers(now, len(self.pool))
+        short = now - self.demand.latest < ARRIVING and not self.demand.covers(now, len(self.pool))
         return UPDATES_QUIET if short else POOL_IDLE
 
     def _someone_waits(self) -> bool:
